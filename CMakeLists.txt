@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.16)
+project(cbpgo VERSION 0.1.0 LANGUAGES CXX)
+
+# Tests, tools and install rules default ON only when cbpgo is the top-level
+# project (not when it is pulled in with add_subdirectory()).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(CBPGO_IS_TOP_LEVEL ON)
+else()
+  set(CBPGO_IS_TOP_LEVEL OFF)
+endif()
+option(CBPGO_BUILD_TESTS "Build the GoogleTest suite" ${CBPGO_IS_TOP_LEVEL})
+option(CBPGO_BUILD_EXAMPLES "Build the command-line tools and examples" ${CBPGO_IS_TOP_LEVEL})
+option(CBPGO_INSTALL "Generate install rules" ${CBPGO_IS_TOP_LEVEL})
+option(BUILD_SHARED_LIBS "Build cbpgo as a shared library" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)   # also defines SuiteSparse::CHOLMOD, glog::glog, gflags
+find_package(Threads REQUIRED)
+
+include(GNUInstallDirs)
+add_subdirectory(cbpgo)
+
+if(CBPGO_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(CBPGO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+if(CBPGO_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(EXPORT cbpgoTargets
+          NAMESPACE cbpgo::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cbpgo)
+  configure_package_config_file(cmake/cbpgoConfig.cmake.in
+          ${CMAKE_CURRENT_BINARY_DIR}/cbpgoConfig.cmake
+          INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cbpgo)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cbpgoConfigVersion.cmake
+          COMPATIBILITY SameMajorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cbpgoConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/cbpgoConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cbpgo)
+endif()

@@ -1,0 +1,48 @@
+# cbpgo::mcb — graph algorithms only (minimum cycle basis); no Ceres, no Eigen.
+add_subdirectory(mcb)
+
+# cbpgo::cbpgo — pose graphs, solvers, I/O. Everything that touches Ceres is
+# in ceres_adapter/.
+add_library(cbpgo)
+add_library(cbpgo::cbpgo ALIAS cbpgo)
+set_target_properties(cbpgo PROPERTIES EXPORT_NAME cbpgo VERSION ${PROJECT_VERSION})
+target_compile_features(cbpgo PUBLIC cxx_std_17)
+target_compile_options(cbpgo PRIVATE -Wall -Wextra)
+target_include_directories(cbpgo PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cbpgo
+  PUBLIC cbpgo::mcb Ceres::ceres Eigen3::Eigen
+  PRIVATE SuiteSparse::CHOLMOD Threads::Threads)
+
+# Core (no Ceres). Owner per block; add new files to your own block.
+target_sources(cbpgo PRIVATE
+  solver.cc
+)
+
+target_sources(cbpgo PRIVATE
+  objective.cc
+)
+
+target_sources(cbpgo PRIVATE
+  spanning_tree.cc
+  simulation.cc
+)
+
+target_sources(cbpgo PRIVATE
+  chordal_initialization.cc
+  cycle_based_solver.cc
+)
+
+add_subdirectory(io)
+add_subdirectory(ceres_adapter)
+
+if(CBPGO_INSTALL)
+  install(TARGETS cbpgo EXPORT cbpgoTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cbpgo
+          FILES_MATCHING PATTERN "*.h")
+endif()

@@ -1,0 +1,11 @@
+# Manifolds, cost functions and the vertex-based solver.
+target_sources(cbpgo PRIVATE
+  se2_manifold.cc
+  se3_manifold.cc
+  vertex_based_solver.cc
+)
+
+# Linearization of the cycle-based problem (Appendix A).
+target_sources(cbpgo PRIVATE
+  cycle_linearization.cc
+)

@@ -1,0 +1,188 @@
+// cbpgo::Solve — the one entry point for 2D and 3D pose graph optimization,
+// vertex-based (VB) or cycle-based (CB), in the shape of ceres::Solver.
+//
+// A drop-in for BuildOptimizationProblem() + SolveOptimizationProblem() of the
+// Ceres pose-graph examples:
+//
+//   cbpgo::SolverOptions options;            // CB-MCB from the measurements
+//   cbpgo::SolverSummary summary;
+//   if (!cbpgo::Solve(options, constraints, &poses, &summary)) {
+//     LOG(ERROR) << summary.message;         // bad input: nothing was solved
+//   }
+//   std::cout << summary.FullReport();
+//
+// `poses` is read and written: on input it may hold any subset of the vertices
+// (the anchor, or a full initial guess for Initialization::kInput); on output
+// it holds every vertex of the graph. The anchor — the vertex with the
+// smallest id — keeps its input pose (identity if absent) in every method.
+
+#ifndef CBPGO_SOLVER_H_
+#define CBPGO_SOLVER_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cbpgo/types.h"
+
+namespace cbpgo {
+
+enum class Method {
+  // One variable per pose; Ceres, sparse normal Cholesky (Sec. IV, Eq. (2)).
+  kVertexBased,
+  // One variable per edge, constrained by a minimum cycle basis; SQP
+  // (Sec. V, Eq. (4)-(6)). The default.
+  kCycleBasedMinimumBasis,
+  // As above with the fundamental cycle basis of a BFS spanning tree.
+  kCycleBasedFundamentalBasis,
+};
+
+enum class Initialization {
+  // Measurements for CB methods, odometry for VB: the paper's "natural"
+  // initialization of each (Sec. IX).
+  kDefault,
+  // CB only: the relative poses start at the measurements.
+  kMeasurements,
+  // Poses composed from the measurements along a spanning tree that prefers
+  // odometry edges (|id_end - id_begin| == 1), grown from the anchor.
+  kOdometry,
+  // Chordal relaxation of the rotations, then translations (Sec. VIII).
+  kChordal,
+  // The poses passed in (every vertex must be present).
+  kInput,
+};
+
+enum class TerminationType {
+  // Step norm and (CB) constraint residual fell below their tolerances.
+  CONVERGENCE,
+  // Stopped at max_num_iterations before converging; the poses are usable.
+  NO_CONVERGENCE,
+  // The solver broke down (non-finite values, failed factorization); the
+  // poses are the last finite iterate.
+  FAILURE,
+  // The input was rejected before solving (see SolverSummary::message).
+  INVALID_INPUT,
+};
+
+const char* MethodToString(Method method);  // "vb", "cb-mcb", "cb-fcb"
+bool StringToMethod(const std::string& name, Method* method);
+// "default", "measurements", "odometry", "chordal", "input"
+const char* InitializationToString(Initialization initialization);
+bool StringToInitialization(const std::string& name,
+                            Initialization* initialization);
+const char* TerminationTypeToString(TerminationType type);
+
+// One line of the per-iteration trace. Iteration 0 is the initial point.
+struct IterationSummary {
+  int iteration = 0;
+  // The shared objective f of the current poses (objective.h). For CB the
+  // poses are composed from the current relative poses along the spanning
+  // tree, as in Sec. IX of the paper.
+  double cost = 0.0;
+  // CB: max_i ||Log(C_i)|| over the basis cycles; 0 for VB.
+  double constraint_norm = 0.0;
+  // Norm of the step taken to reach this iterate (0 for iteration 0).
+  double step_norm = 0.0;
+  // CB with globalization: the accepted step length in (0, 1]; VB: 1.
+  double step_size = 1.0;
+  // Wall time since Solve() started.
+  double seconds = 0.0;
+};
+
+struct SolverOptions {
+  Method method = Method::kCycleBasedMinimumBasis;
+  Initialization initialization = Initialization::kDefault;
+
+  // Stopping, as in Sec. IX of the paper.
+  int max_num_iterations = 50;
+  double step_tolerance = 1e-3;        // ||xi|| (CB), ||delta x|| (VB)
+  double constraint_tolerance = 1e-3;  // CB: max_i ||Log(C_i)||
+
+  // VB: Levenberg-Marquardt (Ceres' trust region) when true; Gauss-Newton
+  // otherwise, realised as Ceres' line search over Gauss-Newton steps.
+  bool levenberg_marquardt = true;
+
+  // CB: backtracking line search on an l1 merit function of cost and
+  // constraint violation (beyond the paper, which takes full SQP steps).
+  bool globalization = true;
+  // CB: after convergence, a few projections of the relative poses back onto
+  // the constraint manifold with the last factorization, so the returned
+  // cycles close to ~1e-9 rather than to constraint_tolerance.
+  bool polish_constraints = true;
+
+  // Threads for the minimum cycle basis and Ceres; 0 = all cores.
+  int num_threads = 0;
+  // Abort the minimum cycle basis with a clear message rather than allocate
+  // more than this (bytes).
+  int64_t max_memory_bytes = int64_t{16} << 30;
+
+  // Called after every iteration (and once for iteration 0), e.g. to print
+  // progress lines. Must not throw.
+  std::function<void(const IterationSummary&)> iteration_callback;
+
+  // False, with a reason, if an option is out of range.
+  bool IsValid(std::string* error) const;
+};
+
+struct SolverSummary {
+  Method method = Method::kCycleBasedMinimumBasis;
+  Initialization initialization = Initialization::kDefault;  // as resolved
+  TerminationType termination_type = TerminationType::INVALID_INPUT;
+  std::string message;
+
+  int dimension = 0;  // 2 or 3
+  int num_vertices = 0;
+  int num_edges = 0;
+  int nu = 0;  // |E| - |V| + 1: dimension of the cycle space
+
+  // CB only: size of the graph after smoothing degree-2 chains, and the
+  // total length of the cycle basis.
+  int reduced_vertices = 0;
+  int reduced_edges = 0;
+  int64_t cycle_basis_total_weight = 0;
+
+  int iterations = 0;  // iterations taken (excluding iteration 0)
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
+  std::vector<IterationSummary> iterations_log;
+
+  // Wall time per stage, in execution order, e.g. {"initialization", ...},
+  // {"mcb", ...}, {"symbolic_analysis", ...}, {"linearization", ...},
+  // {"factorization", ...}, {"recovery", ...}. Stages a method does not have
+  // are absent.
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  double total_seconds = 0.0;
+  int num_threads = 0;  // as resolved
+
+  bool IsSolutionUsable() const {
+    return termination_type == TerminationType::CONVERGENCE ||
+           termination_type == TerminationType::NO_CONVERGENCE;
+  }
+  bool converged() const {
+    return termination_type == TerminationType::CONVERGENCE;
+  }
+  // Adds `seconds` to the stage `name`, appending it if new.
+  void AddStageTime(const std::string& name, double seconds);
+
+  std::string BriefReport() const;  // one line
+  std::string FullReport() const;   // multi-line, as ceres::Solver::Summary
+};
+
+// Solves the pose graph given by `constraints`. Returns false, with
+// summary->termination_type == INVALID_INPUT and a message, if the input
+// cannot be solved (invalid options, no constraints, a disconnected graph,
+// an information matrix that is not positive definite, ...); `poses` is then
+// unchanged. Otherwise returns true and fills `poses`, also when the solver
+// did not converge (see summary->termination_type).
+bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
+           MapOfPoses* poses, SolverSummary* summary);
+bool Solve(const SolverOptions& options,
+           const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
+           SolverSummary* summary);
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_SOLVER_H_

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the dataset tests look for the g2o benchmarks unless $CBPGO_DATA_DIR
+# says otherwise: ../shared/datasets beside the checkout.
+set(CBPGO_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets")
+
+# One executable per *_test.cc, named after the file (test/mcb/graph_test.cc ->
+# mcb_graph_test), so a failure names the concept it tests.
+file(GLOB_RECURSE CBPGO_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(source ${CBPGO_TEST_SOURCES})
+  file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${source})
+  string(REGEX REPLACE "\\.cc$" "" name ${relative})
+  string(REPLACE "/" "_" name ${name})
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    CBPGO_DEFAULT_DATA_DIR="${CBPGO_DEFAULT_DATA_DIR}"
+    CBPGO_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    CBPGO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE cbpgo::cbpgo GTest::gmock GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
