@@ -1,1 +1,348 @@
-// Placeholder: filled in by its owner; see the brief.
+#include "cbpgo/solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include "cbpgo/ceres_adapter/vertex_based_solver.h"
+#include "cbpgo/chordal_initialization.h"
+#include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/spanning_tree.h"
+#include "glog/logging.h"
+
+namespace cbpgo {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                       start)
+      .count();
+}
+
+bool IsCycleBased(Method method) { return method != Method::kVertexBased; }
+
+std::string Format(const char* format, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, value);
+  return buffer;
+}
+
+// The ids of the input poses, so that a vertex without constraints makes the
+// graph disconnected instead of being silently left out.
+template <typename Poses>
+std::vector<int> KeysOf(const Poses& poses) {
+  std::vector<int> keys;
+  keys.reserve(poses.size());
+  for (const auto& [id, pose] : poses) keys.push_back(id);
+  return keys;
+}
+
+template <typename Constraints>
+std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
+  std::vector<std::pair<int, int>> endpoints;
+  endpoints.reserve(constraints.size());
+  for (const auto& constraint : constraints) {
+    endpoints.emplace_back(constraint.id_begin, constraint.id_end);
+  }
+  return endpoints;
+}
+
+std::string DescribeComponents(const std::vector<int>& sizes) {
+  std::ostringstream out;
+  out << "the graph is disconnected: " << sizes.size()
+      << " connected components of sizes ";
+  const size_t shown = std::min<size_t>(sizes.size(), 10);
+  for (size_t i = 0; i < shown; ++i) out << (i ? ", " : "") << sizes[i];
+  if (shown < sizes.size()) out << ", ...";
+  out << " (vertices). cbpgo solves one connected graph with one anchor; "
+         "split the file into its components to solve each";
+  return out.str();
+}
+
+// One implementation for 2D and 3D: everything dimension-specific is reached
+// through overloads on the constraint and pose types.
+template <typename Constraints, typename Poses>
+bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
+               Poses* poses, SolverSummary* summary, Poses* initial_poses,
+               int dimension) {
+  using Pose = typename Poses::mapped_type;
+  const auto start = std::chrono::steady_clock::now();
+  CHECK(poses != nullptr);
+  CHECK(summary != nullptr);
+  *summary = SolverSummary();
+  summary->method = options.method;
+  summary->dimension = dimension;
+  summary->num_threads = options.num_threads > 0
+                             ? options.num_threads
+                             : static_cast<int>(std::max(
+                                   1u, std::thread::hardware_concurrency()));
+  auto reject = [&](const std::string& message) {
+    summary->termination_type = TerminationType::INVALID_INPUT;
+    summary->message = message;
+    summary->total_seconds = SecondsSince(start);
+    return false;
+  };
+
+  std::string error;
+  if (!options.IsValid(&error)) return reject("invalid options: " + error);
+  if (constraints.empty()) return reject("the pose graph has no constraints");
+
+  Initialization initialization = options.initialization;
+  if (initialization == Initialization::kDefault) {
+    initialization = IsCycleBased(options.method) ? Initialization::kMeasurements
+                                                  : Initialization::kOdometry;
+  }
+  if (initialization == Initialization::kMeasurements &&
+      !IsCycleBased(options.method)) {
+    return reject(
+        "initialization 'measurements' initializes relative poses and applies "
+        "to the cycle-based methods only; use odometry, chordal or input with "
+        "vb");
+  }
+  summary->initialization = initialization;
+
+  const SpanningTree tree =
+      BuildSpanningTree(EndpointsOf(constraints), KeysOf(*poses));
+  summary->num_vertices = static_cast<int>(tree.vertex_ids.size());
+  summary->num_edges = static_cast<int>(constraints.size());
+  summary->nu = summary->num_edges - summary->num_vertices + 1;
+  if (tree.component_sizes.size() > 1) {
+    return reject(DescribeComponents(tree.component_sizes));
+  }
+
+  // The anchor keeps the pose it was given (identity if none): Remark 2, the
+  // gauge freedom of PGO is fixed by holding the first pose.
+  const auto anchor = poses->find(tree.root_id);
+  const Pose anchor_pose = anchor != poses->end() ? anchor->second : Pose();
+
+  const auto init_start = std::chrono::steady_clock::now();
+  Poses initial;
+  switch (initialization) {
+    case Initialization::kMeasurements:
+    case Initialization::kOdometry:
+      ComposeAlongTree(tree, Measurements(constraints), anchor_pose, &initial);
+      break;
+    case Initialization::kChordal:
+      if (!ChordalInitialization(constraints, tree, anchor_pose, &initial,
+                                 &error)) {
+        return reject("chordal initialization failed: " + error);
+      }
+      break;
+    case Initialization::kInput:
+      for (const int id : tree.vertex_ids) {
+        if (poses->count(id) == 0) {
+          return reject("initialization 'input' needs a pose for every "
+                        "vertex; vertex " +
+                        std::to_string(id) + " has none");
+        }
+      }
+      initial = *poses;
+      break;
+    case Initialization::kDefault:
+      LOG(FATAL) << "unreachable";
+  }
+  summary->AddStageTime("initialization", SecondsSince(init_start));
+  if (initial_poses != nullptr) *initial_poses = initial;
+
+  bool ok = false;
+  if (IsCycleBased(options.method)) {
+    ok = SolveCycleBased(options, constraints, tree,
+                         initialization == Initialization::kMeasurements,
+                         &initial, summary);
+  } else {
+    ok = SolveVertexBased(options, constraints, tree.root_id, &initial,
+                          summary);
+  }
+  summary->total_seconds = SecondsSince(start);
+  if (!ok) {
+    // The backends return false only for input they cannot solve (e.g. an
+    // information matrix that is not positive definite).
+    if (summary->termination_type != TerminationType::INVALID_INPUT) {
+      summary->termination_type = TerminationType::INVALID_INPUT;
+    }
+    return false;
+  }
+  if (summary->IsSolutionUsable() ||
+      summary->termination_type == TerminationType::FAILURE) {
+    for (const auto& [id, pose] : initial) (*poses)[id] = pose;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* MethodToString(Method method) {
+  switch (method) {
+    case Method::kVertexBased:
+      return "vb";
+    case Method::kCycleBasedMinimumBasis:
+      return "cb-mcb";
+    case Method::kCycleBasedFundamentalBasis:
+      return "cb-fcb";
+  }
+  return "unknown";
+}
+
+bool StringToMethod(const std::string& name, Method* method) {
+  for (const Method candidate :
+       {Method::kVertexBased, Method::kCycleBasedMinimumBasis,
+        Method::kCycleBasedFundamentalBasis}) {
+    if (name == MethodToString(candidate)) {
+      *method = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* InitializationToString(Initialization initialization) {
+  switch (initialization) {
+    case Initialization::kDefault:
+      return "default";
+    case Initialization::kMeasurements:
+      return "measurements";
+    case Initialization::kOdometry:
+      return "odometry";
+    case Initialization::kChordal:
+      return "chordal";
+    case Initialization::kInput:
+      return "input";
+  }
+  return "unknown";
+}
+
+bool StringToInitialization(const std::string& name,
+                            Initialization* initialization) {
+  for (const Initialization candidate :
+       {Initialization::kDefault, Initialization::kMeasurements,
+        Initialization::kOdometry, Initialization::kChordal,
+        Initialization::kInput}) {
+    if (name == InitializationToString(candidate)) {
+      *initialization = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* TerminationTypeToString(TerminationType type) {
+  switch (type) {
+    case TerminationType::CONVERGENCE:
+      return "CONVERGENCE";
+    case TerminationType::NO_CONVERGENCE:
+      return "NO_CONVERGENCE";
+    case TerminationType::FAILURE:
+      return "FAILURE";
+    case TerminationType::INVALID_INPUT:
+      return "INVALID_INPUT";
+  }
+  return "UNKNOWN";
+}
+
+bool SolverOptions::IsValid(std::string* error) const {
+  if (max_num_iterations < 0) {
+    *error = "max_num_iterations must be >= 0";
+    return false;
+  }
+  if (!(step_tolerance > 0.0) || !std::isfinite(step_tolerance)) {
+    *error = "step_tolerance must be positive and finite";
+    return false;
+  }
+  if (!(constraint_tolerance > 0.0) || !std::isfinite(constraint_tolerance)) {
+    *error = "constraint_tolerance must be positive and finite";
+    return false;
+  }
+  if (num_threads < 0) {
+    *error = "num_threads must be >= 0 (0 = all cores)";
+    return false;
+  }
+  if (max_memory_bytes <= 0) {
+    *error = "max_memory_bytes must be positive";
+    return false;
+  }
+  return true;
+}
+
+void SolverSummary::AddStageTime(const std::string& name, double seconds) {
+  for (auto& [stage, total] : stage_seconds) {
+    if (stage == name) {
+      total += seconds;
+      return;
+    }
+  }
+  stage_seconds.emplace_back(name, seconds);
+}
+
+std::string SolverSummary::BriefReport() const {
+  std::ostringstream out;
+  out << "cbpgo " << MethodToString(method) << " (init "
+      << InitializationToString(initialization) << "), " << dimension
+      << "D, |V|=" << num_vertices << " |E|=" << num_edges << " nu=" << nu
+      << ": " << TerminationTypeToString(termination_type);
+  if (termination_type == TerminationType::INVALID_INPUT) {
+    out << " (" << message << ")";
+    return out.str();
+  }
+  out << ", iterations " << iterations << ", cost "
+      << Format("%.10g", initial_cost) << " -> " << Format("%.10g", final_cost)
+      << ", " << Format("%.3f", total_seconds) << " s";
+  return out.str();
+}
+
+std::string SolverSummary::FullReport() const {
+  std::ostringstream out;
+  out << "\ncbpgo Solver Report\n"
+      << "-------------------\n";
+  auto row = [&out](const std::string& name, const std::string& value) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof(buffer), "%-34s%s\n", name.c_str(),
+                  value.c_str());
+    out << buffer;
+  };
+  row("Method", MethodToString(method));
+  row("Initialization", InitializationToString(initialization));
+  row("Dimension", std::to_string(dimension) + "D");
+  row("Vertices |V|", std::to_string(num_vertices));
+  row("Edges |E|", std::to_string(num_edges));
+  row("Cycle space dimension nu", std::to_string(nu));
+  if (method != Method::kVertexBased) {
+    row("Reduced graph |V'| / |E'|", std::to_string(reduced_vertices) + " / " +
+                                         std::to_string(reduced_edges));
+    row("Cycle basis total length", std::to_string(cycle_basis_total_weight));
+  }
+  row("Threads", std::to_string(num_threads));
+  out << "\n";
+  row("Initial cost f", Format("%.10e", initial_cost));
+  row("Final cost f", Format("%.10e", final_cost));
+  if (method != Method::kVertexBased) {
+    row("Max cycle residual", Format("%.3e", max_constraint_residual));
+  }
+  row("Iterations", std::to_string(iterations));
+  out << "\nTime (in seconds):\n";
+  for (const auto& [stage, seconds] : stage_seconds) {
+    row("  " + stage, Format("%.6f", seconds));
+  }
+  row("Total", Format("%.6f", total_seconds));
+  out << "\nTermination:                      "
+      << TerminationTypeToString(termination_type);
+  if (!message.empty()) out << " (" << message << ")";
+  out << "\n";
+  return out.str();
+}
+
+bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
+           MapOfPoses* poses, SolverSummary* summary,
+           MapOfPoses* initial_poses) {
+  return SolveImpl(options, constraints, poses, summary, initial_poses, 3);
+}
+
+bool Solve(const SolverOptions& options,
+           const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
+           SolverSummary* summary, MapOfPoses2d* initial_poses) {
+  return SolveImpl(options, constraints, poses, summary, initial_poses, 2);
+}
+
+}  // namespace cbpgo

@@ -176,12 +176,16 @@ struct SolverSummary {
 // cannot be solved (invalid options, no constraints, a disconnected graph,
 // an information matrix that is not positive definite, ...); `poses` is then
 // unchanged. Otherwise returns true and fills `poses`, also when the solver
-// did not converge (see summary->termination_type).
+// did not converge (see summary->termination_type). If `initial_poses` is
+// not null it receives the poses the method started from (for CB from the
+// measurements: the measurements composed along the spanning tree) — what
+// the tools write to poses_original.txt.
 bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
-           MapOfPoses* poses, SolverSummary* summary);
+           MapOfPoses* poses, SolverSummary* summary,
+           MapOfPoses* initial_poses = nullptr);
 bool Solve(const SolverOptions& options,
            const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
-           SolverSummary* summary);
+           SolverSummary* summary, MapOfPoses2d* initial_poses = nullptr);
 
 }  // namespace cbpgo
 

@@ -23,3 +23,14 @@ foreach(source ${CBPGO_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE cbpgo::cbpgo GTest::gmock GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The installed CMake package works for another project.
+if(CBPGO_INSTALL)
+  add_test(NAME install_consumer
+           COMMAND ${CMAKE_COMMAND}
+                   -DBINARY_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+endif()

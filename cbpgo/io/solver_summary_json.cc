@@ -1,0 +1,50 @@
+#include "cbpgo/io/solver_summary_json.h"
+
+#include "cbpgo/io/json_writer.h"
+
+namespace cbpgo {
+
+std::string SolverSummaryToJson(const SolverSummary& summary) {
+  JsonWriter json;
+  json.BeginObject();
+  json.Key("method").String(MethodToString(summary.method));
+  json.Key("init").String(InitializationToString(summary.initialization));
+  json.Key("dimension").Int(summary.dimension);
+  json.Key("vertices").Int(summary.num_vertices);
+  json.Key("edges").Int(summary.num_edges);
+  json.Key("nu").Int(summary.nu);
+  json.Key("reduced_vertices").Int(summary.reduced_vertices);
+  json.Key("reduced_edges").Int(summary.reduced_edges);
+  json.Key("mcb_total_weight").Int(summary.cycle_basis_total_weight);
+  json.Key("iterations").Int(summary.iterations);
+  json.Key("initial_cost").Double(summary.initial_cost);
+  json.Key("final_cost").Double(summary.final_cost);
+  json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
+  json.Key("converged").Bool(summary.converged());
+  json.Key("termination")
+      .String(TerminationTypeToString(summary.termination_type));
+  json.Key("message").String(summary.message);
+  json.Key("threads").Int(summary.num_threads);
+  json.Key("seconds").BeginObject();
+  json.Key("total").Double(summary.total_seconds);
+  for (const auto& [stage, seconds] : summary.stage_seconds) {
+    json.Key(stage).Double(seconds);
+  }
+  json.EndObject();
+  json.Key("iterations_log").BeginArray();
+  for (const IterationSummary& iteration : summary.iterations_log) {
+    json.BeginObject();
+    json.Key("iteration").Int(iteration.iteration);
+    json.Key("cost").Double(iteration.cost);
+    json.Key("constraint_norm").Double(iteration.constraint_norm);
+    json.Key("step_norm").Double(iteration.step_norm);
+    json.Key("step_size").Double(iteration.step_size);
+    json.Key("seconds").Double(iteration.seconds);
+    json.EndObject();
+  }
+  json.EndArray();
+  json.EndObject();
+  return json.str();
+}
+
+}  // namespace cbpgo

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Set up cbpgo on a fresh Debian 12 machine and run it:
+#   bash cmake/bootstrap.sh demo   # install deps, build (Release), solve the built-in example
+#   bash cmake/bootstrap.sh test   # install deps, build (Release), run the whole test suite
+# Dependencies are Debian's packages only; nothing is downloaded at build time.
+set -euo pipefail
+
+mode="${1:-demo}"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${CBPGO_BUILD_DIR:-$root/build}"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+packages=(cmake ninja-build g++ libceres-dev libeigen3-dev libsuitesparse-dev
+          libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev)
+missing=()
+for package in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
+    || missing+=("$package")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "== installing: ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+echo "== configuring and building (Release) in $build"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build" -j "$jobs"
+
+case "$mode" in
+  demo)
+    cd "$build"
+    exec "$build/examples/pose_graph/cbpgo_pose_graph_2d"
+    ;;
+  test)
+    cd "$build"
+    exec ctest --output-on-failure -j "$jobs"
+    ;;
+  *)
+    echo "usage: bash cmake/bootstrap.sh demo|test" >&2
+    exit 1
+    ;;
+esac

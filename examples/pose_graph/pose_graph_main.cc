@@ -1,0 +1,211 @@
+// cbpgo_pose_graph_2d / cbpgo_pose_graph_3d — drop-in replacements for the
+// pose_graph_2d / pose_graph_3d examples of Ceres: same --input flag, same
+// output files (poses_original.txt, poses_optimized.txt in the working
+// directory, or --output_dir), same formats; cycle-based by default.
+//
+//   cbpgo_pose_graph_3d --input=sphere2500.g2o                 # CB-MCB
+//   cbpgo_pose_graph_3d --input=sphere2500.g2o --method=vb     # vertex-based
+//   cbpgo_pose_graph_2d                          # built-in simulated example
+//
+// Exit status: 0 converged; 1 bad input, options or I/O (nothing written);
+// 2 stopped at --max_num_iterations without converging (outputs written,
+// usable); 3 numerical failure (nothing written).
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "cbpgo/io/atomic_file.h"
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/io/pose_graph_writer.h"
+#include "cbpgo/io/solver_summary_json.h"
+#include "cbpgo/simulation.h"
+#include "cbpgo/solver.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+#ifndef CBPGO_TOOL_DIMENSION
+#error "CBPGO_TOOL_DIMENSION must be 2 or 3"
+#endif
+
+DEFINE_string(input, "",
+              "The pose graph (g2o or TORO). Without it, a built-in simulated "
+              "graph is solved.");
+DEFINE_string(method, "cb-mcb", "vb, cb-mcb or cb-fcb.");
+DEFINE_string(init, "default",
+              "default (measurements for cb-*, odometry for vb), "
+              "measurements, odometry, chordal, or input (the file's VERTEX "
+              "poses).");
+DEFINE_int32(max_num_iterations, 50, "Maximum number of iterations.");
+DEFINE_double(step_tolerance, 1e-3, "Converged when the step norm is below.");
+DEFINE_double(constraint_tolerance, 1e-3,
+              "cb-*: converged only when every cycle residual is below.");
+DEFINE_bool(globalization, true,
+            "cb-*: line search on a merit function (false: the paper's pure "
+            "SQP steps).");
+DEFINE_bool(levenberg_marquardt, true,
+            "vb: Levenberg-Marquardt (false: Gauss-Newton).");
+DEFINE_int32(threads, 0, "Threads (0 = all cores).");
+DEFINE_string(output_dir, ".",
+              "Where poses_original.txt and poses_optimized.txt go.");
+DEFINE_string(summary_json, "", "Write the solver summary as JSON here.");
+DEFINE_string(output_g2o, "", "Also write the optimized graph as g2o here.");
+DEFINE_bool(progress, true, "Print one line per iteration.");
+
+namespace cbpgo {
+namespace {
+
+constexpr int kExitConverged = 0;
+constexpr int kExitBadInput = 1;
+constexpr int kExitNotConverged = 2;
+constexpr int kExitFailure = 3;
+
+#if CBPGO_TOOL_DIMENSION == 3
+using Graph = PoseGraph3d;
+using Poses = MapOfPoses;
+bool ReadGraph(const std::string& file, Graph* graph, std::string* error) {
+  return ReadPoseGraph3d(file, graph, error);
+}
+#else
+using Graph = PoseGraph2d;
+using Poses = MapOfPoses2d;
+bool ReadGraph(const std::string& file, Graph* graph, std::string* error) {
+  return ReadPoseGraph2d(file, graph, error);
+}
+#endif
+
+int Fail(const std::string& message) {
+  std::cerr << "ERROR: " << message << std::endl;
+  return kExitBadInput;
+}
+
+// The built-in example: what runs with no arguments.
+bool MakeBuiltInExample(Graph* graph, std::string* error) {
+  SimulationOptions simulation;
+  simulation.dimension = CBPGO_TOOL_DIMENSION;
+  simulation.num_poses = 2000;
+  simulation.cycle_ratio = 0.05;
+  simulation.translation_noise = 0.05;
+  simulation.rotation_noise = 0.01;
+  simulation.seed = 1;
+#if CBPGO_TOOL_DIMENSION == 3
+  SimulatedGraph3d simulated;
+#else
+  SimulatedGraph2d simulated;
+#endif
+  if (!Simulate(simulation, &simulated, error)) return false;
+  graph->constraints = simulated.constraints;
+  std::cout << "No --input given: solving the built-in example, a simulated "
+            << CBPGO_TOOL_DIMENSION << "D pose graph with "
+            << simulation.num_poses << " poses and "
+            << graph->constraints.size() << " edges (cycle ratio "
+            << simulation.cycle_ratio << ", seed " << simulation.seed
+            << "). Pass --input=FILE.g2o to solve your own.\n";
+  return true;
+}
+
+int Run() {
+  SolverOptions options;
+  if (!StringToMethod(FLAGS_method, &options.method)) {
+    return Fail("unknown --method '" + FLAGS_method +
+                "' (expected vb, cb-mcb or cb-fcb)");
+  }
+  if (!StringToInitialization(FLAGS_init, &options.initialization)) {
+    return Fail("unknown --init '" + FLAGS_init +
+                "' (expected default, measurements, odometry, chordal or "
+                "input)");
+  }
+  options.max_num_iterations = FLAGS_max_num_iterations;
+  options.step_tolerance = FLAGS_step_tolerance;
+  options.constraint_tolerance = FLAGS_constraint_tolerance;
+  options.globalization = FLAGS_globalization;
+  options.levenberg_marquardt = FLAGS_levenberg_marquardt;
+  options.num_threads = FLAGS_threads;
+  std::string error;
+  if (!options.IsValid(&error)) return Fail(error);
+  if (FLAGS_progress) {
+    options.iteration_callback = [](const IterationSummary& iteration) {
+      if (iteration.iteration == 0) {
+        std::printf("%4s %16s %12s %12s %8s %10s\n", "iter", "cost",
+                    "|step|", "cycle_res", "step", "total_time");
+      }
+      std::printf("%4d % 16.9e % 12.4e % 12.4e %8.4f %10.4f\n",
+                  iteration.iteration, iteration.cost, iteration.step_norm,
+                  iteration.constraint_norm, iteration.step_size,
+                  iteration.seconds);
+      std::fflush(stdout);
+    };
+  }
+
+  Graph graph;
+  if (FLAGS_input.empty()) {
+    if (!MakeBuiltInExample(&graph, &error)) return Fail(error);
+  } else if (!ReadGraph(FLAGS_input, &graph, &error)) {
+    return Fail(error);
+  }
+  if (options.initialization == Initialization::kInput &&
+      !graph.has_vertices && !FLAGS_input.empty()) {
+    return Fail(FLAGS_input +
+                ": --init=input needs VERTEX lines, and the file has none");
+  }
+  for (const int id : graph.fixed_ids) {
+    LOG(WARNING) << "FIX " << id
+                 << " ignored: cbpgo holds the vertex with the smallest id "
+                    "fixed, as the Ceres examples do";
+  }
+
+  Poses poses = graph.poses;
+  Poses initial;
+  SolverSummary summary;
+  const bool solved =
+      Solve(options, graph.constraints, &poses, &summary, &initial);
+  std::cout << summary.FullReport() << std::endl;
+  const std::string source = FLAGS_input.empty() ? "built-in example"
+                                                 : FLAGS_input;
+  if (!solved) return Fail(source + ": " + summary.message);
+  if (!FLAGS_summary_json.empty() &&
+      !WriteFileAtomically(FLAGS_summary_json, SolverSummaryToJson(summary),
+                           &error)) {
+    return Fail(error);
+  }
+  if (!summary.IsSolutionUsable()) {
+    std::cerr << "ERROR: " << source << ": the solver failed ("
+              << summary.message << "); no poses written" << std::endl;
+    return kExitFailure;
+  }
+  const std::string directory = FLAGS_output_dir.empty() ? "." : FLAGS_output_dir;
+  if (!WritePoses(directory + "/poses_original.txt", initial, &error) ||
+      !WritePoses(directory + "/poses_optimized.txt", poses, &error)) {
+    return Fail(error);
+  }
+  if (!FLAGS_output_g2o.empty() &&
+      !WriteG2o(FLAGS_output_g2o, poses, graph.constraints, &error)) {
+    return Fail(error);
+  }
+  if (!summary.converged()) {
+    std::cerr << "WARNING: " << source << ": did not converge within "
+              << options.max_num_iterations << " iterations" << std::endl;
+    return kExitNotConverged;
+  }
+  return kExitConverged;
+}
+
+}  // namespace
+}  // namespace cbpgo
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  gflags::SetUsageMessage(
+      "Pose graph optimization in the cycle space (cbpgo). Drop-in for Ceres' "
+      "pose_graph_" +
+      std::to_string(CBPGO_TOOL_DIMENSION) + "d example.\n  " +
+      std::string(argv[0]) + " --input=FILE.g2o [--method=cb-mcb|cb-fcb|vb]");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  if (argc > 1) {
+    std::cerr << "ERROR: unexpected argument '" << argv[1]
+              << "' (flags are --name=value; see --help)" << std::endl;
+    return 1;
+  }
+  return cbpgo::Run();
+}

@@ -1,0 +1,173 @@
+// End-to-end tests of cbpgo_pose_graph_2d / _3d: the drop-in contract with
+// Ceres' examples (flag, output files, formats) and the bad-input contract
+// (one clear line naming the file and line, non-zero exit, nothing written).
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "gtest/gtest.h"
+
+namespace cbpgo {
+namespace {
+
+const std::string kTool2d =
+    CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_2d";
+const std::string kTool3d =
+    CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_3d";
+
+struct Run {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Run RunCommand(const std::string& command) {
+  Run run;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  size_t read = 0;
+  while ((read = fread(buffer, 1, sizeof(buffer), pipe)) > 0) {
+    run.output.append(buffer, read);
+  }
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+class PoseGraphToolTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/cbpgo_tool_test_XXXXXX";
+    ASSERT_NE(mkdtemp(pattern), nullptr);
+    directory_ = pattern;
+  }
+  void TearDown() override {
+    RunCommand("rm -rf '" + directory_ + "'");
+  }
+
+  std::string Write(const std::string& name, const std::string& contents) {
+    const std::string path = directory_ + "/" + name;
+    std::ofstream(path) << contents;
+    return path;
+  }
+
+  bool Exists(const std::string& name) const {
+    struct stat info;
+    return stat((directory_ + "/" + name).c_str(), &info) == 0;
+  }
+
+  std::string Read(const std::string& name) const {
+    std::ifstream in(directory_ + "/" + name);
+    std::stringstream contents;
+    contents << in.rdbuf();
+    return contents.str();
+  }
+
+  Run Tool(const std::string& tool, const std::string& arguments) {
+    return RunCommand(tool + " --progress=false --output_dir='" + directory_ +
+                      "' " + arguments);
+  }
+
+  std::string directory_;
+};
+
+// A square with one diagonal: 4 poses, 5 edges, nu = 2.
+const char kSquare2d[] =
+    "VERTEX_SE2 0 0 0 0\n"
+    "VERTEX_SE2 1 1 0 1.5707963\n"
+    "VERTEX_SE2 2 1 1 3.1415926\n"
+    "VERTEX_SE2 3 0 1 -1.5707963\n"
+    "EDGE_SE2 0 1 1.01 0 1.57 100 0 0 100 0 1000\n"
+    "EDGE_SE2 1 2 1 0.02 1.58 100 0 0 100 0 1000\n"
+    "EDGE_SE2 2 3 0.99 0 1.56 100 0 0 100 0 1000\n"
+    "EDGE_SE2 3 0 1 0 1.57 100 0 0 100 0 1000\n"
+    "EDGE_SE2 0 2 1.41 1.42 3.14 100 0 0 100 0 1000\n";
+
+TEST_F(PoseGraphToolTest, SolvesAndWritesTheCeresExampleOutputs) {
+  const std::string input = Write("square.g2o", kSquare2d);
+  for (const std::string method : {"cb-mcb", "cb-fcb", "vb"}) {
+    const Run run = Tool(kTool2d, "--input='" + input + "' --method=" + method +
+                                      " --summary_json='" + directory_ +
+                                      "/summary.json'");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_NE(run.output.find("CONVERGENCE"), std::string::npos);
+    // Ceres' 2D format: "id x y yaw_radians", one pose per line.
+    std::istringstream optimized(Read("poses_optimized.txt"));
+    int lines = 0, id = 0;
+    double x, y, yaw;
+    while (optimized >> id >> x >> y >> yaw) ++lines;
+    EXPECT_EQ(lines, 4);
+    EXPECT_TRUE(Exists("poses_original.txt"));
+    const std::string json = Read("summary.json");
+    for (const std::string key :
+         {"\"method\":\"" + method + "\"", std::string("\"nu\":2"),
+          std::string("\"vertices\":4"), std::string("\"edges\":5"),
+          std::string("\"converged\":true"), std::string("\"iterations_log\""),
+          std::string("\"final_cost\""), std::string("\"seconds\"")}) {
+      EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+    }
+  }
+}
+
+TEST_F(PoseGraphToolTest, BadInputNamesFileAndLineAndWritesNothing) {
+  const std::string input =
+      Write("bad.g2o",
+            "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0\n");
+  const Run run = Tool(kTool2d, "--input='" + input + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("bad.g2o:3:"), std::string::npos) << run.output;
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+TEST_F(PoseGraphToolTest, RejectsMissingFileWrongDimensionAndUnknownFlags) {
+  Run run = Tool(kTool3d, "--input=/nonexistent/graph.g2o");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("/nonexistent/graph.g2o"), std::string::npos);
+
+  const std::string input = Write("square.g2o", kSquare2d);
+  run = Tool(kTool3d, "--input='" + input + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("square.g2o"), std::string::npos) << run.output;
+
+  run = Tool(kTool2d, "--input='" + input + "' --method=gauss");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("--method"), std::string::npos);
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
+  const std::string input = Write(
+      "two.g2o",
+      "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
+      "EDGE_SE2 5 6 1 0 0 1 0 0 1 0 1\n");
+  const Run run = Tool(kTool2d, "--input='" + input + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("disconnected"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("3, 2"), std::string::npos) << run.output;
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+TEST_F(PoseGraphToolTest, NonConvergenceHasItsOwnExitStatus) {
+  const std::string input = Write("square.g2o", kSquare2d);
+  const Run run = Tool(kTool2d, "--input='" + input +
+                                    "' --method=vb --max_num_iterations=0");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_TRUE(Exists("poses_optimized.txt"));
+}
+
+TEST_F(PoseGraphToolTest, RunsTheBuiltInExampleWithoutArguments) {
+  const Run run = RunCommand("cd '" + directory_ + "' && " + kTool3d +
+                             " --progress=false");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("built-in example"), std::string::npos);
+  EXPECT_TRUE(Exists("poses_optimized.txt"));
+}
+
+}  // namespace
+}  // namespace cbpgo
