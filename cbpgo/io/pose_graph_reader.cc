@@ -1,1 +1,477 @@
-// Placeholder: filled in by its owner; see the brief.
+#include "cbpgo/io/pose_graph_reader.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <utility>
+
+#include "Eigen/Cholesky"
+#include "glog/logging.h"
+
+namespace cbpgo {
+namespace {
+
+enum class Kind { kVertex2d, kEdge2d, kVertex3d, kEdge3d, kFix };
+
+struct TagInfo {
+  const char* name;
+  Kind kind;
+  bool toro;
+  int num_fields;  // after the tag; -1: one or more (FIX)
+};
+
+// Field counts: 2D edge = 2 ids + 3 pose + 6 information; 3D g2o edge = 2 ids
+// + 7 pose + 21; TORO 3D edge = 2 ids + 6 pose + 21.
+constexpr TagInfo kTags[] = {
+    {"VERTEX_SE2", Kind::kVertex2d, false, 4},
+    {"EDGE_SE2", Kind::kEdge2d, false, 11},
+    {"VERTEX_SE3:QUAT", Kind::kVertex3d, false, 8},
+    {"EDGE_SE3:QUAT", Kind::kEdge3d, false, 30},
+    {"VERTEX2", Kind::kVertex2d, true, 4},
+    {"EDGE2", Kind::kEdge2d, true, 11},
+    {"VERTEX3", Kind::kVertex3d, true, 7},
+    {"EDGE3", Kind::kEdge3d, true, 29},
+    {"FIX", Kind::kFix, false, -1},
+};
+
+const TagInfo* FindTag(std::string_view name) {
+  for (const TagInfo& tag : kTags) {
+    if (name == tag.name) return &tag;
+  }
+  return nullptr;
+}
+
+bool IsBlank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+// Splits a line at blanks; a token starting with '#' ends the record.
+void Tokenize(std::string_view line, std::vector<std::string_view>* tokens) {
+  tokens->clear();
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsBlank(line[i])) ++i;
+    if (i == line.size() || line[i] == '#') break;
+    const size_t begin = i;
+    while (i < line.size() && !IsBlank(line[i])) ++i;
+    tokens->push_back(line.substr(begin, i - begin));
+  }
+}
+
+// Parses one file's records. Every failure goes through Fail() so that the
+// message always names the file and line.
+class Parser {
+ public:
+  explicit Parser(const std::string& filename) : filename_(filename) {}
+
+  bool Parse(const std::string& contents, PoseGraphFile* file);
+  const std::string& error() const { return error_; }
+
+ private:
+  bool Fail(const std::string& reason) {
+    error_ = filename_ + ":" + std::to_string(line_) + ": " + reason;
+    return false;
+  }
+  bool FailFile(const std::string& reason) {
+    error_ = filename_ + ": " + reason;
+    return false;
+  }
+
+  bool ParseId(std::string_view token, int* id);
+  bool ParseDouble(std::string_view token, double* value);
+  // Parses tokens_[first, first + n) as doubles.
+  bool ParseDoubles(int first, int n, double* values);
+  bool SetDimension(int dimension, const TagInfo& tag);
+  bool ParseRecord(const TagInfo& tag, PoseGraphFile* file);
+  bool AddVertex(int id);
+  bool ParseEdgeIds(int* id_begin, int* id_end);
+  bool ParseInformation(int first, bool toro_2d, int size, double* upper,
+                        Eigen::MatrixXd* information);
+  bool ParseQuaternion(int first, Eigen::Quaterniond* q);
+
+  const std::string filename_;
+  std::string error_;
+  int line_ = 0;
+  std::vector<std::string_view> tokens_;
+  int dimension_ = 0;
+  int dimension_line_ = 0;
+  std::map<int, int> vertex_lines_;  // id -> line of its VERTEX record
+  std::vector<std::pair<int, int>> fixed_;  // (id, line)
+};
+
+bool Parser::ParseId(std::string_view token, int* id) {
+  const std::string text(token);
+  errno = 0;
+  char* end = nullptr;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0') {
+    return Fail("'" + text + "' is not an integer vertex id");
+  }
+  if (errno == ERANGE || value < 0 || value > std::numeric_limits<int>::max()) {
+    return Fail("vertex id " + text + " is out of range [0, 2^31)");
+  }
+  *id = static_cast<int>(value);
+  return true;
+}
+
+bool Parser::ParseDouble(std::string_view token, double* value) {
+  const std::string text(token);
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0') {
+    return Fail("'" + text + "' is not a number");
+  }
+  if (!std::isfinite(*value)) {
+    return Fail("'" + text + "' is not finite");
+  }
+  return true;
+}
+
+bool Parser::ParseDoubles(int first, int n, double* values) {
+  for (int i = 0; i < n; ++i) {
+    if (!ParseDouble(tokens_[first + i], &values[i])) return false;
+  }
+  return true;
+}
+
+bool Parser::SetDimension(int dimension, const TagInfo& tag) {
+  if (dimension_ == 0) {
+    dimension_ = dimension;
+    dimension_line_ = line_;
+    return true;
+  }
+  if (dimension_ != dimension) {
+    return Fail(std::to_string(dimension) + "D record " + tag.name + " in a " +
+                std::to_string(dimension_) + "D file (" +
+                std::to_string(dimension_) + "D since line " +
+                std::to_string(dimension_line_) + ")");
+  }
+  return true;
+}
+
+bool Parser::AddVertex(int id) {
+  const auto inserted = vertex_lines_.emplace(id, line_);
+  if (!inserted.second) {
+    return Fail("duplicate vertex id " + std::to_string(id) +
+                " (first defined at line " +
+                std::to_string(inserted.first->second) + ")");
+  }
+  return true;
+}
+
+bool Parser::ParseEdgeIds(int* id_begin, int* id_end) {
+  if (!ParseId(tokens_[1], id_begin) || !ParseId(tokens_[2], id_end)) {
+    return false;
+  }
+  if (*id_begin == *id_end) {
+    return Fail("self-loop edge " + std::to_string(*id_begin) + " -> " +
+                std::to_string(*id_end) + " (an edge needs two poses)");
+  }
+  return true;
+}
+
+// Reads an information matrix of `size` from its upper triangle (row-major) at
+// tokens_[first...], or, for TORO 2D, from (xx, xy, yy, tt, xt, yt).
+bool Parser::ParseInformation(int first, bool toro_2d, int size, double* upper,
+                              Eigen::MatrixXd* information) {
+  const int n = size * (size + 1) / 2;
+  if (!ParseDoubles(first, n, upper)) return false;
+  information->resize(size, size);
+  if (toro_2d) {
+    const double xx = upper[0], xy = upper[1], yy = upper[2], tt = upper[3],
+                 xt = upper[4], yt = upper[5];
+    *information << xx, xy, xt,  //
+        xy, yy, yt,              //
+        xt, yt, tt;
+  } else {
+    int k = 0;
+    for (int r = 0; r < size; ++r) {
+      for (int c = r; c < size; ++c, ++k) {
+        (*information)(r, c) = upper[k];
+        (*information)(c, r) = upper[k];
+      }
+    }
+  }
+  // Symmetric by construction; a failed Cholesky factorization means it is
+  // not positive definite, so r^T Omega r would not be a squared norm.
+  Eigen::LLT<Eigen::MatrixXd> llt(*information);
+  if (llt.info() != Eigen::Success) {
+    return Fail("information matrix is not positive definite");
+  }
+  return true;
+}
+
+bool Parser::ParseQuaternion(int first, Eigen::Quaterniond* q) {
+  double v[4];  // x y z w
+  if (!ParseDoubles(first, 4, v)) return false;
+  *q = Eigen::Quaterniond(v[3], v[0], v[1], v[2]);
+  const double norm = q->norm();
+  if (!(norm >= 1e-6)) {
+    return Fail("quaternion cannot be normalized (norm " +
+                std::to_string(norm) + ")");
+  }
+  q->normalize();
+  return true;
+}
+
+bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
+  const int num_fields = static_cast<int>(tokens_.size()) - 1;
+  if (tag.num_fields < 0) {
+    if (num_fields < 1) return Fail("FIX needs at least one vertex id");
+  } else if (num_fields != tag.num_fields) {
+    return Fail(std::string(tag.name) + " needs " +
+                std::to_string(tag.num_fields) + " fields after the tag, found " +
+                std::to_string(num_fields));
+  }
+  double values[32];
+  Eigen::MatrixXd information;
+  switch (tag.kind) {
+    case Kind::kFix: {
+      for (int i = 1; i <= num_fields; ++i) {
+        int id;
+        if (!ParseId(tokens_[i], &id)) return false;
+        fixed_.emplace_back(id, line_);
+      }
+      return true;
+    }
+    case Kind::kVertex2d: {
+      int id;
+      if (!SetDimension(2, tag) || !ParseId(tokens_[1], &id) ||
+          !ParseDoubles(2, 3, values) || !AddVertex(id)) {
+        return false;
+      }
+      Pose2d& pose = file->graph2d.poses[id];
+      pose.x = values[0];
+      pose.y = values[1];
+      pose.yaw_radians = values[2];
+      return true;
+    }
+    case Kind::kEdge2d: {
+      Constraint2d constraint;
+      if (!SetDimension(2, tag) ||
+          !ParseEdgeIds(&constraint.id_begin, &constraint.id_end) ||
+          !ParseDoubles(3, 3, values) ||
+          !ParseInformation(6, tag.toro, 3, values + 3, &information)) {
+        return false;
+      }
+      constraint.x = values[0];
+      constraint.y = values[1];
+      constraint.yaw_radians = values[2];
+      constraint.information = information;
+      file->graph2d.constraints.push_back(constraint);
+      file->graph2d.constraint_lines.push_back(line_);
+      return true;
+    }
+    case Kind::kVertex3d: {
+      int id;
+      Pose3d pose;
+      if (!SetDimension(3, tag) || !ParseId(tokens_[1], &id) ||
+          !ParseDoubles(2, 3, values)) {
+        return false;
+      }
+      pose.p = Eigen::Vector3d(values[0], values[1], values[2]);
+      if (tag.toro) {
+        if (!ParseDoubles(5, 3, values)) return false;
+        pose.q = QuaternionFromRollPitchYaw(values[0], values[1], values[2]);
+      } else if (!ParseQuaternion(5, &pose.q)) {
+        return false;
+      }
+      if (!AddVertex(id)) return false;
+      file->graph3d.poses[id] = pose;
+      return true;
+    }
+    case Kind::kEdge3d: {
+      Constraint3d constraint;
+      if (!SetDimension(3, tag) ||
+          !ParseEdgeIds(&constraint.id_begin, &constraint.id_end) ||
+          !ParseDoubles(3, 3, values)) {
+        return false;
+      }
+      constraint.t_be.p = Eigen::Vector3d(values[0], values[1], values[2]);
+      int information_first;
+      if (tag.toro) {
+        if (!ParseDoubles(6, 3, values)) return false;
+        constraint.t_be.q =
+            QuaternionFromRollPitchYaw(values[0], values[1], values[2]);
+        information_first = 9;
+      } else {
+        if (!ParseQuaternion(6, &constraint.t_be.q)) return false;
+        information_first = 10;
+      }
+      if (!ParseInformation(information_first, false, 6, values,
+                            &information)) {
+        return false;
+      }
+      constraint.information = information;
+      file->graph3d.constraints.push_back(constraint);
+      file->graph3d.constraint_lines.push_back(line_);
+      return true;
+    }
+  }
+  return Fail("internal error: unhandled tag");
+}
+
+bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
+  int num_unknown = 0;
+  std::string first_unknown;
+  int first_unknown_line = 0;
+  size_t begin = 0;
+  while (begin < contents.size()) {
+    size_t end = contents.find('\n', begin);
+    if (end == std::string::npos) end = contents.size();
+    ++line_;
+    Tokenize(std::string_view(contents).substr(begin, end - begin), &tokens_);
+    begin = end + 1;
+    if (tokens_.empty()) continue;
+    const TagInfo* tag = FindTag(tokens_[0]);
+    if (tag == nullptr) {
+      if (num_unknown++ == 0) {
+        first_unknown = std::string(tokens_[0]);
+        first_unknown_line = line_;
+      }
+      continue;
+    }
+    if (!ParseRecord(*tag, file)) return false;
+  }
+  if (num_unknown > 0) {
+    LOG(WARNING) << filename_ << ": skipped " << num_unknown
+                 << " line(s) with an unknown tag; the first is '"
+                 << first_unknown << "' at line " << first_unknown_line;
+  }
+
+  file->dimension = dimension_;
+  const bool has_vertices = !vertex_lines_.empty();
+  file->graph2d.has_vertices = has_vertices && dimension_ == 2;
+  file->graph3d.has_vertices = has_vertices && dimension_ == 3;
+  std::vector<std::pair<int, int>> edges;  // (id_begin, id_end)
+  const std::vector<int>* lines = nullptr;
+  if (dimension_ == 2) {
+    for (const Constraint2d& c : file->graph2d.constraints) {
+      edges.emplace_back(c.id_begin, c.id_end);
+    }
+    lines = &file->graph2d.constraint_lines;
+  } else if (dimension_ == 3) {
+    for (const Constraint3d& c : file->graph3d.constraints) {
+      edges.emplace_back(c.id_begin, c.id_end);
+    }
+    lines = &file->graph3d.constraint_lines;
+  }
+  if (edges.empty()) return FailFile("no edges (a pose graph needs at least one)");
+
+  // Checked after the whole file: VERTEX lines may follow the edges.
+  std::set<int> endpoints;
+  for (size_t k = 0; k < edges.size(); ++k) {
+    for (const int id : {edges[k].first, edges[k].second}) {
+      endpoints.insert(id);
+      if (has_vertices && vertex_lines_.count(id) == 0) {
+        line_ = (*lines)[k];
+        return Fail("edge " + std::to_string(edges[k].first) + " -> " +
+                    std::to_string(edges[k].second) + ": vertex " +
+                    std::to_string(id) + " has no VERTEX line");
+      }
+    }
+  }
+  std::vector<int>& fixed_ids = dimension_ == 2 ? file->graph2d.fixed_ids
+                                                : file->graph3d.fixed_ids;
+  std::set<int> seen;
+  for (const auto& [id, line] : fixed_) {
+    if (vertex_lines_.count(id) == 0 && endpoints.count(id) == 0) {
+      line_ = line;
+      return Fail("FIX of unknown vertex " + std::to_string(id));
+    }
+    if (seen.insert(id).second) fixed_ids.push_back(id);
+  }
+  return true;
+}
+
+bool ReadContents(const std::string& filename, std::string* contents,
+                  std::string* error) {
+  struct stat info;
+  if (stat(filename.c_str(), &info) != 0) {
+    *error = filename + ": cannot open: " + std::strerror(errno);
+    return false;
+  }
+  if (S_ISDIR(info.st_mode)) {
+    *error = filename + ": cannot read: is a directory";
+    return false;
+  }
+  std::ifstream stream(filename, std::ios::binary);
+  if (!stream) {
+    *error = filename + ": cannot open: " + std::strerror(errno);
+    return false;
+  }
+  std::ostringstream buffer;
+  buffer << stream.rdbuf();
+  if (stream.bad()) {
+    *error = filename + ": read error";
+    return false;
+  }
+  *contents = buffer.str();
+  return true;
+}
+
+}  // namespace
+
+Eigen::Quaterniond QuaternionFromRollPitchYaw(double roll, double pitch,
+                                              double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .normalized();
+}
+
+bool ReadPoseGraphFile(const std::string& filename, PoseGraphFile* file,
+                       std::string* error) {
+  CHECK(file != nullptr);
+  CHECK(error != nullptr);
+  *file = PoseGraphFile();
+  std::string contents;
+  if (!ReadContents(filename, &contents, error)) return false;
+  PoseGraphFile parsed;
+  Parser parser(filename);
+  if (!parser.Parse(contents, &parsed)) {
+    *error = parser.error();
+    return false;
+  }
+  *file = std::move(parsed);
+  return true;
+}
+
+bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
+                     std::string* error) {
+  CHECK(graph != nullptr);
+  *graph = PoseGraph2d();
+  PoseGraphFile file;
+  if (!ReadPoseGraphFile(filename, &file, error)) return false;
+  if (file.dimension != 2) {
+    *error = filename + ": is a 3D pose graph; expected 2D";
+    return false;
+  }
+  *graph = std::move(file.graph2d);
+  return true;
+}
+
+bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
+                     std::string* error) {
+  CHECK(graph != nullptr);
+  *graph = PoseGraph3d();
+  PoseGraphFile file;
+  if (!ReadPoseGraphFile(filename, &file, error)) return false;
+  if (file.dimension != 3) {
+    *error = filename + ": is a 2D pose graph; expected 3D";
+    return false;
+  }
+  *graph = std::move(file.graph3d);
+  return true;
+}
+
+}  // namespace cbpgo

@@ -1,0 +1,422 @@
+#include "cbpgo/io/pose_graph_reader.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "test/test_data.h"
+
+namespace cbpgo {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Writes `contents` to a fresh file in the test's temporary directory.
+std::string WriteTemp(const std::string& name, const std::string& contents) {
+  const std::string path = ::testing::TempDir() + "/cbpgo_reader_" + name;
+  std::ofstream stream(path, std::ios::binary | std::ios::trunc);
+  stream << contents;
+  return path;
+}
+
+// Six valid 2D lines; a bad record appended to them is line 7.
+const char kSixGoodLines2d[] =
+    "# a comment\n"
+    "VERTEX_SE2 0 0 0 0\n"
+    "VERTEX_SE2 1 1 0 0\n"
+    "\n"
+    "VERTEX_SE2 2 2 0 0\n"
+    "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n";
+
+const char kSixGoodLines3d[] =
+    "# a comment\n"
+    "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\n"
+    "VERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+    "\n"
+    "VERTEX_SE3:QUAT 2 2 0 0 0 0 0 1\n"
+    "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 1 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 "
+    "1\n";
+
+const char kIdentity6[] = "1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1";
+
+// Reads a file expected to be rejected; returns the message.
+std::string ReadError(const std::string& name, const std::string& contents) {
+  const std::string path = WriteTemp(name, contents);
+  PoseGraphFile file;
+  std::string error;
+  EXPECT_FALSE(ReadPoseGraphFile(path, &file, &error)) << contents;
+  EXPECT_THAT(error, HasSubstr(path));
+  // Never a partial graph.
+  EXPECT_EQ(file.dimension, 0);
+  EXPECT_TRUE(file.graph2d.constraints.empty());
+  EXPECT_TRUE(file.graph2d.poses.empty());
+  EXPECT_TRUE(file.graph3d.constraints.empty());
+  EXPECT_TRUE(file.graph3d.poses.empty());
+  return error;
+}
+
+std::string BadLine7(const std::string& name, const std::string& line) {
+  return ReadError(name, kSixGoodLines2d + line + "\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n");
+}
+
+std::string BadLine7In3d(const std::string& name, const std::string& line) {
+  return ReadError(name, kSixGoodLines3d + line + "\n");
+}
+
+// ---------------------------------------------------------------------------
+// Good files.
+
+TEST(PoseGraphReader, ReadsG2o2dWithInformationUpperTriangle) {
+  const std::string path = WriteTemp(
+      "g2o2d.g2o",
+      "VERTEX_SE2 5 1.5 -2.25 0.125\n"
+      "VERTEX_SE2 3 0 0 3.0\n"
+      "EDGE_SE2 5 3 0.5 0.25 -0.75 10 1 2 20 3 30\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  EXPECT_TRUE(graph.has_vertices);
+  ASSERT_EQ(graph.poses.size(), 2u);
+  EXPECT_EQ(graph.poses.at(5).x, 1.5);
+  EXPECT_EQ(graph.poses.at(5).y, -2.25);
+  EXPECT_EQ(graph.poses.at(5).yaw_radians, 0.125);
+  EXPECT_EQ(graph.poses.at(3).yaw_radians, 3.0);
+  ASSERT_EQ(graph.constraints.size(), 1u);
+  const Constraint2d& c = graph.constraints[0];
+  EXPECT_EQ(c.id_begin, 5);
+  EXPECT_EQ(c.id_end, 3);
+  EXPECT_EQ(c.x, 0.5);
+  EXPECT_EQ(c.y, 0.25);
+  EXPECT_EQ(c.yaw_radians, -0.75);
+  Eigen::Matrix3d expected;
+  expected << 10, 1, 2, 1, 20, 3, 2, 3, 30;
+  EXPECT_EQ(c.information, expected);
+  EXPECT_EQ(graph.constraint_lines, std::vector<int>{3});
+}
+
+TEST(PoseGraphReader, ReadsToro2dInformationInToroOrder) {
+  // EDGE2 i j dx dy dth Ixx Ixy Iyy Itt Ixt Iyt
+  const std::string path = WriteTemp(
+      "toro2d.graph",
+      "VERTEX2 0 0 0 0\nVERTEX2 1 1 2 0.5\n"
+      "EDGE2 0 1 1 2 0.5 10 1 20 30 2 3\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.constraints.size(), 1u);
+  Eigen::Matrix3d expected;
+  expected << 10, 1, 2, 1, 20, 3, 2, 3, 30;
+  EXPECT_EQ(graph.constraints[0].information, expected);
+  EXPECT_EQ(graph.poses.at(1).y, 2.0);
+  EXPECT_EQ(graph.constraints[0].yaw_radians, 0.5);
+}
+
+TEST(PoseGraphReader, ReadsG2o3dNormalizesQuaternionAndFillsInformation) {
+  // Make it diagonally dominant so it is positive definite.
+  const std::string information =
+      "100 1 2 3 4 5 100 6 7 8 9 100 10 11 12 100 13 14 100 15 100";
+  const std::string path = WriteTemp(
+      "g2o3d.g2o",
+      "VERTEX_SE3:QUAT 7 1 2 3 0 0 0 2\n"
+      "VERTEX_SE3:QUAT 9 0 0 0 0 0 1 1\n"
+      "EDGE_SE3:QUAT 9 7 0.5 0.25 -1 0 0 2 0 " + information + "\n");
+  PoseGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.poses.size(), 2u);
+  EXPECT_EQ(graph.poses.at(7).p, Eigen::Vector3d(1, 2, 3));
+  EXPECT_DOUBLE_EQ(graph.poses.at(7).q.w(), 1.0);
+  EXPECT_DOUBLE_EQ(graph.poses.at(9).q.z(), std::sqrt(0.5));
+  EXPECT_DOUBLE_EQ(graph.poses.at(9).q.w(), std::sqrt(0.5));
+  ASSERT_EQ(graph.constraints.size(), 1u);
+  const Constraint3d& c = graph.constraints[0];
+  EXPECT_EQ(c.id_begin, 9);
+  EXPECT_EQ(c.id_end, 7);
+  EXPECT_EQ(c.t_be.p, Eigen::Vector3d(0.5, 0.25, -1));
+  EXPECT_DOUBLE_EQ(c.t_be.q.z(), 1.0);
+  Eigen::Matrix<double, 6, 6> expected;
+  expected << 100, 1, 2, 3, 4, 5,  //
+      1, 100, 6, 7, 8, 9,          //
+      2, 6, 100, 10, 11, 12,       //
+      3, 7, 10, 100, 13, 14,       //
+      4, 8, 11, 13, 100, 15,       //
+      5, 9, 12, 14, 15, 100;
+  EXPECT_EQ(c.information, expected);
+}
+
+TEST(PoseGraphReader, ReadsToro3dEulerZyx) {
+  const double roll = 0.1, pitch = -0.2, yaw = 0.3;
+  const std::string angles = "0.1 -0.2 0.3";
+  const std::string path = WriteTemp(
+      "toro3d.graph", "VERTEX3 0 1 2 3 " + angles + "\nVERTEX3 1 0 0 0 0 0 0\n" +
+                          "EDGE3 0 1 4 5 6 " + angles + " " + kIdentity6 + "\n");
+  PoseGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
+  // R = Rz(yaw) Ry(pitch) Rx(roll), built independently of the reader.
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch),
+               sp = std::sin(pitch), cy = std::cos(yaw), sy = std::sin(yaw);
+  Eigen::Matrix3d rx, ry, rz;
+  rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
+  ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+  rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
+  const Eigen::Matrix3d expected = rz * ry * rx;
+  EXPECT_LT((graph.poses.at(0).q.toRotationMatrix() - expected).norm(), 1e-14);
+  EXPECT_LT((graph.constraints[0].t_be.q.toRotationMatrix() - expected).norm(),
+            1e-14);
+  EXPECT_EQ(graph.constraints[0].t_be.p, Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(graph.constraints[0].information,
+            (Eigen::Matrix<double, 6, 6>::Identity()));
+}
+
+TEST(PoseGraphReader, AcceptsMessyButValidFiles) {
+  // CRLF, tabs, trailing blanks, comments, blank lines, an unknown tag, ids
+  // neither contiguous nor sorted, a reversed and a parallel edge, FIX, and
+  // g2o mixed with TORO.
+  const std::string path = WriteTemp(
+      "messy.g2o",
+      "# header\r\n"
+      "\r\n"
+      "VERTEX_SE2 10 0 0 0  \r\n"
+      "VERTEX2\t4\t1\t0\t0\t\r\n"
+      "   VERTEX_SE2 7 2 0 0 # trailing comment\r\n"
+      "LANDMARK 1 2 3\r\n"
+      "EDGE_SE2 10 4 1 0 0 1 0 0 1 0 1\r\n"
+      "EDGE2 7 4 -1 0 0 1 0 1 1 0 0\r\n"
+      "EDGE_SE2 7 4 -1 0 0 2 0 0 2 0 2\r\n"
+      "FIX 10\r\n"
+      "   \t  \r\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  EXPECT_EQ(graph.poses.size(), 3u);
+  ASSERT_EQ(graph.constraints.size(), 3u);
+  EXPECT_EQ(graph.constraint_lines, (std::vector<int>{7, 8, 9}));
+  EXPECT_EQ(graph.constraints[1].id_begin, 7);
+  EXPECT_EQ(graph.constraints[1].id_end, 4);
+  EXPECT_EQ(graph.constraints[2].information(2, 2), 2.0);
+  EXPECT_EQ(graph.fixed_ids, std::vector<int>{10});
+  EXPECT_EQ(graph.poses.at(7).x, 2.0);
+}
+
+TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
+  const std::string path = WriteTemp(
+      "novertex.g2o",
+      "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 2 0 1 0 0 1 0 0 1 0 1");
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(path, &file, &error)) << error;
+  EXPECT_EQ(file.dimension, 2);
+  EXPECT_FALSE(file.graph2d.has_vertices);
+  EXPECT_TRUE(file.graph2d.poses.empty());
+  EXPECT_EQ(file.graph2d.constraints.size(), 2u);
+  EXPECT_EQ(file.graph2d.constraints[1].id_begin, 2);
+}
+
+TEST(PoseGraphReader, DimensionMismatchOfTypedReaders) {
+  const std::string path2d = WriteTemp("dim2.g2o", kSixGoodLines2d);
+  const std::string path3d = WriteTemp("dim3.g2o", kSixGoodLines3d);
+  PoseGraph2d graph2d;
+  PoseGraph3d graph3d;
+  std::string error;
+  EXPECT_FALSE(ReadPoseGraph2d(path3d, &graph2d, &error));
+  EXPECT_THAT(error, HasSubstr(path3d + ": is a 3D"));
+  EXPECT_FALSE(ReadPoseGraph3d(path2d, &graph3d, &error));
+  EXPECT_THAT(error, HasSubstr(path2d + ": is a 2D"));
+  EXPECT_TRUE(ReadPoseGraph2d(path2d, &graph2d, &error)) << error;
+  EXPECT_TRUE(ReadPoseGraph3d(path3d, &graph3d, &error)) << error;
+}
+
+// ---------------------------------------------------------------------------
+// Bad input: one test per kind; the message names file and line.
+
+TEST(PoseGraphReaderError, TooFewFields) {
+  EXPECT_THAT(BadLine7("few", "EDGE_SE2 1 2 1 0 0 1 0 0 1 0"),
+              HasSubstr(":7: EDGE_SE2 needs 11 fields after the tag, found 10"));
+}
+
+TEST(PoseGraphReaderError, TooManyFields) {
+  EXPECT_THAT(BadLine7("many", "VERTEX_SE2 3 0 0 0 0"),
+              HasSubstr(":7: VERTEX_SE2 needs 4 fields"));
+}
+
+TEST(PoseGraphReaderError, TooFewFields3d) {
+  EXPECT_THAT(BadLine7In3d("few3d", "VERTEX_SE3:QUAT 3 0 0 0 0 0 0"),
+              HasSubstr(":7: VERTEX_SE3:QUAT needs 8 fields"));
+}
+
+TEST(PoseGraphReaderError, NotANumber) {
+  EXPECT_THAT(BadLine7("nan_token", "EDGE_SE2 1 2 1.0abc 0 0 1 0 0 1 0 1"),
+              HasSubstr(":7: '1.0abc' is not a number"));
+}
+
+TEST(PoseGraphReaderError, IdNotAnInteger) {
+  EXPECT_THAT(BadLine7("id_float", "EDGE_SE2 1 2.0 1 0 0 1 0 0 1 0 1"),
+              HasSubstr(":7: '2.0' is not an integer vertex id"));
+}
+
+TEST(PoseGraphReaderError, NegativeId) {
+  EXPECT_THAT(BadLine7("id_negative", "VERTEX_SE2 -3 0 0 0"),
+              HasSubstr(":7: vertex id -3 is out of range"));
+}
+
+TEST(PoseGraphReaderError, NaN) {
+  EXPECT_THAT(BadLine7("nan", "EDGE_SE2 1 2 1 nan 0 1 0 0 1 0 1"),
+              HasSubstr(":7: 'nan' is not finite"));
+}
+
+TEST(PoseGraphReaderError, Inf) {
+  EXPECT_THAT(BadLine7("inf", "EDGE_SE2 1 2 1 0 0 1 0 0 1 0 -inf"),
+              HasSubstr(":7: '-inf' is not finite"));
+  EXPECT_THAT(BadLine7("overflow", "VERTEX_SE2 3 1e999 0 0"),
+              HasSubstr(":7: '1e999' is not finite"));
+}
+
+TEST(PoseGraphReaderError, QuaternionCannotBeNormalized) {
+  EXPECT_THAT(BadLine7In3d("quat", "VERTEX_SE3:QUAT 3 0 0 0 0 0 1e-7 0"),
+              HasSubstr(":7: quaternion cannot be normalized"));
+}
+
+TEST(PoseGraphReaderError, InformationNotPositiveDefinite) {
+  // Indefinite: [[1, 2], [2, 1]] block.
+  EXPECT_THAT(BadLine7("indefinite", "EDGE_SE2 1 2 1 0 0 1 2 0 1 0 1"),
+              HasSubstr(":7: information matrix is not positive definite"));
+  // Singular (zero rotation information).
+  EXPECT_THAT(BadLine7("singular", "EDGE_SE2 1 2 1 0 0 1 0 0 1 0 0"),
+              HasSubstr(":7: information matrix is not positive definite"));
+  std::string zero6 = "0";
+  for (int k = 1; k < 21; ++k) zero6 += " 0";
+  EXPECT_THAT(BadLine7In3d("singular3d",
+                           "EDGE_SE3:QUAT 1 2 0 0 0 0 0 0 1 " + zero6),
+              HasSubstr(":7: information matrix is not positive definite"));
+}
+
+TEST(PoseGraphReaderError, EdgeToUndefinedVertex) {
+  EXPECT_THAT(BadLine7("undefined", "EDGE_SE2 2 9 1 0 0 1 0 0 1 0 1"),
+              HasSubstr(":7: edge 2 -> 9: vertex 9 has no VERTEX line"));
+}
+
+TEST(PoseGraphReaderError, DuplicateVertexId) {
+  EXPECT_THAT(BadLine7("duplicate", "VERTEX_SE2 1 5 5 0"),
+              HasSubstr(":7: duplicate vertex id 1 (first defined at line 3)"));
+}
+
+TEST(PoseGraphReaderError, SelfLoop) {
+  EXPECT_THAT(BadLine7("selfloop", "EDGE_SE2 2 2 1 0 0 1 0 0 1 0 1"),
+              HasSubstr(":7: self-loop edge 2 -> 2"));
+}
+
+TEST(PoseGraphReaderError, NoEdges) {
+  const std::string error =
+      ReadError("noedges", "# only vertices\nVERTEX_SE2 0 0 0 0\n");
+  EXPECT_THAT(error, HasSubstr("noedges: no edges"));
+  EXPECT_THAT(ReadError("empty", ""), HasSubstr("empty: no edges"));
+}
+
+TEST(PoseGraphReaderError, Mixed2dAnd3d) {
+  EXPECT_THAT(BadLine7("mixed", "VERTEX_SE3:QUAT 3 0 0 0 0 0 0 1"),
+              HasSubstr(":7: 3D record VERTEX_SE3:QUAT in a 2D file (2D since "
+                        "line 2)"));
+}
+
+TEST(PoseGraphReaderError, FixOfUnknownVertex) {
+  EXPECT_THAT(BadLine7("fix", "FIX 0 42"),
+              HasSubstr(":7: FIX of unknown vertex 42"));
+}
+
+TEST(PoseGraphReaderError, MissingFile) {
+  const std::string path = ::testing::TempDir() + "/cbpgo_no_such_file.g2o";
+  PoseGraphFile file;
+  std::string error;
+  EXPECT_FALSE(ReadPoseGraphFile(path, &file, &error));
+  EXPECT_THAT(error, HasSubstr(path + ": cannot open"));
+  EXPECT_FALSE(ReadPoseGraphFile(::testing::TempDir(), &file, &error));
+  EXPECT_THAT(error, HasSubstr("is a directory"));
+}
+
+// ---------------------------------------------------------------------------
+// The datasets (REFERENCE.md).
+
+struct DatasetCounts {
+  const char* name;
+  int dimension;
+  int num_vertices;
+  int num_edges;
+  bool has_vertices;
+};
+
+class PoseGraphReaderDataset : public ::testing::TestWithParam<DatasetCounts> {};
+
+TEST_P(PoseGraphReaderDataset, CountsMatchReference) {
+  const DatasetCounts& expected = GetParam();
+  CBPGO_REQUIRE_DATASET(expected.name);
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(expected.name), &file,
+                                &error))
+      << error;
+  ASSERT_EQ(file.dimension, expected.dimension);
+  std::set<int> ids;
+  int num_edges, num_poses;
+  bool has_vertices;
+  if (file.dimension == 2) {
+    for (const auto& c : file.graph2d.constraints) {
+      ids.insert(c.id_begin);
+      ids.insert(c.id_end);
+    }
+    num_edges = file.graph2d.constraints.size();
+    num_poses = file.graph2d.poses.size();
+    has_vertices = file.graph2d.has_vertices;
+    EXPECT_EQ(static_cast<int>(file.graph2d.constraint_lines.size()), num_edges);
+  } else {
+    for (const auto& c : file.graph3d.constraints) {
+      ids.insert(c.id_begin);
+      ids.insert(c.id_end);
+      EXPECT_NEAR(c.t_be.q.norm(), 1.0, 1e-15);
+    }
+    num_edges = file.graph3d.constraints.size();
+    num_poses = file.graph3d.poses.size();
+    has_vertices = file.graph3d.has_vertices;
+  }
+  EXPECT_EQ(has_vertices, expected.has_vertices);
+  EXPECT_EQ(num_edges, expected.num_edges);
+  EXPECT_EQ(static_cast<int>(ids.size()), expected.num_vertices);
+  if (has_vertices) {
+    EXPECT_EQ(num_poses, expected.num_vertices);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, PoseGraphReaderDataset,
+    ::testing::Values(DatasetCounts{"MIT.g2o", 2, 808, 827, true},
+                      DatasetCounts{"intel.g2o", 2, 1728, 2512, true},
+                      DatasetCounts{"kitti_00.g2o", 2, 4541, 4677, false},
+                      DatasetCounts{"manhattan.g2o", 2, 3500, 5453, false},
+                      DatasetCounts{"city10000.g2o", 2, 10000, 20687, true},
+                      DatasetCounts{"tinyGrid3D.g2o", 3, 9, 11, true},
+                      DatasetCounts{"smallGrid3D.g2o", 3, 125, 297, true},
+                      DatasetCounts{"sphere2500.g2o", 3, 2500, 4949, true},
+                      DatasetCounts{"torus3D.g2o", 3, 5000, 9048, true}),
+    [](const ::testing::TestParamInfo<DatasetCounts>& info) {
+      std::string name = info.param.name;
+      name = name.substr(0, name.find('.'));
+      return name;
+    });
+
+TEST(PoseGraphReaderDataset, Kitti00ReversedLoopClosures) {
+  CBPGO_REQUIRE_DATASET("kitti_00.g2o");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath("kitti_00.g2o"), &graph,
+                              &error))
+      << error;
+  int reversed = 0;
+  for (const auto& c : graph.constraints) reversed += c.id_begin > c.id_end;
+  EXPECT_EQ(reversed, 137);
+}
+
+}  // namespace
+}  // namespace cbpgo
