@@ -1,1 +1,213 @@
-// Placeholder: filled in by its owner; see the brief.
+#include "cbpgo/spanning_tree.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numeric>
+
+#include "glog/logging.h"
+
+namespace cbpgo {
+namespace {
+
+// Disjoint sets over vertex indices, with path halving and union by size.
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n), size_(n, 1) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int Find(int v) {
+    while (parent_[v] != v) {
+      parent_[v] = parent_[parent_[v]];
+      v = parent_[v];
+    }
+    return v;
+  }
+  // Returns false if a and b were already in one set.
+  bool Union(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a == b) return false;
+    if (size_[a] < size_[b]) std::swap(a, b);
+    parent_[b] = a;
+    size_[a] += size_[b];
+    return true;
+  }
+  int Size(int v) { return size_[Find(v)]; }
+
+ private:
+  std::vector<int> parent_;
+  std::vector<int> size_;
+};
+
+bool IsOdometry(const std::pair<int, int>& edge) {
+  return std::llabs(static_cast<long long>(edge.second) - edge.first) == 1;
+}
+
+double WrapAngle(double angle) {
+  constexpr double kTwoPi = 2.0 * M_PI;
+  return angle - kTwoPi * std::floor((angle + M_PI) / kTwoPi);
+}
+
+template <typename Constraints>
+std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(constraints.size());
+  for (const auto& constraint : constraints) {
+    edges.emplace_back(constraint.id_begin, constraint.id_end);
+  }
+  return edges;
+}
+
+}  // namespace
+
+SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
+                               const std::vector<int>& extra_vertex_ids) {
+  SpanningTree tree;
+  std::vector<int>& ids = tree.vertex_ids;
+  ids = extra_vertex_ids;
+  for (const auto& [a, b] : edges) {
+    ids.push_back(a);
+    ids.push_back(b);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.empty()) return tree;
+  const int n = static_cast<int>(ids.size());
+  auto index_of = [&ids](int id) {
+    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
+                            ids.begin());
+  };
+
+  // Kruskal with odometry first: the odometry chain is the tree a SLAM front
+  // end would compose, and its fundamental cycles stay local.
+  struct Adjacent {
+    int constraint;
+    int neighbor;  // vertex index
+  };
+  std::vector<std::vector<Adjacent>> adjacency(n);
+  DisjointSets sets(n);
+  for (const bool odometry_pass : {true, false}) {
+    for (size_t k = 0; k < edges.size(); ++k) {
+      if (IsOdometry(edges[k]) != odometry_pass) continue;
+      const int a = index_of(edges[k].first);
+      const int b = index_of(edges[k].second);
+      if (!sets.Union(a, b)) continue;
+      adjacency[a].push_back({static_cast<int>(k), b});
+      adjacency[b].push_back({static_cast<int>(k), a});
+    }
+  }
+
+  for (int v = 0; v < n; ++v) {
+    if (sets.Find(v) == v) tree.component_sizes.push_back(sets.Size(v));
+  }
+  std::sort(tree.component_sizes.begin(), tree.component_sizes.end(),
+            std::greater<int>());
+
+  // BFS from the smallest id orders the edges parent-before-child, so that
+  // ComposeAlongTree is a single pass.
+  tree.root_id = ids[0];
+  std::vector<bool> visited(n, false);
+  std::vector<int> queue = {0};
+  visited[0] = true;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int v = queue[head];
+    for (const Adjacent& adjacent : adjacency[v]) {
+      if (visited[adjacent.neighbor]) continue;
+      visited[adjacent.neighbor] = true;
+      queue.push_back(adjacent.neighbor);
+      const int parent_id = ids[v];
+      tree.edges.push_back({adjacent.constraint, parent_id,
+                            ids[adjacent.neighbor],
+                            edges[adjacent.constraint].first == parent_id});
+    }
+  }
+  return tree;
+}
+
+SpanningTree BuildSpanningTree(const VectorOfConstraints& constraints) {
+  return BuildSpanningTree(EndpointsOf(constraints));
+}
+
+SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints) {
+  return BuildSpanningTree(EndpointsOf(constraints));
+}
+
+void ComposeAlongTree(const SpanningTree& tree,
+                      const std::vector<Pose3d>& relative_poses,
+                      const Pose3d& root_pose, MapOfPoses* poses) {
+  CHECK(poses != nullptr);
+  if (tree.root_id < 0) return;
+  (*poses)[tree.root_id] = root_pose;
+  for (const SpanningTree::TreeEdge& edge : tree.edges) {
+    CHECK_GE(edge.constraint, 0);
+    CHECK_LT(edge.constraint, static_cast<int>(relative_poses.size()));
+    const Pose3d& z = relative_poses[edge.constraint];
+    const Pose3d& parent = poses->at(edge.parent_id);
+    Pose3d child;
+    if (edge.forward) {
+      // T_p * Z = (R_p t_z + t_p, q_p q_z).
+      child.p = parent.p + parent.q * z.p;
+      child.q = (parent.q * z.q).normalized();
+    } else {
+      // T_p * Z^-1, Z^-1 = (-R_z^T t_z, q_z^*).
+      const Eigen::Quaterniond q_inverse = z.q.conjugate();
+      child.p = parent.p - parent.q * (q_inverse * z.p);
+      child.q = (parent.q * q_inverse).normalized();
+    }
+    (*poses)[edge.child_id] = child;
+  }
+}
+
+void ComposeAlongTree(const SpanningTree& tree,
+                      const std::vector<Pose2d>& relative_poses,
+                      const Pose2d& root_pose, MapOfPoses2d* poses) {
+  CHECK(poses != nullptr);
+  if (tree.root_id < 0) return;
+  (*poses)[tree.root_id] = root_pose;
+  for (const SpanningTree::TreeEdge& edge : tree.edges) {
+    CHECK_GE(edge.constraint, 0);
+    CHECK_LT(edge.constraint, static_cast<int>(relative_poses.size()));
+    const Pose2d& z = relative_poses[edge.constraint];
+    const Pose2d& parent = poses->at(edge.parent_id);
+    double dx = z.x, dy = z.y, dyaw = z.yaw_radians;
+    if (!edge.forward) {
+      // Z^-1 = (-R_z^T t_z, -yaw_z).
+      const double c = std::cos(z.yaw_radians), s = std::sin(z.yaw_radians);
+      dx = -(c * z.x + s * z.y);
+      dy = -(-s * z.x + c * z.y);
+      dyaw = -z.yaw_radians;
+    }
+    const double c = std::cos(parent.yaw_radians);
+    const double s = std::sin(parent.yaw_radians);
+    Pose2d child;
+    child.x = parent.x + c * dx - s * dy;
+    child.y = parent.y + s * dx + c * dy;
+    child.yaw_radians = WrapAngle(parent.yaw_radians + dyaw);
+    (*poses)[edge.child_id] = child;
+  }
+}
+
+std::vector<Pose3d> Measurements(const VectorOfConstraints& constraints) {
+  std::vector<Pose3d> measurements;
+  measurements.reserve(constraints.size());
+  for (const Constraint3d& constraint : constraints) {
+    measurements.push_back(constraint.t_be);
+  }
+  return measurements;
+}
+
+std::vector<Pose2d> Measurements(const VectorOfConstraints2d& constraints) {
+  std::vector<Pose2d> measurements;
+  measurements.reserve(constraints.size());
+  for (const Constraint2d& constraint : constraints) {
+    Pose2d z;
+    z.x = constraint.x;
+    z.y = constraint.y;
+    z.yaw_radians = constraint.yaw_radians;
+    measurements.push_back(z);
+  }
+  return measurements;
+}
+
+}  // namespace cbpgo
