@@ -1,1 +1,133 @@
-// Placeholder: filled in by its owner; see the brief.
+#include "cbpgo/io/pose_graph_writer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <initializer_list>
+
+#include "cbpgo/io/atomic_file.h"
+#include "glog/logging.h"
+
+namespace cbpgo {
+namespace {
+
+// Appends " %.17g" per value; returns false if one is not finite.
+bool AppendNumbers(std::initializer_list<double> values, std::string* out) {
+  char buffer[32];
+  for (const double value : values) {
+    if (!std::isfinite(value)) return false;
+    std::snprintf(buffer, sizeof(buffer), " %.17g", value);
+    out->append(buffer);
+  }
+  return true;
+}
+
+template <int N>
+bool AppendUpperTriangle(const Eigen::Matrix<double, N, N>& information,
+                         std::string* out) {
+  for (int r = 0; r < N; ++r) {
+    for (int c = r; c < N; ++c) {
+      if (!AppendNumbers({information(r, c)}, out)) return false;
+    }
+  }
+  return true;
+}
+
+bool AppendPose(int id, const Pose3d& pose, std::string* out) {
+  out->append(std::to_string(id));
+  return AppendNumbers({pose.p.x(), pose.p.y(), pose.p.z(), pose.q.x(),
+                        pose.q.y(), pose.q.z(), pose.q.w()},
+                       out);
+}
+
+bool AppendPose(int id, const Pose2d& pose, std::string* out) {
+  out->append(std::to_string(id));
+  return AppendNumbers({pose.x, pose.y, pose.yaw_radians}, out);
+}
+
+bool AppendConstraint(const Constraint3d& c, std::string* out) {
+  out->append(std::to_string(c.id_begin) + " " + std::to_string(c.id_end));
+  return AppendNumbers({c.t_be.p.x(), c.t_be.p.y(), c.t_be.p.z(),
+                        c.t_be.q.x(), c.t_be.q.y(), c.t_be.q.z(),
+                        c.t_be.q.w()},
+                       out) &&
+         AppendUpperTriangle<6>(c.information, out);
+}
+
+bool AppendConstraint(const Constraint2d& c, std::string* out) {
+  out->append(std::to_string(c.id_begin) + " " + std::to_string(c.id_end));
+  return AppendNumbers({c.x, c.y, c.yaw_radians}, out) &&
+         AppendUpperTriangle<3>(c.information, out);
+}
+
+template <typename Poses>
+bool FormatPoses(const std::string& filename, const Poses& poses,
+                 const char* tag, std::string* out, std::string* error) {
+  for (const auto& [id, pose] : poses) {
+    out->append(tag);
+    if (!AppendPose(id, pose, out)) {
+      *error = filename + ": refusing to write pose " + std::to_string(id) +
+               ": it has a non-finite value";
+      return false;
+    }
+    out->push_back('\n');
+  }
+  return true;
+}
+
+template <typename Constraints>
+bool FormatConstraints(const std::string& filename,
+                       const Constraints& constraints, const char* tag,
+                       std::string* out, std::string* error) {
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    out->append(tag);
+    if (!AppendConstraint(constraints[k], out)) {
+      *error = filename + ": refusing to write constraint " +
+               std::to_string(k) + " (" +
+               std::to_string(constraints[k].id_begin) + " -> " +
+               std::to_string(constraints[k].id_end) +
+               "): it has a non-finite value";
+      return false;
+    }
+    out->push_back('\n');
+  }
+  return true;
+}
+
+}  // namespace
+
+bool WritePoses(const std::string& filename, const MapOfPoses& poses,
+                std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  return FormatPoses(filename, poses, "", &out, error) &&
+         WriteFileAtomically(filename, out, error);
+}
+
+bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
+                std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  return FormatPoses(filename, poses, "", &out, error) &&
+         WriteFileAtomically(filename, out, error);
+}
+
+bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
+              const VectorOfConstraints& constraints, std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  return FormatPoses(filename, poses, "VERTEX_SE3:QUAT ", &out, error) &&
+         FormatConstraints(filename, constraints, "EDGE_SE3:QUAT ", &out,
+                           error) &&
+         WriteFileAtomically(filename, out, error);
+}
+
+bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
+              const VectorOfConstraints2d& constraints, std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  return FormatPoses(filename, poses, "VERTEX_SE2 ", &out, error) &&
+         FormatConstraints(filename, constraints, "EDGE_SE2 ", &out, error) &&
+         WriteFileAtomically(filename, out, error);
+}
+
+}  // namespace cbpgo

@@ -1,5 +1,7 @@
 #include "cbpgo/io/pose_graph_reader.h"
 
+#include <random>
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -7,6 +9,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "cbpgo/io/pose_graph_writer.h"
 #include "test/test_data.h"
 
 namespace cbpgo {
@@ -228,6 +231,96 @@ TEST(PoseGraphReader, DimensionMismatchOfTypedReaders) {
   EXPECT_THAT(error, HasSubstr(path2d + ": is a 2D"));
   EXPECT_TRUE(ReadPoseGraph2d(path2d, &graph2d, &error)) << error;
   EXPECT_TRUE(ReadPoseGraph3d(path3d, &graph3d, &error)) << error;
+}
+
+// ---------------------------------------------------------------------------
+// Round trips with the writer: every double comes back bit for bit.
+
+TEST(PoseGraphReader, RoundTrip2dThroughWriter) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uniform(-1e3, 1e3);
+  MapOfPoses2d poses;
+  VectorOfConstraints2d constraints;
+  for (int i = 0; i < 20; ++i) {
+    poses[3 * i + 1] = {uniform(rng), uniform(rng) * 1e-9, uniform(rng)};
+  }
+  for (int k = 0; k < 30; ++k) {
+    Constraint2d c;
+    c.id_begin = 3 * (k % 20) + 1;
+    c.id_end = 3 * ((k * 7 + 1) % 20) + 1;
+    if (c.id_begin == c.id_end) continue;
+    c.x = uniform(rng);
+    c.y = uniform(rng);
+    c.yaw_radians = uniform(rng) / 1e3;
+    const Eigen::Matrix3d a = Eigen::Matrix3d::Random();
+    const Eigen::Matrix3d spd = a * a.transpose() + Eigen::Matrix3d::Identity();
+    c.information = 0.5 * (spd + spd.transpose());  // exactly symmetric
+    constraints.push_back(c);
+  }
+  const std::string path = ::testing::TempDir() + "/cbpgo_roundtrip2d.g2o";
+  std::string error;
+  ASSERT_TRUE(WriteG2o(path, poses, constraints, &error)) << error;
+  PoseGraph2d graph;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.poses.size(), poses.size());
+  for (const auto& [id, pose] : poses) {
+    EXPECT_EQ(graph.poses.at(id).x, pose.x);
+    EXPECT_EQ(graph.poses.at(id).y, pose.y);
+    EXPECT_EQ(graph.poses.at(id).yaw_radians, pose.yaw_radians);
+  }
+  ASSERT_EQ(graph.constraints.size(), constraints.size());
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    EXPECT_EQ(graph.constraints[k].id_begin, constraints[k].id_begin);
+    EXPECT_EQ(graph.constraints[k].id_end, constraints[k].id_end);
+    EXPECT_EQ(graph.constraints[k].x, constraints[k].x);
+    EXPECT_EQ(graph.constraints[k].y, constraints[k].y);
+    EXPECT_EQ(graph.constraints[k].yaw_radians, constraints[k].yaw_radians);
+    EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
+    EXPECT_EQ(graph.constraint_lines[k], static_cast<int>(poses.size() + k + 1));
+  }
+}
+
+TEST(PoseGraphReader, RoundTrip3dThroughWriter) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  MapOfPoses poses;
+  VectorOfConstraints constraints;
+  for (int i = 0; i < 10; ++i) {
+    poses[i].p = 1e5 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
+    poses[i].q = Eigen::Quaterniond(uniform(rng), uniform(rng), uniform(rng),
+                                    uniform(rng))
+                     .normalized();
+  }
+  for (int k = 0; k < 15; ++k) {
+    Constraint3d c;
+    c.id_begin = (k + 1) % 10;
+    c.id_end = k % 10;
+    c.t_be = poses[k % 10];
+    const Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random();
+    const Eigen::Matrix<double, 6, 6> spd =
+        a * a.transpose() + Eigen::Matrix<double, 6, 6>::Identity();
+    c.information = 0.5 * (spd + spd.transpose());
+    constraints.push_back(c);
+  }
+  const std::string path = ::testing::TempDir() + "/cbpgo_roundtrip3d.g2o";
+  std::string error;
+  ASSERT_TRUE(WriteG2o(path, poses, constraints, &error)) << error;
+  PoseGraph3d graph;
+  ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.poses.size(), poses.size());
+  for (const auto& [id, pose] : poses) {
+    EXPECT_EQ(graph.poses.at(id).p, pose.p);
+    // Re-normalization may move the last bit.
+    EXPECT_LT((graph.poses.at(id).q.coeffs() - pose.q.coeffs()).norm(), 1e-15);
+  }
+  ASSERT_EQ(graph.constraints.size(), constraints.size());
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    EXPECT_EQ(graph.constraints[k].id_begin, constraints[k].id_begin);
+    EXPECT_EQ(graph.constraints[k].t_be.p, constraints[k].t_be.p);
+    EXPECT_LT((graph.constraints[k].t_be.q.coeffs() -
+               constraints[k].t_be.q.coeffs()).norm(), 1e-15);
+    EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
+  }
 }
 
 // ---------------------------------------------------------------------------

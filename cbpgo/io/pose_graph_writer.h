@@ -1,0 +1,37 @@
+// Writing poses and pose graphs. Every file goes through WriteFileAtomically
+// (atomic_file.h): readers see the old file or the complete new one.
+//
+// Numbers are written with 17 significant digits (%.17g), so that reading a
+// file back gives the same doubles. A non-finite value anywhere is refused:
+// nothing is written and false is returned with a message naming the file and
+// the offending pose or constraint.
+
+#ifndef CBPGO_IO_POSE_GRAPH_WRITER_H_
+#define CBPGO_IO_POSE_GRAPH_WRITER_H_
+
+#include <string>
+
+#include "cbpgo/types.h"
+
+namespace cbpgo {
+
+// The format of the Ceres pose-graph examples, one pose per line in id order:
+//   3D: id x y z q_x q_y q_z q_w
+//   2D: id x y yaw_radians
+bool WritePoses(const std::string& filename, const MapOfPoses& poses,
+                std::string* error);
+bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
+                std::string* error);
+
+// g2o: a VERTEX line per pose (id order), then an EDGE line per constraint
+// (input order) with the upper triangle of its information matrix, row-major
+// (pose_graph_reader.h reads it back; the matrix is taken as symmetric, its
+// lower triangle is not written). `poses` may be empty (edges only).
+bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
+              const VectorOfConstraints& constraints, std::string* error);
+bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
+              const VectorOfConstraints2d& constraints, std::string* error);
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_IO_POSE_GRAPH_WRITER_H_
