@@ -1,10 +1,10 @@
 #include "cbpgo/spanning_tree.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <numeric>
 
+#include "cbpgo/geometry/conversions.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -44,9 +44,13 @@ bool IsOdometry(const std::pair<int, int>& edge) {
   return std::llabs(static_cast<long long>(edge.second) - edge.first) == 1;
 }
 
-double WrapAngle(double angle) {
-  constexpr double kTwoPi = 2.0 * M_PI;
-  return angle - kTwoPi * std::floor((angle + M_PI) / kTwoPi);
+SE3<double> ToLieGroup(const Pose3d& pose) { return ToSE3(pose); }
+SE2<double> ToLieGroup(const Pose2d& pose) { return ToSE2(pose); }
+Pose3d FromLieGroup(const SE3<double>& transform) {
+  return ToPose3d(transform);
+}
+Pose2d FromLieGroup(const SE2<double>& transform) {
+  return ToPose2d(transform);
 }
 
 template <typename Constraints>
@@ -133,59 +137,37 @@ SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints) {
   return BuildSpanningTree(EndpointsOf(constraints));
 }
 
-void ComposeAlongTree(const SpanningTree& tree,
-                      const std::vector<Pose3d>& relative_poses,
-                      const Pose3d& root_pose, MapOfPoses* poses) {
+namespace {
+
+// One pass in BFS order: each parent is composed before its children.
+template <typename Pose, typename Poses>
+void Compose(const SpanningTree& tree, const std::vector<Pose>& relative_poses,
+             const Pose& root_pose, Poses* poses) {
   CHECK(poses != nullptr);
   if (tree.root_id < 0) return;
   (*poses)[tree.root_id] = root_pose;
   for (const SpanningTree::TreeEdge& edge : tree.edges) {
     CHECK_GE(edge.constraint, 0);
     CHECK_LT(edge.constraint, static_cast<int>(relative_poses.size()));
-    const Pose3d& z = relative_poses[edge.constraint];
-    const Pose3d& parent = poses->at(edge.parent_id);
-    Pose3d child;
-    if (edge.forward) {
-      // T_p * Z = (R_p t_z + t_p, q_p q_z).
-      child.p = parent.p + parent.q * z.p;
-      child.q = (parent.q * z.q).normalized();
-    } else {
-      // T_p * Z^-1, Z^-1 = (-R_z^T t_z, q_z^*).
-      const Eigen::Quaterniond q_inverse = z.q.conjugate();
-      child.p = parent.p - parent.q * (q_inverse * z.p);
-      child.q = (parent.q * q_inverse).normalized();
-    }
-    (*poses)[edge.child_id] = child;
+    const auto z = ToLieGroup(relative_poses[edge.constraint]);
+    const auto parent = ToLieGroup(poses->at(edge.parent_id));
+    (*poses)[edge.child_id] =
+        FromLieGroup(edge.forward ? parent * z : parent * z.Inverse());
   }
+}
+
+}  // namespace
+
+void ComposeAlongTree(const SpanningTree& tree,
+                      const std::vector<Pose3d>& relative_poses,
+                      const Pose3d& root_pose, MapOfPoses* poses) {
+  Compose(tree, relative_poses, root_pose, poses);
 }
 
 void ComposeAlongTree(const SpanningTree& tree,
                       const std::vector<Pose2d>& relative_poses,
                       const Pose2d& root_pose, MapOfPoses2d* poses) {
-  CHECK(poses != nullptr);
-  if (tree.root_id < 0) return;
-  (*poses)[tree.root_id] = root_pose;
-  for (const SpanningTree::TreeEdge& edge : tree.edges) {
-    CHECK_GE(edge.constraint, 0);
-    CHECK_LT(edge.constraint, static_cast<int>(relative_poses.size()));
-    const Pose2d& z = relative_poses[edge.constraint];
-    const Pose2d& parent = poses->at(edge.parent_id);
-    double dx = z.x, dy = z.y, dyaw = z.yaw_radians;
-    if (!edge.forward) {
-      // Z^-1 = (-R_z^T t_z, -yaw_z).
-      const double c = std::cos(z.yaw_radians), s = std::sin(z.yaw_radians);
-      dx = -(c * z.x + s * z.y);
-      dy = -(-s * z.x + c * z.y);
-      dyaw = -z.yaw_radians;
-    }
-    const double c = std::cos(parent.yaw_radians);
-    const double s = std::sin(parent.yaw_radians);
-    Pose2d child;
-    child.x = parent.x + c * dx - s * dy;
-    child.y = parent.y + s * dx + c * dy;
-    child.yaw_radians = WrapAngle(parent.yaw_radians + dyaw);
-    (*poses)[edge.child_id] = child;
-  }
+  Compose(tree, relative_poses, root_pose, poses);
 }
 
 std::vector<Pose3d> Measurements(const VectorOfConstraints& constraints) {

@@ -59,8 +59,8 @@ SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints);
 // where relative_poses[k] = Z_k is the relative pose of constraint k
 // (id_begin -> id_end). Writes (overwrites) the pose of every vertex of the
 // root's component into *poses; other entries are left as they are.
-// Quaternions are normalized after each product; 2D angles are wrapped to
-// [-pi, pi). CHECKs that relative_poses covers every tree edge.
+// The products are those of geometry/se2.h and se3.h: quaternions normalized
+// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that relative_poses covers every tree edge.
 void ComposeAlongTree(const SpanningTree& tree,
                       const std::vector<Pose3d>& relative_poses,
                       const Pose3d& root_pose, MapOfPoses* poses);

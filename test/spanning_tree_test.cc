@@ -320,8 +320,8 @@ TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth2d) {
     EXPECT_NEAR(AngleDifference(actual.yaw_radians, expected.yaw_radians), 0.0,
                 1e-10)
         << id;
-    EXPECT_GE(actual.yaw_radians, -M_PI);
-    EXPECT_LT(actual.yaw_radians, M_PI);
+    EXPECT_GT(actual.yaw_radians, -M_PI);
+    EXPECT_LE(actual.yaw_radians, M_PI);
   }
 }
 
