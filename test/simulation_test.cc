@@ -1,0 +1,328 @@
+#include "cbpgo/simulation.h"
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "cbpgo/geometry/conversions.h"
+#include "cbpgo/spanning_tree.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace cbpgo {
+namespace {
+
+using ::testing::HasSubstr;
+
+SimulationOptions Options(int dimension, int num_poses, double cycle_ratio,
+                          uint64_t seed = 1) {
+  SimulationOptions options;
+  options.dimension = dimension;
+  options.num_poses = num_poses;
+  options.cycle_ratio = cycle_ratio;
+  options.seed = seed;
+  return options;
+}
+
+// nu / |E| of a connected graph: (|E| - |V| + 1) / |E|.
+template <typename Graph>
+double CycleRatio(const Graph& graph) {
+  const double e = graph.constraints.size();
+  return (e - graph.ground_truth.size() + 1) / e;
+}
+
+// Topology invariants shared by 2D and 3D: ids 0..n-1, odometry i -> i+1 for
+// every i, loop closures between poses >= 2 apart at grid distance <= 1, no
+// pair twice, connected.
+template <typename Graph, typename PositionOf>
+void ExpectTopology(const Graph& graph, int n, PositionOf position) {
+  ASSERT_EQ(static_cast<int>(graph.ground_truth.size()), n);
+  EXPECT_EQ(graph.ground_truth.begin()->first, 0);
+  EXPECT_EQ(graph.ground_truth.rbegin()->first, n - 1);
+  std::set<std::pair<int, int>> pairs;
+  int num_odometry = 0, num_reversed = 0;
+  for (const auto& c : graph.constraints) {
+    const int a = std::min(c.id_begin, c.id_end);
+    const int b = std::max(c.id_begin, c.id_end);
+    ASSERT_NE(a, b);
+    EXPECT_TRUE(pairs.insert({a, b}).second) << "pair twice " << a << " " << b;
+    const double distance = (position(b) - position(a)).norm();
+    if (b == a + 1) {
+      ++num_odometry;
+      EXPECT_LT(c.id_begin, c.id_end) << "odometry runs forward";
+      EXPECT_NEAR(distance, 1.0, 1e-12);
+    } else {
+      num_reversed += c.id_begin > c.id_end;
+      EXPECT_LE(distance, 1.0 + 1e-12) << a << " " << b;
+    }
+  }
+  EXPECT_EQ(num_odometry, n - 1);
+  const int num_loops = static_cast<int>(graph.constraints.size()) - (n - 1);
+  if (num_loops > 20) {
+    EXPECT_GT(num_reversed, 0);
+    EXPECT_LT(num_reversed, num_loops);
+  }
+  EXPECT_TRUE(BuildSpanningTree(graph.constraints).IsConnected());
+}
+
+TEST(Simulation, ReachesTheCycleRatio2d) {
+  for (const int n : {50, 300, 2000}) {
+    for (const double ratio : {0.0, 0.01, 0.05, 0.1, 0.25, 0.5, 0.8}) {
+      if (n == 50 && ratio == 0.01) continue;  // 0.49 loops: unreachable
+      SCOPED_TRACE(std::to_string(n) + " poses, ratio " + std::to_string(ratio));
+      SimulatedGraph2d graph;
+      std::string error;
+      ASSERT_TRUE(Simulate(Options(2, n, ratio), &graph, &error)) << error;
+      EXPECT_NEAR(CycleRatio(graph), ratio, 0.01);
+      ExpectTopology(graph, n, [&](int id) {
+        const Pose2d& p = graph.ground_truth.at(id);
+        return Eigen::Vector2d(p.x, p.y);
+      });
+    }
+  }
+}
+
+TEST(Simulation, ReachesTheCycleRatio3d) {
+  for (const int n : {64, 1000}) {
+    for (const double ratio : {0.02, 0.15, 0.3, 0.6}) {
+      SCOPED_TRACE(std::to_string(n) + " poses, ratio " + std::to_string(ratio));
+      SimulatedGraph3d graph;
+      std::string error;
+      ASSERT_TRUE(Simulate(Options(3, n, ratio), &graph, &error)) << error;
+      EXPECT_NEAR(CycleRatio(graph), ratio, 0.01);
+      ExpectTopology(graph, n,
+                     [&](int id) { return graph.ground_truth.at(id).p; });
+    }
+  }
+}
+
+TEST(Simulation, GroundTruthIsOnTheGridWithCubeHeadings) {
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(Options(3, 500, 0.2), &graph, &error)) << error;
+  EXPECT_EQ(graph.ground_truth.at(0).p, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(graph.ground_truth.at(0).q.w(), 1.0, 0.0);
+  std::set<std::vector<int>> headings;
+  for (const auto& [id, pose] : graph.ground_truth) {
+    const Eigen::Matrix3d r = pose.q.toRotationMatrix();
+    EXPECT_LT((r - r.array().round().matrix()).norm(), 1e-12) << id;
+    EXPECT_EQ(pose.p, pose.p.array().round().matrix());
+    std::vector<int> key(9);
+    for (int k = 0; k < 9; ++k) key[k] = static_cast<int>(std::round(r(k)));
+    headings.insert(key);
+  }
+  // The walk really turns in 3D (more than the 4 planar headings).
+  EXPECT_GT(headings.size(), 4u);
+}
+
+TEST(Simulation, ZeroNoiseMeasurementsAreExact3d) {
+  SimulationOptions options = Options(3, 400, 0.3);
+  options.translation_noise = 0.0;
+  options.rotation_noise = 0.0;
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  for (const Constraint3d& c : graph.constraints) {
+    // The residual of the objective, r = Log(Z^-1 T_i^-1 T_j), vanishes.
+    const SE3<double> ti = ToSE3(graph.ground_truth.at(c.id_begin));
+    const SE3<double> tj = ToSE3(graph.ground_truth.at(c.id_end));
+    EXPECT_LT((ToSE3(c.t_be).Inverse() * ti.Inverse() * tj).Log().norm(),
+              1e-12);
+    // Information of the default sigma, positive definite.
+    EXPECT_EQ(c.information, (Eigen::Matrix<double, 6, 6>::Identity() * 1e6));
+  }
+  // Composing the measurements along a spanning tree reproduces the truth.
+  const SpanningTree tree = BuildSpanningTree(graph.constraints);
+  MapOfPoses poses;
+  ComposeAlongTree(tree, Measurements(graph.constraints), Pose3d(), &poses);
+  for (const auto& [id, truth] : graph.ground_truth) {
+    EXPECT_LT((poses.at(id).p - truth.p).norm(), 1e-9) << id;
+    EXPECT_NEAR(std::abs(poses.at(id).q.dot(truth.q)), 1.0, 1e-12) << id;
+  }
+}
+
+TEST(Simulation, ZeroNoiseMeasurementsAreExact2d) {
+  SimulationOptions options = Options(2, 400, 0.3);
+  options.translation_noise = 0.0;
+  options.rotation_noise = 0.0;
+  SimulatedGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  for (const Constraint2d& c : graph.constraints) {
+    const SE2<double> ti = ToSE2(graph.ground_truth.at(c.id_begin));
+    const SE2<double> tj = ToSE2(graph.ground_truth.at(c.id_end));
+    EXPECT_LT((MeasurementSE2(c).Inverse() * ti.Inverse() * tj).Log().norm(),
+              1e-12);
+  }
+  const SpanningTree tree = BuildSpanningTree(graph.constraints);
+  MapOfPoses2d poses;
+  ComposeAlongTree(tree, Measurements(graph.constraints), Pose2d(), &poses);
+  for (const auto& [id, truth] : graph.ground_truth) {
+    EXPECT_NEAR(poses.at(id).x, truth.x, 1e-9);
+    EXPECT_NEAR(poses.at(id).y, truth.y, 1e-9);
+    EXPECT_NEAR(std::remainder(poses.at(id).yaw_radians - truth.yaw_radians,
+                               2 * M_PI),
+                0.0, 1e-12);
+  }
+}
+
+// The noise is N(0, diag(sigma^2)) in the tangent order [rho; phi]: the
+// sample standard deviation of each residual component matches its sigma.
+TEST(Simulation, NoiseHasTheRequestedStandardDeviationPerComponent) {
+  SimulationOptions options = Options(3, 3000, 0.5);
+  options.translation_noise = 0.2;
+  options.rotation_noise = 0.01;
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> sum_sq = sum;
+  for (const Constraint3d& c : graph.constraints) {
+    const SE3<double> ti = ToSE3(graph.ground_truth.at(c.id_begin));
+    const SE3<double> tj = ToSE3(graph.ground_truth.at(c.id_end));
+    // Z = T_i^-1 T_j Exp(n)  =>  n = Log((T_i^-1 T_j)^-1 Z).
+    const Vector6<double> n = ((ti.Inverse() * tj).Inverse() * ToSE3(c.t_be)).Log();
+    sum += n;
+    sum_sq += n.cwiseProduct(n);
+    EXPECT_NEAR(c.information(0, 0), 25.0, 1e-9);
+    EXPECT_NEAR(c.information(5, 5), 1e4, 1e-6);
+  }
+  const double m = graph.constraints.size();  // ~6000
+  for (int a = 0; a < 6; ++a) {
+    const double sigma = a < 3 ? 0.2 : 0.01;
+    const double mean = sum[a] / m;
+    const double std_dev = std::sqrt(sum_sq[a] / m - mean * mean);
+    EXPECT_NEAR(mean, 0.0, 5 * sigma / std::sqrt(m)) << a;
+    EXPECT_NEAR(std_dev, sigma, 0.05 * sigma) << a;
+  }
+}
+
+TEST(Simulation, NoiseHasTheRequestedStandardDeviation2d) {
+  SimulationOptions options = Options(2, 3000, 0.5);
+  options.translation_noise = 0.05;
+  options.rotation_noise = 0.1;
+  SimulatedGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = sum;
+  for (const Constraint2d& c : graph.constraints) {
+    const SE2<double> ti = ToSE2(graph.ground_truth.at(c.id_begin));
+    const SE2<double> tj = ToSE2(graph.ground_truth.at(c.id_end));
+    const Eigen::Vector3d n =
+        ((ti.Inverse() * tj).Inverse() * MeasurementSE2(c)).Log();
+    sum += n;
+    sum_sq += n.cwiseProduct(n);
+  }
+  const double m = graph.constraints.size();
+  for (int a = 0; a < 3; ++a) {
+    const double sigma = a < 2 ? 0.05 : 0.1;
+    const double mean = sum[a] / m;
+    EXPECT_NEAR(mean, 0.0, 5 * sigma / std::sqrt(m)) << a;
+    EXPECT_NEAR(std::sqrt(sum_sq[a] / m - mean * mean), sigma, 0.05 * sigma)
+        << a;
+  }
+}
+
+TEST(Simulation, DeterministicForASeed) {
+  SimulatedGraph2d a, b, c;
+  std::string error;
+  ASSERT_TRUE(Simulate(Options(2, 500, 0.2, 42), &a, &error));
+  ASSERT_TRUE(Simulate(Options(2, 500, 0.2, 42), &b, &error));
+  ASSERT_TRUE(Simulate(Options(2, 500, 0.2, 43), &c, &error));
+  ASSERT_EQ(a.constraints.size(), b.constraints.size());
+  bool differs = a.constraints.size() != c.constraints.size();
+  for (size_t k = 0; k < a.constraints.size(); ++k) {
+    EXPECT_EQ(a.constraints[k].id_begin, b.constraints[k].id_begin);
+    EXPECT_EQ(a.constraints[k].id_end, b.constraints[k].id_end);
+    EXPECT_EQ(a.constraints[k].x, b.constraints[k].x);
+    EXPECT_EQ(a.constraints[k].yaw_radians, b.constraints[k].yaw_radians);
+    if (k < c.constraints.size()) {
+      differs |= a.constraints[k].id_end != c.constraints[k].id_end ||
+                 a.constraints[k].x != c.constraints[k].x;
+    }
+  }
+  EXPECT_TRUE(differs);
+
+  SimulatedGraph3d d, e;
+  ASSERT_TRUE(Simulate(Options(3, 300, 0.2, 7), &d, &error));
+  ASSERT_TRUE(Simulate(Options(3, 300, 0.2, 7), &e, &error));
+  ASSERT_EQ(d.constraints.size(), e.constraints.size());
+  for (size_t k = 0; k < d.constraints.size(); ++k) {
+    EXPECT_EQ(d.constraints[k].t_be.p, e.constraints[k].t_be.p);
+    EXPECT_EQ(d.constraints[k].t_be.q.coeffs(), e.constraints[k].t_be.q.coeffs());
+  }
+}
+
+TEST(Simulation, RenoiseKeepsTopologyAndIsDeterministic) {
+  SimulatedGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(Options(2, 200, 0.2), &graph, &error));
+  SimulationOptions noise;
+  noise.translation_noise = 0.1;
+  noise.rotation_noise = 0.05;
+  noise.seed = 5;
+  VectorOfConstraints2d first = graph.constraints, second = graph.constraints;
+  Renoise(graph.ground_truth, noise, &first);
+  Renoise(graph.ground_truth, noise, &second);
+  noise.seed = 6;
+  VectorOfConstraints2d third = graph.constraints;
+  Renoise(graph.ground_truth, noise, &third);
+  ASSERT_EQ(first.size(), graph.constraints.size());
+  int differ = 0;
+  for (size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].id_begin, graph.constraints[k].id_begin);
+    EXPECT_EQ(first[k].id_end, graph.constraints[k].id_end);
+    EXPECT_EQ(first[k].x, second[k].x);
+    EXPECT_EQ(first[k].y, second[k].y);
+    differ += first[k].x != third[k].x;
+    EXPECT_NEAR(first[k].information(2, 2), 400.0, 1e-9);
+  }
+  EXPECT_EQ(differ, static_cast<int>(first.size()));
+}
+
+TEST(Simulation, RejectsImpossibleRequests) {
+  SimulatedGraph2d graph;
+  SimulatedGraph3d graph3d;
+  std::string error;
+  EXPECT_FALSE(Simulate(Options(2, 100, 1.0), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("cycle_ratio must be in [0, 1)"));
+  EXPECT_FALSE(Simulate(Options(2, 100, -0.1), &graph, &error));
+  EXPECT_FALSE(Simulate(Options(2, 100, std::nan("")), &graph, &error));
+  EXPECT_FALSE(Simulate(Options(2, 1, 0.0), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("num_poses"));
+  EXPECT_FALSE(Simulate(Options(4, 100, 0.1), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("dimension"));
+  EXPECT_FALSE(Simulate(Options(3, 100, 0.1), &graph, &error));
+  EXPECT_FALSE(Simulate(Options(2, 100, 0.1), &graph3d, &error));
+  // 5 poses: 0 loop closures give 0%, 1 gives 20%.
+  EXPECT_FALSE(Simulate(Options(2, 5, 0.1), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("cannot be reached"));
+  // 6 poses have at most 10 non-consecutive pairs; 0.9 needs 45.
+  EXPECT_FALSE(Simulate(Options(2, 6, 0.9), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("pairs of near poses"));
+  SimulationOptions negative = Options(2, 100, 0.1);
+  negative.rotation_noise = -1.0;
+  EXPECT_FALSE(Simulate(negative, &graph, &error));
+  EXPECT_TRUE(graph.constraints.empty());
+}
+
+TEST(Simulation, DenseRequestsWalkInASmallerBox) {
+  // 0.9 needs 9 (n - 1) loop closures: far more near pairs than a sparse walk
+  // has.
+  SimulatedGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(Options(2, 400, 0.9), &graph, &error)) << error;
+  EXPECT_NEAR(CycleRatio(graph), 0.9, 0.01);
+}
+
+TEST(Simulation, LargeGraph) {
+  // 30,000 poses (the largest of Fig. 7).
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(Options(3, 30000, 0.25), &graph, &error)) << error;
+  EXPECT_NEAR(CycleRatio(graph), 0.25, 0.01);
+}
+
+}  // namespace
+}  // namespace cbpgo
