@@ -281,13 +281,100 @@ bool SimulateTopology(const SimulationOptions& options,
   return true;
 }
 
-Eigen::Vector3d Position(const GridPose& pose, const GridPose& origin) {
-  return (pose.cell - origin.cell).cast<double>();
+// The true pose of a grid pose, relative to the walk's first pose.
+void SetTruth(const GridPose& pose, const GridPose& origin, Pose2d* truth) {
+  const Eigen::Vector3i p = pose.cell - origin.cell;
+  truth->x = p.x();
+  truth->y = p.y();
+  truth->yaw_radians = std::atan2(pose.rotation(1, 0), pose.rotation(0, 0));
+}
+
+void SetTruth(const GridPose& pose, const GridPose& origin, Pose3d* truth) {
+  truth->p = (pose.cell - origin.cell).cast<double>();
+  truth->q = Eigen::Quaterniond(pose.rotation.cast<double>()).normalized();
 }
 
 double Information(double sigma) {
   const double s = sigma > 0.0 ? sigma : SimulationOptions::kDefaultSigma;
   return 1.0 / (s * s);
+}
+
+// Z = T_i^-1 T_j Exp(n), n = [sigma_t * N(0, 1) ...; sigma_r * N(0, 1) ...].
+void SetNoisyMeasurement(const Pose2d& begin, const Pose2d& end,
+                         const SimulationOptions& noise, Random* random,
+                         Constraint2d* constraint) {
+  Eigen::Vector3d n;
+  n << noise.translation_noise * random->Normal(),
+      noise.translation_noise * random->Normal(),
+      noise.rotation_noise * random->Normal();
+  const SE2<double> z =
+      ToSE2(begin).Inverse() * ToSE2(end) * SE2<double>::Exp(n);
+  constraint->x = z.translation().x();
+  constraint->y = z.translation().y();
+  constraint->yaw_radians = z.theta();
+  constraint->information =
+      Eigen::Vector3d(Information(noise.translation_noise),
+                      Information(noise.translation_noise),
+                      Information(noise.rotation_noise))
+          .asDiagonal();
+}
+
+void SetNoisyMeasurement(const Pose3d& begin, const Pose3d& end,
+                         const SimulationOptions& noise, Random* random,
+                         Constraint3d* constraint) {
+  Vector6<double> n;
+  for (int a = 0; a < 3; ++a) n[a] = noise.translation_noise * random->Normal();
+  for (int a = 3; a < 6; ++a) n[a] = noise.rotation_noise * random->Normal();
+  constraint->t_be = ToPose3d(ToSE3(begin).Inverse() * ToSE3(end) *
+                              SE3<double>::Exp(n));
+  Vector6<double> diagonal;
+  diagonal << Eigen::Vector3d::Constant(Information(noise.translation_noise)),
+      Eigen::Vector3d::Constant(Information(noise.rotation_noise));
+  constraint->information = diagonal.asDiagonal();
+}
+
+template <typename Poses, typename Constraints>
+void RenoiseConstraints(const Poses& truth, const SimulationOptions& noise,
+                        Constraints* constraints) {
+  CHECK(constraints != nullptr);
+  CHECK_GE(noise.translation_noise, 0.0);
+  CHECK_GE(noise.rotation_noise, 0.0);
+  Random random(noise.seed);
+  for (auto& constraint : *constraints) {
+    const auto begin = truth.find(constraint.id_begin);
+    const auto end = truth.find(constraint.id_end);
+    CHECK(begin != truth.end()) << "no truth for " << constraint.id_begin;
+    CHECK(end != truth.end()) << "no truth for " << constraint.id_end;
+    SetNoisyMeasurement(begin->second, end->second, noise, &random,
+                        &constraint);
+  }
+}
+
+template <typename Graph>
+bool SimulateGraph(const SimulationOptions& options, int dimension,
+                   Graph* graph, std::string* error) {
+  CHECK(graph != nullptr);
+  CHECK(error != nullptr);
+  *graph = Graph();
+  if (options.dimension != dimension) {
+    *error = "a " + std::to_string(dimension) +
+             "D graph was asked for with options.dimension = " +
+             std::to_string(options.dimension);
+    return false;
+  }
+  std::vector<GridPose> walk;
+  std::vector<std::pair<int, int>> edges;
+  if (!SimulateTopology(options, &walk, &edges, error)) return false;
+  for (int i = 0; i < static_cast<int>(walk.size()); ++i) {
+    SetTruth(walk[i], walk[0], &graph->ground_truth[i]);
+  }
+  graph->constraints.resize(edges.size());
+  for (size_t k = 0; k < edges.size(); ++k) {
+    graph->constraints[k].id_begin = edges[k].first;
+    graph->constraints[k].id_end = edges[k].second;
+  }
+  RenoiseConstraints(graph->ground_truth, options, &graph->constraints);
+  return true;
 }
 
 }  // namespace
@@ -316,107 +403,22 @@ bool SimulationOptions::IsValid(std::string* error) const {
 
 bool Simulate(const SimulationOptions& options, SimulatedGraph2d* graph,
               std::string* error) {
-  CHECK(graph != nullptr);
-  CHECK(error != nullptr);
-  *graph = SimulatedGraph2d();
-  if (options.dimension != 2) {
-    *error = "Simulate(SimulatedGraph2d) needs dimension 2";
-    return false;
-  }
-  std::vector<GridPose> walk;
-  std::vector<std::pair<int, int>> edges;
-  if (!SimulateTopology(options, &walk, &edges, error)) return false;
-  for (int i = 0; i < static_cast<int>(walk.size()); ++i) {
-    const Eigen::Vector3d p = Position(walk[i], walk[0]);
-    const Eigen::Matrix3i& r = walk[i].rotation;
-    Pose2d& pose = graph->ground_truth[i];
-    pose.x = p.x();
-    pose.y = p.y();
-    pose.yaw_radians = std::atan2(r(1, 0), r(0, 0));
-  }
-  graph->constraints.resize(edges.size());
-  for (size_t k = 0; k < edges.size(); ++k) {
-    graph->constraints[k].id_begin = edges[k].first;
-    graph->constraints[k].id_end = edges[k].second;
-  }
-  Renoise(graph->ground_truth, options, &graph->constraints);
-  return true;
+  return SimulateGraph(options, 2, graph, error);
 }
 
 bool Simulate(const SimulationOptions& options, SimulatedGraph3d* graph,
               std::string* error) {
-  CHECK(graph != nullptr);
-  CHECK(error != nullptr);
-  *graph = SimulatedGraph3d();
-  if (options.dimension != 3) {
-    *error = "Simulate(SimulatedGraph3d) needs dimension 3";
-    return false;
-  }
-  std::vector<GridPose> walk;
-  std::vector<std::pair<int, int>> edges;
-  if (!SimulateTopology(options, &walk, &edges, error)) return false;
-  for (int i = 0; i < static_cast<int>(walk.size()); ++i) {
-    Pose3d& pose = graph->ground_truth[i];
-    pose.p = Position(walk[i], walk[0]);
-    pose.q = Eigen::Quaterniond(walk[i].rotation.cast<double>()).normalized();
-  }
-  graph->constraints.resize(edges.size());
-  for (size_t k = 0; k < edges.size(); ++k) {
-    graph->constraints[k].id_begin = edges[k].first;
-    graph->constraints[k].id_end = edges[k].second;
-  }
-  Renoise(graph->ground_truth, options, &graph->constraints);
-  return true;
+  return SimulateGraph(options, 3, graph, error);
 }
 
 void Renoise(const MapOfPoses& truth, const SimulationOptions& noise,
              VectorOfConstraints* constraints) {
-  CHECK(constraints != nullptr);
-  CHECK_GE(noise.translation_noise, 0.0);
-  CHECK_GE(noise.rotation_noise, 0.0);
-  Random random(noise.seed);
-  Eigen::Matrix<double, 6, 1> diagonal;
-  diagonal << Eigen::Vector3d::Constant(Information(noise.translation_noise)),
-      Eigen::Vector3d::Constant(Information(noise.rotation_noise));
-  for (Constraint3d& constraint : *constraints) {
-    const auto begin = truth.find(constraint.id_begin);
-    const auto end = truth.find(constraint.id_end);
-    CHECK(begin != truth.end()) << "no truth for " << constraint.id_begin;
-    CHECK(end != truth.end()) << "no truth for " << constraint.id_end;
-    Vector6<double> n;
-    for (int a = 0; a < 3; ++a) n[a] = noise.translation_noise * random.Normal();
-    for (int a = 3; a < 6; ++a) n[a] = noise.rotation_noise * random.Normal();
-    constraint.t_be = ToPose3d(ToSE3(begin->second).Inverse() *
-                               ToSE3(end->second) * SE3<double>::Exp(n));
-    constraint.information = diagonal.asDiagonal();
-  }
+  RenoiseConstraints(truth, noise, constraints);
 }
 
 void Renoise(const MapOfPoses2d& truth, const SimulationOptions& noise,
              VectorOfConstraints2d* constraints) {
-  CHECK(constraints != nullptr);
-  CHECK_GE(noise.translation_noise, 0.0);
-  CHECK_GE(noise.rotation_noise, 0.0);
-  Random random(noise.seed);
-  const Eigen::Vector3d diagonal(Information(noise.translation_noise),
-                                 Information(noise.translation_noise),
-                                 Information(noise.rotation_noise));
-  for (Constraint2d& constraint : *constraints) {
-    const auto begin = truth.find(constraint.id_begin);
-    const auto end = truth.find(constraint.id_end);
-    CHECK(begin != truth.end()) << "no truth for " << constraint.id_begin;
-    CHECK(end != truth.end()) << "no truth for " << constraint.id_end;
-    Eigen::Vector3d n;
-    n << noise.translation_noise * random.Normal(),
-        noise.translation_noise * random.Normal(),
-        noise.rotation_noise * random.Normal();
-    const SE2<double> z = ToSE2(begin->second).Inverse() * ToSE2(end->second) *
-                          SE2<double>::Exp(n);
-    constraint.x = z.translation().x();
-    constraint.y = z.translation().y();
-    constraint.yaw_radians = z.theta();
-    constraint.information = diagonal.asDiagonal();
-  }
+  RenoiseConstraints(truth, noise, constraints);
 }
 
 }  // namespace cbpgo

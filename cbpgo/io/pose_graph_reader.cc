@@ -446,32 +446,38 @@ bool ReadPoseGraphFile(const std::string& filename, PoseGraphFile* file,
   return true;
 }
 
-bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
-                     std::string* error) {
+namespace {
+
+// One of the graphs of a file of the expected dimension.
+template <typename Graph>
+bool ReadPoseGraphOfDimension(const std::string& filename, int dimension,
+                              Graph PoseGraphFile::*member, Graph* graph,
+                              std::string* error) {
   CHECK(graph != nullptr);
-  *graph = PoseGraph2d();
+  *graph = Graph();
   PoseGraphFile file;
   if (!ReadPoseGraphFile(filename, &file, error)) return false;
-  if (file.dimension != 2) {
-    *error = filename + ": is a 3D pose graph; expected 2D";
+  if (file.dimension != dimension) {
+    *error = filename + ": is a " + std::to_string(file.dimension) +
+             "D pose graph; expected " + std::to_string(dimension) + "D";
     return false;
   }
-  *graph = std::move(file.graph2d);
+  *graph = std::move(file.*member);
   return true;
+}
+
+}  // namespace
+
+bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
+                     std::string* error) {
+  return ReadPoseGraphOfDimension(filename, 2, &PoseGraphFile::graph2d, graph,
+                                  error);
 }
 
 bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
                      std::string* error) {
-  CHECK(graph != nullptr);
-  *graph = PoseGraph3d();
-  PoseGraphFile file;
-  if (!ReadPoseGraphFile(filename, &file, error)) return false;
-  if (file.dimension != 3) {
-    *error = filename + ": is a 2D pose graph; expected 3D";
-    return false;
-  }
-  *graph = std::move(file.graph3d);
-  return true;
+  return ReadPoseGraphOfDimension(filename, 3, &PoseGraphFile::graph3d, graph,
+                                  error);
 }
 
 }  // namespace cbpgo

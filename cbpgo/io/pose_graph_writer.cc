@@ -93,41 +93,51 @@ bool FormatConstraints(const std::string& filename,
   return true;
 }
 
-}  // namespace
+const char* VertexTag(const MapOfPoses&) { return "VERTEX_SE3:QUAT "; }
+const char* VertexTag(const MapOfPoses2d&) { return "VERTEX_SE2 "; }
+const char* EdgeTag(const VectorOfConstraints&) { return "EDGE_SE3:QUAT "; }
+const char* EdgeTag(const VectorOfConstraints2d&) { return "EDGE_SE2 "; }
 
-bool WritePoses(const std::string& filename, const MapOfPoses& poses,
-                std::string* error) {
+template <typename Poses>
+bool WritePosesFile(const std::string& filename, const Poses& poses,
+                    std::string* error) {
   CHECK(error != nullptr);
   std::string out;
   return FormatPoses(filename, poses, "", &out, error) &&
          WriteFileAtomically(filename, out, error);
 }
 
-bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
-                std::string* error) {
+template <typename Poses, typename Constraints>
+bool WriteG2oFile(const std::string& filename, const Poses& poses,
+                  const Constraints& constraints, std::string* error) {
   CHECK(error != nullptr);
   std::string out;
-  return FormatPoses(filename, poses, "", &out, error) &&
-         WriteFileAtomically(filename, out, error);
-}
-
-bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
-              const VectorOfConstraints& constraints, std::string* error) {
-  CHECK(error != nullptr);
-  std::string out;
-  return FormatPoses(filename, poses, "VERTEX_SE3:QUAT ", &out, error) &&
-         FormatConstraints(filename, constraints, "EDGE_SE3:QUAT ", &out,
+  return FormatPoses(filename, poses, VertexTag(poses), &out, error) &&
+         FormatConstraints(filename, constraints, EdgeTag(constraints), &out,
                            error) &&
          WriteFileAtomically(filename, out, error);
 }
 
+}  // namespace
+
+bool WritePoses(const std::string& filename, const MapOfPoses& poses,
+                std::string* error) {
+  return WritePosesFile(filename, poses, error);
+}
+
+bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
+                std::string* error) {
+  return WritePosesFile(filename, poses, error);
+}
+
+bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
+              const VectorOfConstraints& constraints, std::string* error) {
+  return WriteG2oFile(filename, poses, constraints, error);
+}
+
 bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
               const VectorOfConstraints2d& constraints, std::string* error) {
-  CHECK(error != nullptr);
-  std::string out;
-  return FormatPoses(filename, poses, "VERTEX_SE2 ", &out, error) &&
-         FormatConstraints(filename, constraints, "EDGE_SE2 ", &out, error) &&
-         WriteFileAtomically(filename, out, error);
+  return WriteG2oFile(filename, poses, constraints, error);
 }
 
 }  // namespace cbpgo
