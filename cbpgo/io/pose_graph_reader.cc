@@ -113,7 +113,8 @@ bool Parser::ParseId(std::string_view token, int* id) {
   errno = 0;
   char* end = nullptr;
   const long value = std::strtol(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0') {
+  // The whole token must parse (an embedded NUL byte must not end it early).
+  if (text.empty() || end != text.c_str() + text.size()) {
     return Fail("'" + text + "' is not an integer vertex id");
   }
   if (errno == ERANGE || value < 0 || value > std::numeric_limits<int>::max()) {
@@ -127,7 +128,7 @@ bool Parser::ParseDouble(std::string_view token, double* value) {
   const std::string text(token);
   char* end = nullptr;
   *value = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0') {
+  if (text.empty() || end != text.c_str() + text.size()) {
     return Fail("'" + text + "' is not a number");
   }
   if (!std::isfinite(*value)) {
@@ -324,7 +325,8 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   int num_unknown = 0;
   std::string first_unknown;
   int first_unknown_line = 0;
-  size_t begin = 0;
+  // A UTF-8 byte order mark would otherwise hide the first tag.
+  size_t begin = contents.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   while (begin < contents.size()) {
     size_t end = contents.find('\n', begin);
     if (end == std::string::npos) end = contents.size();

@@ -205,6 +205,16 @@ TEST(PoseGraphReader, AcceptsMessyButValidFiles) {
   EXPECT_EQ(graph.poses.at(7).x, 2.0);
 }
 
+TEST(PoseGraphReader, SkipsUtf8ByteOrderMark) {
+  const std::string path = WriteTemp(
+      "bom.g2o", "\xEF\xBB\xBFVERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\n"
+                 "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  EXPECT_EQ(graph.poses.size(), 2u);
+}
+
 TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
   const std::string path = WriteTemp(
       "novertex.g2o",
@@ -344,6 +354,13 @@ TEST(PoseGraphReaderError, TooFewFields3d) {
 TEST(PoseGraphReaderError, NotANumber) {
   EXPECT_THAT(BadLine7("nan_token", "EDGE_SE2 1 2 1.0abc 0 0 1 0 0 1 0 1"),
               HasSubstr(":7: '1.0abc' is not a number"));
+}
+
+TEST(PoseGraphReaderError, NulByteInsideANumber) {
+  EXPECT_THAT(BadLine7("nul", std::string("VERTEX_SE2 3 1\0x 0 0", 20)),
+              HasSubstr(":7: '1"));
+  EXPECT_THAT(BadLine7("nul_id", std::string("VERTEX_SE2 3\0 1 0 0", 19)),
+              HasSubstr(":7: '3"));
 }
 
 TEST(PoseGraphReaderError, IdNotAnInteger) {
