@@ -8,6 +8,7 @@ target_include_directories(cbpgo_mcb PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cbpgo_mcb PRIVATE Threads::Threads)
 target_sources(cbpgo_mcb PRIVATE
+  fundamental_cycle_basis.cc
   graph.cc
   minimum_cycle_basis.cc
 )

@@ -1,0 +1,97 @@
+#include "cbpgo/mcb/fundamental_cycle_basis.h"
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+
+namespace cbpgo {
+namespace mcb {
+
+BreadthFirstForest BuildBreadthFirstForest(const Graph& graph) {
+  const int n = graph.NumVertices();
+  BreadthFirstForest forest;
+  forest.parent_edge.assign(n, -1);
+  forest.depth.assign(n, -1);
+  std::vector<char> in_tree(graph.NumEdges(), 0);
+  std::vector<int> queue;
+  queue.reserve(n);
+  for (int root = 0; root < n; ++root) {
+    if (forest.depth[root] >= 0) continue;
+    forest.depth[root] = 0;
+    queue.clear();
+    queue.push_back(root);
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const int x = queue[head];
+      for (const Incidence& incidence : graph.Incident(x)) {
+        const int y = incidence.neighbor;
+        if (forest.depth[y] >= 0) continue;
+        forest.depth[y] = forest.depth[x] + 1;
+        forest.parent_edge[y] = incidence.edge;
+        in_tree[incidence.edge] = 1;
+        queue.push_back(y);
+      }
+    }
+  }
+  for (int e = 0; e < graph.NumEdges(); ++e) {
+    if (!in_tree[e]) forest.off_tree_edges.push_back(e);
+  }
+  return forest;
+}
+
+std::vector<Cycle> FundamentalCycles(const Graph& graph,
+                                     const BreadthFirstForest& forest) {
+  std::vector<Cycle> cycles;
+  cycles.reserve(forest.off_tree_edges.size());
+  Path down;  // from a up to the common ancestor, reversed at the end
+  for (const int e : forest.off_tree_edges) {
+    const Edge& edge = graph.edge(e);
+    Cycle cycle{OrientedEdge{e, 1}};
+    // Climb from both endpoints to their lowest common ancestor: the b side
+    // is walked upwards (b -> ancestor), the a side is recorded and appended
+    // reversed (ancestor -> a) so the walk closes at a.
+    int b = edge.v;
+    int a = edge.u;
+    down.clear();
+    while (b != a) {
+      if (forest.depth[b] >= forest.depth[a]) {
+        const int up = forest.parent_edge[b];
+        cycle.push_back(OrientedEdge{up, graph.DirectionFrom(up, b)});
+        b = graph.Opposite(up, b);
+      } else {
+        const int up = forest.parent_edge[a];
+        down.push_back(OrientedEdge{up, -graph.DirectionFrom(up, a)});
+        a = graph.Opposite(up, a);
+      }
+    }
+    cycle.insert(cycle.end(), down.rbegin(), down.rend());
+    cycles.push_back(std::move(cycle));
+  }
+  return cycles;
+}
+
+std::vector<Cycle> FundamentalCycleBasis(const Graph& graph,
+                                         const MinimumCycleBasisOptions& options,
+                                         MinimumCycleBasisSummary* summary) {
+  (void)options;  // single-threaded, allocation O(|V| + |E| + basis)
+  const auto start = std::chrono::steady_clock::now();
+  *summary = MinimumCycleBasisSummary();
+  summary->num_vertices = graph.NumVertices();
+  summary->num_edges = graph.NumEdges();
+  summary->num_components = graph.ConnectedComponents(nullptr);
+  summary->nu = summary->num_edges - summary->num_vertices +
+                summary->num_components;
+  summary->num_threads = 1;
+  std::vector<Cycle> cycles =
+      FundamentalCycles(graph, BuildBreadthFirstForest(graph));
+  for (const Cycle& cycle : cycles) summary->total_weight += graph.Weight(cycle);
+  summary->total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  summary->success = true;
+  return cycles;
+}
+
+}  // namespace mcb
+}  // namespace cbpgo
