@@ -10,7 +10,12 @@ target_link_libraries(cbpgo_mcb PRIVATE Threads::Threads)
 target_sources(cbpgo_mcb PRIVATE
   fundamental_cycle_basis.cc
   graph.cc
+  isometric_cycles.cc
+  lex_dijkstra.cc
   minimum_cycle_basis.cc
+  parallel_for.cc
+  simplify_graph.cc
+  support_vectors.cc
 )
 
 if(CBPGO_INSTALL)

@@ -1,7 +1,14 @@
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 
+#include <chrono>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "cbpgo/mcb/isometric_cycles.h"
+#include "cbpgo/mcb/parallel_for.h"
+#include "cbpgo/mcb/simplify_graph.h"
+#include "cbpgo/mcb/support_vectors.h"
 
 namespace cbpgo {
 namespace mcb {
@@ -51,6 +58,92 @@ std::string MinimumCycleBasisSummary::FullReport() const {
       << "           reconstruct   " << reconstruct_seconds << "\n"
       << "           total         " << total_seconds << "\n";
   return out.str();
+}
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
+                                     const MinimumCycleBasisOptions& options,
+                                     MinimumCycleBasisSummary* summary) {
+  const auto start = std::chrono::steady_clock::now();
+  *summary = MinimumCycleBasisSummary();
+  summary->num_vertices = graph.NumVertices();
+  summary->num_edges = graph.NumEdges();
+  summary->num_components = graph.ConnectedComponents(nullptr);
+  summary->nu =
+      summary->num_edges - summary->num_vertices + summary->num_components;
+  summary->num_threads = ResolveNumThreads(options.num_threads);
+  std::string error;
+  if (!options.IsValid(&error)) {
+    summary->message = "invalid options: " + error;
+    return {};
+  }
+
+  // Algorithm 1, line 1 (Sec. VI-D): same cycle space, far fewer vertices.
+  auto stage = std::chrono::steady_clock::now();
+  const SimplifiedGraph simplified = SimplifyGraph(graph);
+  const Graph& reduced = simplified.graph;
+  summary->reduced_vertices = reduced.NumVertices();
+  summary->reduced_edges = reduced.NumEdges();
+  summary->simplify_seconds = SecondsSince(stage);
+
+  // Lines 2-4: consistent APSP, Horton set, isometric set (Sec. VI-A/B/F).
+  IsometricCyclesOptions isometric_options;
+  isometric_options.num_threads = summary->num_threads;
+  isometric_options.max_memory_bytes = options.max_memory_bytes;
+  std::vector<IsometricCycle> isometric;
+  IsometricCyclesStatistics statistics;
+  const bool ok = ComputeIsometricCycles(reduced, isometric_options, &isometric,
+                                         &statistics, &error);
+  summary->apsp_seconds = statistics.pass1_seconds;
+  summary->isometric_seconds = statistics.pass2_seconds;
+  summary->num_candidates = statistics.num_candidates;
+  summary->num_isometric_cycles = static_cast<int64_t>(isometric.size());
+  summary->peak_memory_estimate_bytes = statistics.peak_memory_estimate_bytes;
+  if (!ok) {
+    summary->message = error;
+    summary->total_seconds = SecondsSince(start);
+    return {};
+  }
+
+  // Lines 5-11: greedy by weight with the support-vector test (Sec. VI-C).
+  stage = std::chrono::steady_clock::now();
+  const int nu = summary->nu;
+  SupportVectorIndependenceTest independence(reduced);
+  std::vector<const IsometricCycle*> chosen;
+  chosen.reserve(nu);
+  for (const IsometricCycle& cycle : isometric) {
+    if (static_cast<int>(chosen.size()) == nu) break;
+    if (independence.TestAndAdd(cycle.edges)) chosen.push_back(&cycle);
+  }
+  summary->independence_seconds = SecondsSince(stage);
+  if (static_cast<int>(chosen.size()) != nu) {
+    summary->message = "internal error: only " +
+                       std::to_string(chosen.size()) + " of nu = " +
+                       std::to_string(nu) + " independent isometric cycles";
+    summary->total_seconds = SecondsSince(start);
+    return {};
+  }
+
+  // Line 12: chain edges back to degree-2 chains.
+  stage = std::chrono::steady_clock::now();
+  std::vector<Cycle> basis;
+  basis.reserve(nu);
+  for (const IsometricCycle* cycle : chosen) {
+    basis.push_back(ReconstructCycle(simplified, cycle->walk));
+    summary->total_weight += cycle->weight;
+  }
+  summary->reconstruct_seconds = SecondsSince(stage);
+  summary->total_seconds = SecondsSince(start);
+  summary->success = true;
+  return basis;
 }
 
 }  // namespace mcb

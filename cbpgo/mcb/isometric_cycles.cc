@@ -1,0 +1,328 @@
+#include "cbpgo/mcb/isometric_cycles.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "cbpgo/mcb/check.h"
+#include "cbpgo/mcb/parallel_for.h"
+
+namespace cbpgo {
+namespace mcb {
+
+void AppendHortonCandidates(const Graph& graph, const LexDijkstra& tree,
+                            std::vector<HortonCandidate>* candidates) {
+  const int x = tree.source();
+  for (int e = 0; e < graph.NumEdges(); ++e) {
+    const Edge& edge = graph.edge(e);
+    if (edge.u == edge.v || !tree.Reached(edge.u) || !tree.Reached(edge.v)) {
+      continue;
+    }
+    // Remark 4 / Lemma 2 preconditions: e on P_xu or P_xv, or both paths
+    // leaving x by the same edge, give no simple cycle.
+    if (tree.ParentEdge(edge.u) == e || tree.ParentEdge(edge.v) == e) continue;
+    const int first_u = tree.BranchEdge(edge.u);
+    const int first_v = tree.BranchEdge(edge.v);
+    if (first_u == first_v) continue;
+    HortonCandidate candidate;
+    candidate.source = x;
+    candidate.edge = e;
+    candidate.first_edge_u = first_u;
+    candidate.first_edge_v = first_v;
+    candidate.length = tree.NumEdges(edge.u) + tree.NumEdges(edge.v) + 1;
+    candidate.weight =
+        tree.Distance(edge.u) + tree.Distance(edge.v) + edge.weight;
+    candidates->push_back(candidate);
+  }
+}
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+std::string MemoryMessage(const char* stage, int64_t bytes, int64_t cap) {
+  return std::string("minimum cycle basis needs more memory than allowed (") +
+         stage + ": ~" + std::to_string(bytes >> 20) + " MiB > max_memory_bytes " +
+         std::to_string(cap >> 20) + " MiB)";
+}
+
+// The answer to one Lemma-2 query (x', v): first and last edge of P_x'v.
+struct Answer {
+  int first = -1;
+  int last = -1;
+};
+
+}  // namespace
+
+bool ComputeIsometricCycles(const Graph& graph,
+                            const IsometricCyclesOptions& options,
+                            std::vector<IsometricCycle>* cycles,
+                            IsometricCyclesStatistics* statistics,
+                            std::string* error) {
+  CBPGO_MCB_CHECK(options.num_threads >= 1);
+  *statistics = IsometricCyclesStatistics();
+  cycles->clear();
+  const int n = graph.NumVertices();
+  const int threads = std::max(1, std::min(options.num_threads, std::max(1, n)));
+
+  // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
+  const int64_t per_thread_bytes =
+      int64_t{n} * 40 + int64_t{graph.NumEdges()} * 2 * 16;
+  const int64_t base_bytes = threads * per_thread_bytes + int64_t{n} * 32;
+  if (base_bytes > options.max_memory_bytes) {
+    *error = MemoryMessage("shortest-path workspaces", base_bytes,
+                           options.max_memory_bytes);
+    return false;
+  }
+
+  // Pass 1: a tree per source, candidates per source (in edge order).
+  auto start = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
+  for (auto& tree : trees) tree.reset(new LexDijkstra(graph));
+  std::vector<std::vector<HortonCandidate>> per_source(n);
+  std::atomic<int64_t> total_candidates(0);
+  std::atomic<bool> over_budget(false);
+  const int64_t candidate_budget =
+      (options.max_memory_bytes - base_bytes) /
+      static_cast<int64_t>(2 * sizeof(HortonCandidate) + 2 * sizeof(Answer) +
+                           24);
+  ParallelFor(0, n, threads, [&](int thread, int x) {
+    if (over_budget.load(std::memory_order_relaxed)) return;
+    LexDijkstra& tree = *trees[thread];
+    tree.Run(x);
+    AppendHortonCandidates(graph, tree, &per_source[x]);
+    per_source[x].shrink_to_fit();
+    if (total_candidates.fetch_add(per_source[x].size()) +
+            static_cast<int64_t>(per_source[x].size()) >
+        candidate_budget) {
+      over_budget = true;
+    }
+  });
+  statistics->pass1_seconds = SecondsSince(start);
+  const int64_t num_candidates = total_candidates.load();
+  statistics->num_candidates = num_candidates;
+  const int64_t candidate_bytes =
+      num_candidates * static_cast<int64_t>(sizeof(HortonCandidate) +
+                                            2 * sizeof(Answer) + 24);
+  statistics->peak_memory_estimate_bytes = base_bytes + 2 * candidate_bytes;
+  if (over_budget) {
+    *error = MemoryMessage("Horton candidates", base_bytes + 2 * candidate_bytes,
+                           options.max_memory_bytes);
+    return false;
+  }
+
+  // Flatten to one array ordered by (source, edge); offset[x] starts x's.
+  start = std::chrono::steady_clock::now();
+  std::vector<int64_t> offset(n + 1, 0);
+  for (int x = 0; x < n; ++x) offset[x + 1] = offset[x] + per_source[x].size();
+  std::vector<HortonCandidate> candidates;
+  candidates.reserve(num_candidates);
+  for (int x = 0; x < n; ++x) {
+    candidates.insert(candidates.end(), per_source[x].begin(),
+                      per_source[x].end());
+    std::vector<HortonCandidate>().swap(per_source[x]);
+  }
+  auto lookup = [&](int x, int e) -> int64_t {
+    auto first = candidates.begin() + offset[x];
+    auto last = candidates.begin() + offset[x + 1];
+    auto it = std::lower_bound(
+        first, last, e,
+        [](const HortonCandidate& c, int edge) { return c.edge < edge; });
+    return it != last && it->edge == e ? it - candidates.begin() : -1;
+  };
+
+  // Queries: slot 2i+side of candidate i, side 0 takes u = u(e), side 1
+  // u = v(e); none when x == u (Lemma 2, case 1). Bucketed by x'.
+  std::vector<int64_t> query_offset(n + 1, 0);
+  auto query_source = [&](const HortonCandidate& c, int side) {
+    const int first = side == 0 ? c.first_edge_u : c.first_edge_v;
+    return first < 0 ? -1 : graph.Opposite(first, c.source);
+  };
+  for (const HortonCandidate& c : candidates) {
+    for (int side = 0; side < 2; ++side) {
+      const int target = query_source(c, side);
+      if (target >= 0) ++query_offset[target + 1];
+    }
+  }
+  for (int x = 0; x < n; ++x) query_offset[x + 1] += query_offset[x];
+  statistics->num_queries = query_offset[n];
+  std::vector<int64_t> query_slot(query_offset[n]);
+  {
+    std::vector<int64_t> fill(query_offset.begin(), query_offset.end() - 1);
+    for (int64_t i = 0; i < num_candidates; ++i) {
+      for (int side = 0; side < 2; ++side) {
+        const int target = query_source(candidates[i], side);
+        if (target >= 0) query_slot[fill[target]++] = 2 * i + side;
+      }
+    }
+  }
+  auto query_vertex = [&](int64_t slot) {
+    const Edge& e = graph.edge(candidates[slot / 2].edge);
+    return slot % 2 == 0 ? e.v : e.u;  // v of the side
+  };
+
+  // Pass 2: answer every query from the tree of its x'.
+  std::vector<Answer> answers(2 * num_candidates);
+  {
+    std::vector<std::vector<int>> targets(threads);
+    ParallelFor(0, n, threads, [&](int thread, int x) {
+      if (query_offset[x] == query_offset[x + 1]) return;
+      std::vector<int>& wanted = targets[thread];
+      wanted.clear();
+      for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
+        wanted.push_back(query_vertex(query_slot[q]));
+      }
+      LexDijkstra& tree = *trees[thread];
+      tree.RunUntilSettled(x, wanted);
+      for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
+        const int v = query_vertex(query_slot[q]);
+        if (!tree.Reached(v)) continue;
+        answers[query_slot[q]] = Answer{tree.BranchEdge(v), tree.ParentEdge(v)};
+      }
+    });
+  }
+  std::vector<int64_t>().swap(query_slot);
+  trees.clear();
+
+  // Lemma 2 links.
+  std::vector<int64_t> link(2 * num_candidates, -1);
+  for (int64_t i = 0; i < num_candidates; ++i) {
+    const HortonCandidate& c = candidates[i];
+    const Edge& e = graph.edge(c.edge);
+    for (int side = 0; side < 2; ++side) {
+      const int u = side == 0 ? e.u : e.v;
+      const int v = side == 0 ? e.v : e.u;
+      if (c.source == u) {
+        link[2 * i + side] = lookup(v, c.edge);  // case 1
+        continue;
+      }
+      const int first = side == 0 ? c.first_edge_u : c.first_edge_v;
+      const int x_prime = graph.Opposite(first, c.source);
+      const Answer& answer = answers[2 * i + side];
+      if (answer.first == first) {
+        link[2 * i + side] = lookup(x_prime, c.edge);  // case 2a
+      } else if (answer.last == c.edge) {
+        link[2 * i + side] = lookup(v, first);  // case 2b
+      }  // else case 2c: not isometric
+    }
+  }
+  std::vector<Answer>().swap(answers);
+
+  // Theorem 1: walk each double-linked cycle of representations.
+  std::vector<char> visited(num_candidates, 0);
+  std::vector<int64_t> members;
+  struct AtVertex {
+    int vertex;
+    int edge_a;
+    int edge_b;
+  };
+  std::vector<AtVertex> at_vertex;
+  auto incident = [&](const HortonCandidate& c, int side) {
+    const Edge& e = graph.edge(c.edge);
+    if (side == 0) return c.source == e.u ? c.edge : c.first_edge_u;
+    return c.source == e.v ? c.edge : c.first_edge_v;
+  };
+  for (int64_t i = 0; i < num_candidates; ++i) {
+    if (visited[i]) continue;
+    members.clear();
+    bool isometric = true;
+    int64_t previous = -1;
+    int64_t current = i;
+    while (true) {
+      visited[current] = 1;
+      members.push_back(current);
+      const int64_t l0 = link[2 * current];
+      const int64_t l1 = link[2 * current + 1];
+      if (l0 < 0 || l1 < 0) {
+        isometric = false;
+        break;
+      }
+      const int64_t next = l0 != previous ? l0 : l1;
+      const bool mutual = link[2 * next] == current || link[2 * next + 1] == current;
+      if (!mutual) {
+        isometric = false;
+        break;
+      }
+      if (next == i) break;
+      if (visited[next] ||
+          static_cast<int>(members.size()) >= candidates[i].length) {
+        isometric = false;
+        break;
+      }
+      previous = current;
+      current = next;
+    }
+    if (!isometric ||
+        static_cast<int>(members.size()) != candidates[i].length) {
+      continue;
+    }
+    // One representation per cycle vertex; chain their incident edges.
+    at_vertex.clear();
+    for (const int64_t m : members) {
+      at_vertex.push_back(AtVertex{candidates[m].source,
+                                   incident(candidates[m], 0),
+                                   incident(candidates[m], 1)});
+    }
+    std::sort(at_vertex.begin(), at_vertex.end(),
+              [](const AtVertex& a, const AtVertex& b) {
+                return a.vertex < b.vertex;
+              });
+    IsometricCycle cycle;
+    cycle.source = candidates[i].source;
+    cycle.edge = candidates[i].edge;
+    cycle.weight = candidates[i].weight;
+    int x = cycle.source;
+    int g = incident(candidates[i], 0);
+    bool consistent = true;
+    for (int step = 0; step < candidates[i].length; ++step) {
+      cycle.walk.push_back(OrientedEdge{g, graph.DirectionFrom(g, x)});
+      x = graph.Opposite(g, x);
+      auto it = std::lower_bound(
+          at_vertex.begin(), at_vertex.end(), x,
+          [](const AtVertex& a, int vertex) { return a.vertex < vertex; });
+      if (it == at_vertex.end() || it->vertex != x) {
+        consistent = false;
+        break;
+      }
+      g = it->edge_a == g ? it->edge_b : it->edge_a;
+    }
+    consistent = consistent && x == cycle.source &&
+                 graph.Weight(cycle.walk) == cycle.weight;
+    CBPGO_MCB_CHECK(consistent);  // Theorem 1 guarantees it
+    for (const OrientedEdge& oriented : cycle.walk) {
+      cycle.edges.push_back(oriented.edge);
+    }
+    std::sort(cycle.edges.begin(), cycle.edges.end());
+    cycles->push_back(std::move(cycle));
+  }
+
+  // Self-loops: isometric 1-cycles.
+  for (int e = 0; e < graph.NumEdges(); ++e) {
+    const Edge& edge = graph.edge(e);
+    if (edge.u != edge.v) continue;
+    IsometricCycle cycle;
+    cycle.weight = edge.weight;
+    cycle.source = edge.u;
+    cycle.edge = e;
+    cycle.walk = {OrientedEdge{e, 1}};
+    cycle.edges = {e};
+    cycles->push_back(std::move(cycle));
+  }
+  std::sort(cycles->begin(), cycles->end(),
+            [](const IsometricCycle& a, const IsometricCycle& b) {
+              return std::tie(a.weight, a.source, a.edge) <
+                     std::tie(b.weight, b.source, b.edge);
+            });
+  statistics->pass2_seconds = SecondsSince(start);
+  return true;
+}
+
+}  // namespace mcb
+}  // namespace cbpgo

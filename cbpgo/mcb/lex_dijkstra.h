@@ -1,0 +1,123 @@
+// Single-source lexicographic shortest paths (LexDijkstra, Sec. VI-F).
+//
+// Dijkstra's algorithm whose update step keeps, for every vertex v, the
+// lexicographically shortest s-v path of Definition 3 (Appendix C):
+//   1. smaller weight, then
+//   2. fewer edges, then
+//   3. smaller minimum edge index in the symmetric difference of the paths.
+// Case 3 walks both candidate paths back only to their nearest common vertex
+// (Theorem 2); since both have the same number of edges and are tree paths,
+// that vertex is reached by stepping both sides up in lockstep.
+// Lexicographic shortest paths are unique and consistent (Lemma 4,
+// Definition 1): every subpath of a chosen path is the chosen path, and
+// P_ab = P_ba. Weights must be positive. Self-loops never lie on a path.
+//
+// LEMON-style use: construct with a graph (which must outlive the object),
+// Run(source), then query. Storage is O(|V| + |E|) per instance, reused
+// across runs; use one instance per thread for all-pairs runs.
+
+#ifndef CBPGO_MCB_LEX_DIJKSTRA_H_
+#define CBPGO_MCB_LEX_DIJKSTRA_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "cbpgo/mcb/graph.h"
+
+namespace cbpgo {
+namespace mcb {
+
+// Compressed adjacency (CSR) of a graph without its self-loops, for the hot
+// loops of the shortest-path runs.
+struct CompactAdjacency {
+  explicit CompactAdjacency(const Graph& graph);
+  std::vector<int> offset;  // size |V|+1
+  std::vector<int> neighbor;
+  std::vector<int> edge;
+  std::vector<int64_t> weight;
+};
+
+class LexDijkstra {
+ public:
+  explicit LexDijkstra(const Graph& graph);
+
+  // Full shortest-path tree from `source`.
+  void Run(int source);
+  // Stops as soon as every vertex of `targets` is settled (their queries are
+  // then final); other vertices may be reported unreached.
+  void RunUntilSettled(int source, const std::vector<int>& targets);
+
+  int source() const { return source_; }
+  // Settled by the last run (false for other components).
+  bool Reached(int v) const { return state_[v] == kSettled; }
+  int64_t Distance(int v) const { return distance_[v]; }
+  // Number of edges of the chosen path (= depth in the tree).
+  int NumEdges(int v) const { return num_edges_[v]; }
+  // Last edge of the chosen source-v path; -1 at the source.
+  int ParentEdge(int v) const { return parent_edge_[v]; }
+  // Previous vertex on the path; -1 at the source.
+  int Parent(int v) const { return parent_[v]; }
+  // First edge of the chosen source-v path; -1 at the source.
+  int BranchEdge(int v) const { return branch_edge_[v]; }
+  // s_source(v): first vertex after the source on the path; the source
+  // itself for v == source.
+  int Branch(int v) const;
+  // The chosen path from the source to v, oriented, in walk order.
+  Path PathTo(int v) const;
+  // Vertices in the order they were settled.
+  const std::vector<int>& SettledOrder() const { return settled_; }
+  // Case-3 comparisons of the last run.
+  int64_t num_tie_breaks() const { return num_tie_breaks_; }
+
+ private:
+  enum State : char { kUnreached = 0, kQueued = 1, kSettled = 2 };
+  struct Entry {
+    int64_t distance;
+    int num_edges;
+    int vertex;
+  };
+  void Reset(int source);
+  // Settles the top of the heap; returns the settled vertex or -1.
+  int SettleNext();
+  // True if the path via (u, e) beats the current one via (Parent(y), f).
+  bool LexicographicallyShorter(int u, int e, int y) const;
+
+  const Graph& graph_;
+  CompactAdjacency adjacency_;
+  int source_ = -1;
+  std::vector<int64_t> distance_;
+  std::vector<int> num_edges_;
+  std::vector<int> parent_edge_;
+  std::vector<int> parent_;
+  std::vector<int> branch_edge_;
+  std::vector<State> state_;
+  std::vector<int> touched_;
+  std::vector<int> settled_;
+  std::vector<Entry> heap_;
+  std::vector<char> is_target_;
+  int64_t num_tie_breaks_ = 0;
+};
+
+// Plain Dijkstra (arbitrary shortest paths, no tie-breaking): the baseline
+// LexDijkstra is benchmarked against (Table II).
+class Dijkstra {
+ public:
+  explicit Dijkstra(const Graph& graph);
+  void Run(int source);
+  bool Reached(int v) const { return parent_edge_[v] != kUnreachedMark; }
+  int64_t Distance(int v) const { return distance_[v]; }
+  int ParentEdge(int v) const { return parent_edge_[v]; }
+
+ private:
+  static constexpr int kUnreachedMark = -2;
+  CompactAdjacency adjacency_;
+  std::vector<int64_t> distance_;
+  std::vector<int> parent_edge_;
+  std::vector<char> settled_;
+  std::vector<std::pair<int64_t, int>> heap_;
+};
+
+}  // namespace mcb
+}  // namespace cbpgo
+
+#endif  // CBPGO_MCB_LEX_DIJKSTRA_H_

@@ -1,0 +1,150 @@
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+
+#include <random>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "test/mcb/cycle_basis_checks.h"
+
+namespace cbpgo {
+namespace mcb {
+namespace {
+
+std::vector<Cycle> Mcb(const Graph& graph, int threads,
+                       MinimumCycleBasisSummary* summary) {
+  MinimumCycleBasisOptions options;
+  options.num_threads = threads;
+  return MinimumCycleBasis(graph, options, summary);
+}
+
+TEST(MinimumCycleBasis, EmptyAndAcyclicGraphs) {
+  MinimumCycleBasisSummary summary;
+  EXPECT_TRUE(Mcb(Graph(), 1, &summary).empty());
+  EXPECT_TRUE(summary.success);
+  Graph path(3);
+  path.AddEdge(0, 1);
+  path.AddEdge(1, 2);
+  EXPECT_TRUE(Mcb(path, 1, &summary).empty());
+  EXPECT_TRUE(summary.success);
+  EXPECT_EQ(summary.nu, 0);
+}
+
+TEST(MinimumCycleBasis, SquareWithDiagonalUsesTriangles) {
+  Graph graph(4);
+  graph.AddEdge(0, 1);
+  graph.AddEdge(1, 2);
+  graph.AddEdge(2, 3);
+  graph.AddEdge(3, 0);
+  graph.AddEdge(0, 2);
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = Mcb(graph, 1, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 6);
+  EXPECT_EQ(summary.total_weight, 6);
+}
+
+TEST(MinimumCycleBasis, SelfLoopsParallelEdgesRingsAndTrees) {
+  Graph graph(9);
+  graph.AddEdge(0, 0);     // self-loop on an isolated vertex
+  graph.AddEdge(1, 2);     // parallel pair
+  graph.AddEdge(2, 1);
+  graph.AddEdge(2, 3);     // dangling tree
+  graph.AddEdge(4, 5);     // ring 4-5-6
+  graph.AddEdge(5, 6);
+  graph.AddEdge(6, 4);
+  graph.AddEdge(7, 8);     // 2-cycle with a chain
+  graph.AddEdge(8, 7);
+  graph.AddEdge(7, 7);
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = Mcb(graph, 2, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 1 + 2 + 3 + 2 + 1);
+}
+
+TEST(MinimumCycleBasis, WheelOfTwelveSpokesKeepsTriangles) {
+  Graph graph(13);
+  for (int i = 0; i < 12; ++i) {
+    graph.AddEdge(12, i);
+    graph.AddEdge(i, (i + 1) % 12);
+  }
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = Mcb(graph, 2, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 12 * 3);
+}
+
+TEST(MinimumCycleBasis, GridGraphBasisIsItsFaces) {
+  const int k = 7;
+  Graph graph(k * k);
+  for (int r = 0; r < k; ++r) {
+    for (int c = 0; c < k; ++c) {
+      if (c + 1 < k) graph.AddEdge(r * k + c, r * k + c + 1);
+      if (r + 1 < k) graph.AddEdge(r * k + c, (r + 1) * k + c);
+    }
+  }
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = Mcb(graph, 2, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 4 * (k - 1) * (k - 1));
+}
+
+// The reference: every circuit enumerated, greedy GF(2) elimination.
+TEST(MinimumCycleBasis, MatchesBruteForceOnRandomMultigraphs) {
+  std::mt19937 rng(2021);
+  int64_t total_nu = 0;
+  int weighted_differs_from_length = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    testing::RandomGraphOptions options;
+    options.max_weight = trial % 3 == 0 ? 1 : (trial % 3 == 1 ? 3 : 9);
+    const Graph graph = testing::RandomGraph(options, &rng);
+    MinimumCycleBasisSummary summary;
+    const std::vector<Cycle> basis = Mcb(graph, 1 + trial % 3, &summary);
+    ASSERT_TRUE(summary.success) << summary.message;
+    const int64_t weight = testing::ExpectCycleBasis(graph, basis);
+    EXPECT_EQ(weight, summary.total_weight);
+    ASSERT_EQ(weight, testing::BruteForceMinimumCycleBasisWeight(graph))
+        << "trial " << trial;
+    total_nu += summary.nu;
+    int64_t length = 0;
+    for (const Cycle& cycle : basis) length += cycle.size();
+    weighted_differs_from_length += length != weight;
+  }
+  // The generator must exercise non-trivial bases, weighted ones too.
+  EXPECT_GT(total_nu, 4000 * 3);
+  EXPECT_GT(weighted_differs_from_length, 1000);
+}
+
+TEST(MinimumCycleBasis, ResultDoesNotDependOnThreadCount) {
+  std::mt19937 rng(5);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 40;
+  options.max_edges = 90;
+  options.max_weight = 2;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Graph graph = testing::RandomGraph(options, &rng);
+    MinimumCycleBasisSummary one, three;
+    const std::vector<Cycle> a = Mcb(graph, 1, &one);
+    const std::vector<Cycle> b = Mcb(graph, 3, &three);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]);
+    testing::ExpectCycleBasis(graph, a);
+  }
+}
+
+TEST(MinimumCycleBasis, FailsCleanlyUnderTheMemoryCap) {
+  Graph graph(50);
+  for (int i = 0; i < 50; ++i) {
+    graph.AddEdge(i, (i + 1) % 50);
+    graph.AddEdge(i, (i + 7) % 50);
+  }
+  MinimumCycleBasisOptions options;
+  options.max_memory_bytes = 1000;
+  MinimumCycleBasisSummary summary;
+  EXPECT_TRUE(MinimumCycleBasis(graph, options, &summary).empty());
+  EXPECT_FALSE(summary.success);
+  EXPECT_NE(summary.message.find("memory"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mcb
+}  // namespace cbpgo
