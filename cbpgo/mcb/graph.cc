@@ -1,6 +1,8 @@
 #include "cbpgo/mcb/graph.h"
 
+#include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cbpgo/mcb/check.h"
@@ -110,6 +112,28 @@ bool Graph::IsCycle(const Cycle& cycle, std::string* why) const {
   }
   if (why != nullptr) *why = reason;
   return reason.empty();
+}
+
+Graph GraphFromIdPairs(const std::vector<std::pair<int, int>>& id_pairs,
+                       const std::vector<int>& extra_ids, std::vector<int>* ids) {
+  std::vector<int> sorted(extra_ids);
+  sorted.reserve(extra_ids.size() + 2 * id_pairs.size());
+  for (const auto& pair : id_pairs) {
+    sorted.push_back(pair.first);
+    sorted.push_back(pair.second);
+  }
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  auto index = [&](int id) {
+    return static_cast<int>(std::lower_bound(sorted.begin(), sorted.end(), id) -
+                            sorted.begin());
+  };
+  Graph graph(static_cast<int>(sorted.size()));
+  for (const auto& pair : id_pairs) {
+    graph.AddEdge(index(pair.first), index(pair.second));
+  }
+  if (ids != nullptr) *ids = std::move(sorted);
+  return graph;
 }
 
 }  // namespace mcb

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cbpgo {
@@ -98,6 +99,14 @@ class Graph {
   std::vector<Edge> edges_;
   std::vector<std::vector<Incidence>> adjacency_;
 };
+
+// The topology of a graph given by arbitrary integer vertex ids (e.g. a pose
+// graph file): every id in `id_pairs` or `extra_ids` becomes a vertex, dense
+// index = rank of the id in ascending order; edge k joins the ids of
+// id_pairs[k] (so edge index = pair index), weight 1. *ids (may be null)
+// receives the ascending ids, i.e. dense index -> id.
+Graph GraphFromIdPairs(const std::vector<std::pair<int, int>>& id_pairs,
+                       const std::vector<int>& extra_ids, std::vector<int>* ids);
 
 }  // namespace mcb
 }  // namespace cbpgo
