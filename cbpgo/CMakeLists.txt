@@ -32,6 +32,7 @@ target_sources(cbpgo PRIVATE
 target_sources(cbpgo PRIVATE
   chordal_initialization.cc
   cycle_based_solver.cc
+  cycle_space_system.cc
 )
 
 add_subdirectory(io)

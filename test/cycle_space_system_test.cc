@@ -1,0 +1,148 @@
+#include "cbpgo/cycle_space_system.h"
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "Eigen/Dense"
+#include "gtest/gtest.h"
+
+namespace cbpgo {
+namespace {
+
+// Cycles of a random multigraph-like incidence: every cycle uses a few random
+// edges (repetitions allowed, as a closed walk may), and cycle i owns edge i
+// so that the rows of G are independent.
+std::vector<std::vector<int>> RandomCycles(int num_cycles, int num_edges,
+                                           std::mt19937* rng) {
+  std::uniform_int_distribution<int> edge(num_cycles, num_edges - 1);
+  std::uniform_int_distribution<int> length(0, 5);
+  std::vector<std::vector<int>> cycles(num_cycles);
+  for (int i = 0; i < num_cycles; ++i) {
+    cycles[i].push_back(i);
+    const int extra = length(*rng);
+    for (int h = 0; h < extra; ++h) cycles[i].push_back(edge(*rng));
+  }
+  return cycles;
+}
+
+template <int kDim>
+void FillRandom(CycleSpaceSystem<kDim>* system, std::mt19937* rng) {
+  using Block = typename CycleSpaceSystem<kDim>::Block;
+  std::normal_distribution<double> normal;
+  auto random_block = [&]() {
+    Block b;
+    for (int c = 0; c < kDim; ++c)
+      for (int r = 0; r < kDim; ++r) b(r, c) = normal(*rng);
+    return b;
+  };
+  for (int e = 0; e < system->num_entries(); ++e) {
+    system->G(e) = random_block();
+  }
+  // Owned edges well conditioned, so that N is safely positive definite.
+  for (int i = 0; i < system->num_cycles(); ++i) {
+    system->G(system->entry_begin(i)) += 4.0 * Block::Identity();
+  }
+  for (int k = 0; k < system->num_edges(); ++k) {
+    const Block m = random_block() + 3.0 * Block::Identity();
+    system->W(k) = m * m.transpose();
+  }
+}
+
+template <int kDim>
+Eigen::MatrixXd DenseG(const CycleSpaceSystem<kDim>& system) {
+  Eigen::MatrixXd g =
+      Eigen::MatrixXd::Zero(kDim * system.num_cycles(),
+                            kDim * system.num_edges());
+  for (int i = 0; i < system.num_cycles(); ++i) {
+    for (int e = system.entry_begin(i); e < system.entry_begin(i + 1); ++e) {
+      g.block(kDim * i, kDim * system.entry_edge(e), kDim, kDim) +=
+          system.G(e);
+    }
+  }
+  return g;
+}
+
+template <int kDim>
+Eigen::MatrixXd DenseW(const CycleSpaceSystem<kDim>& system) {
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(kDim * system.num_edges(),
+                                            kDim * system.num_edges());
+  for (int k = 0; k < system.num_edges(); ++k) {
+    w.block(kDim * k, kDim * k, kDim, kDim) = system.W(k);
+  }
+  return w;
+}
+
+template <int kDim>
+void CheckAgainstDense(int num_cycles, int num_edges, unsigned seed) {
+  std::mt19937 rng(seed);
+  CycleSpaceSystem<kDim> system(RandomCycles(num_cycles, num_edges, &rng),
+                                num_edges);
+  std::string error;
+  ASSERT_TRUE(system.Analyze(&error)) << error;
+  // Two factorizations with different values on the one symbolic analysis.
+  for (int round = 0; round < 2; ++round) {
+    FillRandom(&system, &rng);
+    ASSERT_TRUE(system.Factorize(&error)) << error;
+
+    const Eigen::MatrixXd g = DenseG(system);
+    const Eigen::MatrixXd w = DenseW(system);
+    const Eigen::MatrixXd n = g * w * g.transpose();
+    const Eigen::MatrixXd lower = Eigen::MatrixXd(system.matrix());
+    EXPECT_LT((Eigen::MatrixXd(n.triangularView<Eigen::Lower>()) -
+               Eigen::MatrixXd(lower.triangularView<Eigen::Lower>()))
+                  .norm(),
+              1e-9 * n.norm());
+
+    const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n.rows());
+    const Eigen::VectorXd x = system.Solve(rhs);
+    EXPECT_LT((n * x - rhs).norm(), 1e-8 * rhs.norm());
+
+    const Eigen::VectorXd xi = Eigen::VectorXd::Random(g.cols());
+    EXPECT_LT((system.MultiplyG(xi) - g * xi).norm(), 1e-12 * g.norm() * 10);
+    const Eigen::VectorXd lambda = Eigen::VectorXd::Random(g.rows());
+    EXPECT_LT((system.MultiplyWGTranspose(lambda) - w * g.transpose() * lambda)
+                  .norm(),
+              1e-10 * (w * g.transpose()).norm());
+
+    // The minimum-W^-1-norm solution of G xi = -beta satisfies it exactly and
+    // equals the dense formula.
+    const Eigen::VectorXd beta = Eigen::VectorXd::Random(g.rows());
+    const Eigen::VectorXd step = system.MultiplyWGTranspose(system.Solve(-beta));
+    EXPECT_LT((g * step + beta).norm(), 1e-8 * beta.norm());
+  }
+}
+
+TEST(CycleSpaceSystem, MatchesDenseAlgebra3) {
+  for (unsigned seed = 0; seed < 5; ++seed) CheckAgainstDense<3>(8, 20, seed);
+}
+
+TEST(CycleSpaceSystem, MatchesDenseAlgebra6) {
+  for (unsigned seed = 0; seed < 5; ++seed) CheckAgainstDense<6>(10, 25, seed);
+}
+
+TEST(CycleSpaceSystem, OneCycle) { CheckAgainstDense<6>(1, 3, 7); }
+
+TEST(CycleSpaceSystem, NoCycles) {
+  CycleSpaceSystem<3> system({}, 4);
+  std::string error;
+  ASSERT_TRUE(system.Analyze(&error));
+  ASSERT_TRUE(system.Factorize(&error));
+  EXPECT_EQ(system.Solve(Eigen::VectorXd()).size(), 0);
+  EXPECT_TRUE(system.MultiplyWGTranspose(Eigen::VectorXd()).isZero());
+}
+
+TEST(CycleSpaceSystem, RejectsDependentCycles) {
+  // Two copies of the same cycle: G has dependent rows, N is singular.
+  CycleSpaceSystem<3> system({{0, 1, 2}, {0, 1, 2}}, 3);
+  std::string error;
+  ASSERT_TRUE(system.Analyze(&error));
+  for (int e = 0; e < system.num_entries(); ++e) {
+    system.G(e) = Eigen::Matrix3d::Identity();
+  }
+  EXPECT_FALSE(system.Factorize(&error));
+  EXPECT_NE(error.find("positive definite"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cbpgo
