@@ -1,1 +1,518 @@
-// Placeholder: filled in by its owner; see the brief.
+#include "cbpgo/cycle_based_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "Eigen/LU"
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/cycle_space_system.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/objective.h"
+#include "glog/logging.h"
+
+namespace cbpgo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Armijo constant of the line search, its backtracking factor and limit.
+constexpr double kArmijo = 1e-4;
+constexpr double kBacktrack = 0.5;
+constexpr int kMaxBacktracks = 30;
+// The penalty mu exceeds the multipliers' bound 2 max ||lambda_i|| by this
+// factor (strictly larger, so the merit function is exact).
+constexpr double kPenaltyMargin = 1.1;
+// Polishing: the target closure of every cycle and the projections allowed.
+constexpr double kPolishTolerance = 1e-10;
+constexpr int kMaxPolishSteps = 10;
+
+template <typename Traits>
+class CycleBasedSolver {
+ public:
+  static constexpr int kDim = Traits::kTangentSize;
+  using Group = typename Traits::Group;
+  using Tangent = typename Traits::Tangent;
+  using Jacobian = typename Traits::Jacobian;
+  using Pose = typename Traits::Pose;
+  using Poses = typename Traits::Poses;
+  using Constraints = typename Traits::Constraints;
+  using RelativePoses = std::vector<Group>;
+  using Blocks = std::vector<Jacobian, Eigen::aligned_allocator<Jacobian>>;
+
+  CycleBasedSolver(const SolverOptions& options,
+                   const Constraints& constraints, const SpanningTree& tree,
+                   SolverSummary* summary)
+      : options_(options),
+        constraints_(constraints),
+        tree_(tree),
+        summary_(summary),
+        start_(Clock::now()) {}
+
+  bool Solve(bool start_from_measurements, Poses* poses);
+
+ private:
+  // The edge terms, the cycle basis and the symbolic analysis: once.
+  bool Setup();
+  // Residuals r_k, the blocks W_k and G_ih of the system, q_k = J_k^-1 r_k,
+  // beta at `relative`. False if anything is not finite.
+  bool Linearize(const RelativePoses& relative, Eigen::VectorXd* r,
+                 Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta);
+  // beta_i = Log(C_i), stacked.
+  Eigen::VectorXd CycleResiduals(const RelativePoses& relative) const;
+  // F = sum_k ||S_k Log(Z_k^-1 T_k)||^2.
+  double EdgeCost(const RelativePoses& relative) const;
+  // The merit function F + mu sum_i ||beta_i||; +inf if not finite.
+  double Merit(const RelativePoses& relative, double mu,
+               Eigen::VectorXd* beta) const;
+  // T_k * Exp(alpha xi_k) for every edge.
+  static RelativePoses Retract(const RelativePoses& relative,
+                               const Eigen::VectorXd& xi, double alpha);
+  // The minimum-norm correction xi = -W G^T (G W G^T)^-1 beta with the last
+  // factorization (second-order correction, polishing).
+  Eigen::VectorXd Projection(const Eigen::VectorXd& beta) const;
+  // Poses composed along the tree from the anchor, and their objective f.
+  double Recover(const RelativePoses& relative, Poses* poses) const;
+  void Record(int iteration, double cost, const Eigen::VectorXd& beta,
+              double step_norm, double step_size);
+
+  static double MaxBlockNorm(const Eigen::VectorXd& v) {
+    double max_norm = 0.0;
+    for (int i = 0; i < v.size() / kDim; ++i) {
+      max_norm = std::max(max_norm, v.template segment<kDim>(kDim * i).norm());
+    }
+    return max_norm;
+  }
+  static double SumBlockNorms(const Eigen::VectorXd& v) {
+    double sum = 0.0;
+    for (int i = 0; i < v.size() / kDim; ++i) {
+      sum += v.template segment<kDim>(kDim * i).norm();
+    }
+    return sum;
+  }
+
+  const SolverOptions& options_;
+  const Constraints& constraints_;
+  const SpanningTree& tree_;
+  SolverSummary* summary_;
+  const Clock::time_point start_;
+
+  Pose anchor_pose_;
+  std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
+  std::vector<mcb::Cycle> cycles_;
+  std::unique_ptr<CycleSpaceSystem<kDim>> system_;
+};
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::Setup() {
+  const int num_edges = static_cast<int>(constraints_.size());
+  const std::vector<int>& ids = tree_.vertex_ids;
+  auto index_of = [&ids](int id) {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
+    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
+    return static_cast<int>(it - ids.begin());
+  };
+
+  edges_.reserve(num_edges);
+  for (int k = 0; k < num_edges; ++k) {
+    std::string error;
+    edges_.push_back(EdgeLinearization<Traits>::Create(
+        Traits::Measurement(constraints_[k]), constraints_[k].information,
+        &error));
+    if (edges_.back() == nullptr) {
+      summary_->message = "constraint " + std::to_string(k) + " (" +
+                          std::to_string(constraints_[k].id_begin) + " -> " +
+                          std::to_string(constraints_[k].id_end) +
+                          "): " + error;
+      return false;
+    }
+  }
+
+  // The cycle basis of the constraint multigraph (Sec. V-E, VI), edge index =
+  // constraint index, vertices by their rank among the ids.
+  auto stage = Clock::now();
+  mcb::Graph graph(static_cast<int>(ids.size()));
+  for (const auto& c : constraints_) {
+    graph.AddEdge(index_of(c.id_begin), index_of(c.id_end));
+  }
+  mcb::MinimumCycleBasisOptions mcb_options;
+  mcb_options.num_threads = options_.num_threads;
+  mcb_options.max_memory_bytes = options_.max_memory_bytes;
+  mcb::MinimumCycleBasisSummary mcb_summary;
+  cycles_ = options_.method == Method::kCycleBasedFundamentalBasis
+                ? mcb::FundamentalCycleBasis(graph, mcb_options, &mcb_summary)
+                : mcb::MinimumCycleBasis(graph, mcb_options, &mcb_summary);
+  summary_->AddStageTime("mcb", SecondsSince(stage));
+  if (!mcb_summary.success) {
+    summary_->message = "cycle basis: " + mcb_summary.message;
+    return false;
+  }
+  summary_->nu = static_cast<int>(cycles_.size());
+  summary_->reduced_vertices = mcb_summary.reduced_vertices;
+  summary_->reduced_edges = mcb_summary.reduced_edges;
+  summary_->cycle_basis_total_weight = mcb_summary.total_weight;
+
+  stage = Clock::now();
+  std::vector<std::vector<int>> cycle_edges(cycles_.size());
+  for (size_t i = 0; i < cycles_.size(); ++i) {
+    for (const mcb::OrientedEdge& entry : cycles_[i]) {
+      cycle_edges[i].push_back(entry.edge);
+    }
+  }
+  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges);
+  std::string error;
+  const bool analyzed = system_->Analyze(&error);
+  summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
+  if (!analyzed) {
+    summary_->message = error;
+    return false;
+  }
+  return true;
+}
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
+                                         Eigen::VectorXd* r, Blocks* jacobians,
+                                         Eigen::VectorXd* q,
+                                         Eigen::VectorXd* beta) {
+  const int num_edges = static_cast<int>(relative.size());
+  r->resize(kDim * num_edges);
+  q->resize(kDim * num_edges);
+  jacobians->resize(num_edges);
+  for (int k = 0; k < num_edges; ++k) {
+    Tangent residual;
+    Jacobian& jacobian = (*jacobians)[k];
+    if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return false;
+    // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
+    const Jacobian m = jacobian.inverse();
+    if (!m.allFinite() || !residual.allFinite()) return false;
+    r->template segment<kDim>(kDim * k) = residual;
+    q->template segment<kDim>(kDim * k) = m * residual;
+    system_->W(k) = m * m.transpose();
+  }
+  beta->resize(kDim * cycles_.size());
+  Blocks blocks;
+  for (size_t i = 0; i < cycles_.size(); ++i) {
+    Tangent cycle_residual;
+    if (!LinearizeCycle<Traits>(cycles_[i], relative, &cycle_residual,
+                                &blocks) ||
+        !cycle_residual.allFinite()) {
+      return false;
+    }
+    beta->template segment<kDim>(kDim * i) = cycle_residual;
+    const int first = system_->entry_begin(static_cast<int>(i));
+    for (size_t h = 0; h < blocks.size(); ++h) {
+      if (!blocks[h].allFinite()) return false;
+      system_->G(first + static_cast<int>(h)) = blocks[h];
+    }
+  }
+  return true;
+}
+
+template <typename Traits>
+Eigen::VectorXd CycleBasedSolver<Traits>::CycleResiduals(
+    const RelativePoses& relative) const {
+  Eigen::VectorXd beta(kDim * cycles_.size());
+  for (size_t i = 0; i < cycles_.size(); ++i) {
+    beta.template segment<kDim>(kDim * i) =
+        CycleProduct(cycles_[i], relative).Log();
+  }
+  return beta;
+}
+
+template <typename Traits>
+double CycleBasedSolver<Traits>::EdgeCost(const RelativePoses& relative) const {
+  double cost = 0.0;
+  for (size_t k = 0; k < relative.size(); ++k) {
+    cost += edges_[k]->Cost(relative[k]);
+  }
+  return cost;
+}
+
+template <typename Traits>
+double CycleBasedSolver<Traits>::Merit(const RelativePoses& relative,
+                                       double mu,
+                                       Eigen::VectorXd* beta) const {
+  *beta = CycleResiduals(relative);
+  const double merit = EdgeCost(relative) + mu * SumBlockNorms(*beta);
+  return std::isfinite(merit) ? merit
+                              : std::numeric_limits<double>::infinity();
+}
+
+template <typename Traits>
+typename CycleBasedSolver<Traits>::RelativePoses
+CycleBasedSolver<Traits>::Retract(const RelativePoses& relative,
+                                  const Eigen::VectorXd& xi, double alpha) {
+  RelativePoses result(relative.size());
+  for (size_t k = 0; k < relative.size(); ++k) {
+    const Tangent step = alpha * xi.template segment<kDim>(kDim * k);
+    result[k] = relative[k] * Group::Exp(step);
+  }
+  return result;
+}
+
+template <typename Traits>
+Eigen::VectorXd CycleBasedSolver<Traits>::Projection(
+    const Eigen::VectorXd& beta) const {
+  return system_->MultiplyWGTranspose(system_->Solve(-beta));
+}
+
+template <typename Traits>
+double CycleBasedSolver<Traits>::Recover(const RelativePoses& relative,
+                                         Poses* poses) const {
+  std::vector<Pose> relative_poses(relative.size());
+  for (size_t k = 0; k < relative.size(); ++k) {
+    relative_poses[k] = Traits::ToPose(relative[k]);
+  }
+  ComposeAlongTree(tree_, relative_poses, anchor_pose_, poses);
+  return Objective(*poses, constraints_);
+}
+
+template <typename Traits>
+void CycleBasedSolver<Traits>::Record(int iteration, double cost,
+                                      const Eigen::VectorXd& beta,
+                                      double step_norm, double step_size) {
+  IterationSummary line;
+  line.iteration = iteration;
+  line.cost = cost;
+  line.constraint_norm = MaxBlockNorm(beta);
+  line.step_norm = step_norm;
+  line.step_size = step_size;
+  line.seconds = SecondsSince(start_);
+  summary_->iterations_log.push_back(line);
+  if (options_.iteration_callback) options_.iteration_callback(line);
+}
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
+                                     Poses* poses) {
+  CHECK(poses != nullptr);
+  CHECK(summary_ != nullptr);
+  const int num_edges = static_cast<int>(constraints_.size());
+  summary_->method = options_.method;
+  summary_->dimension = Traits::kDimension;
+  summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
+  summary_->num_edges = num_edges;
+  summary_->iterations = 0;
+  summary_->iterations_log.clear();
+
+  const auto anchor = poses->find(tree_.root_id);
+  CHECK(anchor != poses->end()) << "no pose for the anchor " << tree_.root_id;
+  anchor_pose_ = anchor->second;
+
+  // The variables: T_k from the measurements (CB) or from the given poses.
+  RelativePoses relative(num_edges);
+  for (int k = 0; k < num_edges; ++k) {
+    const auto& c = constraints_[k];
+    if (start_from_measurements) {
+      relative[k] = Traits::Measurement(c);
+    } else {
+      const auto begin = poses->find(c.id_begin);
+      const auto end = poses->find(c.id_end);
+      CHECK(begin != poses->end() && end != poses->end())
+          << "no initial pose for an endpoint of constraint " << k;
+      relative[k] = Traits::ToGroup(begin->second).Inverse() *
+                    Traits::ToGroup(end->second);
+    }
+  }
+
+  if (!Setup()) {
+    summary_->termination_type = TerminationType::INVALID_INPUT;
+    return false;
+  }
+
+  auto stage = Clock::now();
+  Poses current;
+  double cost = Recover(relative, &current);
+  Eigen::VectorXd beta = CycleResiduals(relative);
+  summary_->AddStageTime("recovery", SecondsSince(stage));
+  summary_->initial_cost = cost;
+  Record(0, cost, beta, 0.0, 1.0);
+
+  TerminationType termination = TerminationType::NO_CONVERGENCE;
+  std::string message = "reached max_num_iterations";
+  if (!std::isfinite(cost) || !beta.allFinite()) {
+    termination = TerminationType::FAILURE;
+    message = "the initial relative poses give non-finite values";
+  }
+  double mu = 0.0;
+  bool factorized = false;
+  Eigen::VectorXd r, q, rhs;
+  Blocks jacobians;
+  for (int iteration = 1; termination == TerminationType::NO_CONVERGENCE &&
+                          iteration <= options_.max_num_iterations;
+       ++iteration) {
+    stage = Clock::now();
+    const bool finite = Linearize(relative, &r, &jacobians, &q, &beta);
+    summary_->AddStageTime("linearization", SecondsSince(stage));
+    if (!finite) {
+      termination = TerminationType::FAILURE;
+      message = "non-finite linearization at iteration " +
+                std::to_string(iteration);
+      break;
+    }
+
+    // The QP (5) as the minimum-norm problem (6): lambda = N^-1 (G q - beta),
+    // xi = W G^T lambda - q (cycle_space_system.h).
+    stage = Clock::now();
+    std::string error;
+    factorized = system_->Factorize(&error);
+    if (!factorized) {
+      summary_->AddStageTime("factorization", SecondsSince(stage));
+      termination = TerminationType::FAILURE;
+      message = error + " at iteration " + std::to_string(iteration);
+      break;
+    }
+    const Eigen::VectorXd lambda = system_->Solve(system_->MultiplyG(q) - beta);
+    const Eigen::VectorXd xi = system_->MultiplyWGTranspose(lambda) - q;
+    summary_->AddStageTime("factorization", SecondsSince(stage));
+    if (!xi.allFinite()) {
+      termination = TerminationType::FAILURE;
+      message = "non-finite step at iteration " + std::to_string(iteration);
+      break;
+    }
+    const double xi_norm = xi.norm();
+
+    stage = Clock::now();
+    double step_size = 1.0;
+    RelativePoses next;
+    Eigen::VectorXd next_beta;
+    if (!options_.globalization) {
+      next = Retract(relative, xi, 1.0);
+      next_beta = CycleResiduals(next);
+    } else {
+      // l1 merit: exact for mu larger than the multipliers 2 lambda of the
+      // QP (KKT of (6) in the y variables); the Armijo slope is that of the
+      // linearized model, dF - mu sum ||beta||, negative for the QP step.
+      mu = std::max(mu, kPenaltyMargin * 2.0 * MaxBlockNorm(lambda));
+      double slope = 0.0;
+      for (int k = 0; k < num_edges; ++k) {
+        slope += 2.0 * r.template segment<kDim>(kDim * k).dot(
+                           jacobians[k] * xi.template segment<kDim>(kDim * k));
+      }
+      slope -= mu * SumBlockNorms(beta);
+      const double merit = r.squaredNorm() + mu * SumBlockNorms(beta);
+      bool accepted = false;
+      double alpha = 1.0;
+      for (int trial = 0; trial <= kMaxBacktracks && !accepted; ++trial) {
+        RelativePoses candidate = Retract(relative, xi, alpha);
+        Eigen::VectorXd candidate_beta;
+        const double candidate_merit = Merit(candidate, mu, &candidate_beta);
+        if (slope >= 0.0 ||
+            candidate_merit <= merit + kArmijo * alpha * slope) {
+          accepted = true;
+        } else if (trial == 0 && candidate_beta.allFinite()) {
+          // Second-order correction of the rejected full step: project back
+          // onto the linearized constraints at the trial point.
+          RelativePoses corrected =
+              Retract(candidate, Projection(candidate_beta), 1.0);
+          Eigen::VectorXd corrected_beta;
+          if (Merit(corrected, mu, &corrected_beta) <=
+              merit + kArmijo * slope) {
+            candidate.swap(corrected);
+            candidate_beta.swap(corrected_beta);
+            accepted = true;
+          }
+        }
+        if (accepted || trial == kMaxBacktracks) {
+          next.swap(candidate);
+          next_beta.swap(candidate_beta);
+          step_size = alpha;
+        }
+        alpha *= kBacktrack;
+      }
+      if (!accepted) {
+        VLOG(1) << "line search failed at iteration " << iteration
+                << "; taking the shortest step";
+      }
+    }
+    summary_->AddStageTime("line_search", SecondsSince(stage));
+    if (!next_beta.allFinite()) {
+      termination = TerminationType::FAILURE;
+      message = "non-finite cycle residuals at iteration " +
+                std::to_string(iteration);
+      break;
+    }
+
+    stage = Clock::now();
+    Poses next_poses;
+    const double next_cost = Recover(next, &next_poses);
+    summary_->AddStageTime("recovery", SecondsSince(stage));
+    if (!std::isfinite(next_cost)) {
+      termination = TerminationType::FAILURE;
+      message = "non-finite cost at iteration " + std::to_string(iteration);
+      break;
+    }
+    relative.swap(next);
+    beta.swap(next_beta);
+    current.swap(next_poses);
+    cost = next_cost;
+    summary_->iterations = iteration;
+    Record(iteration, cost, beta, step_size * xi_norm, step_size);
+
+    if (xi_norm < options_.step_tolerance &&
+        MaxBlockNorm(beta) < options_.constraint_tolerance) {
+      termination = TerminationType::CONVERGENCE;
+      message = "step and constraint residual below their tolerances";
+    }
+  }
+
+  // Close every cycle to ~1e-10: simplified Newton projections with the last
+  // factorization; kept only while they improve the closure.
+  if (options_.polish_constraints && factorized &&
+      termination != TerminationType::FAILURE) {
+    stage = Clock::now();
+    for (int step = 0; step < kMaxPolishSteps; ++step) {
+      const double closure = MaxBlockNorm(beta);
+      if (closure < kPolishTolerance) break;
+      const Eigen::VectorXd correction = Projection(beta);
+      if (!correction.allFinite()) break;
+      RelativePoses polished = Retract(relative, correction, 1.0);
+      Eigen::VectorXd polished_beta = CycleResiduals(polished);
+      if (!polished_beta.allFinite() ||
+          MaxBlockNorm(polished_beta) >= closure) {
+        break;
+      }
+      relative.swap(polished);
+      beta.swap(polished_beta);
+    }
+    cost = Recover(relative, &current);
+    summary_->AddStageTime("recovery", SecondsSince(stage));
+  }
+
+  for (const auto& [id, pose] : current) (*poses)[id] = pose;
+  summary_->final_cost = cost;
+  summary_->max_constraint_residual = MaxBlockNorm(beta);
+  summary_->termination_type = termination;
+  summary_->message = message;
+  return true;
+}
+
+}  // namespace
+
+bool SolveCycleBased(const SolverOptions& options,
+                     const VectorOfConstraints& constraints,
+                     const SpanningTree& tree, bool start_from_measurements,
+                     MapOfPoses* poses, SolverSummary* summary) {
+  return CycleBasedSolver<CycleTraits3d>(options, constraints, tree, summary)
+      .Solve(start_from_measurements, poses);
+}
+
+bool SolveCycleBased(const SolverOptions& options,
+                     const VectorOfConstraints2d& constraints,
+                     const SpanningTree& tree, bool start_from_measurements,
+                     MapOfPoses2d* poses, SolverSummary* summary) {
+  return CycleBasedSolver<CycleTraits2d>(options, constraints, tree, summary)
+      .Solve(start_from_measurements, poses);
+}
+
+}  // namespace cbpgo

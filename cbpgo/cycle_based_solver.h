@@ -1,0 +1,65 @@
+// The cycle-based (CB) pose graph solver: SQP in the space of relative poses
+// (Sec. V, VII-B/C of the paper).
+//
+// Variables: one relative pose T_k per edge (constraint) k. Problem (4):
+//     min sum_k ||Log(Z_k^-1 T_k)||^2_{Omega_k}
+//     s.t. C_i = prod_{(k, s) in cycle i} T_k^s = I  for every basis cycle i,
+// over a minimum cycle basis (Method::kCycleBasedMinimumBasis) or the
+// fundamental basis of a BFS tree (kCycleBasedFundamentalBasis) of the
+// constraint multigraph (edge index = constraint index; parallel edges are
+// cycles of length 2). Its minimizers are those of the vertex-based problem
+// (2): composing the relative poses along any path gives the poses.
+//
+// Each iteration linearizes the edges and the cycles (cycle_linearization.h),
+// solves the equality-constrained QP (5) as the minimum-norm problem (6)
+// (cycle_space_system.h; the fill-reducing ordering and the symbolic
+// factorization are computed once) and updates T_k <- T_k Exp(alpha xi_k).
+//
+// Step length alpha (SolverOptions::globalization): with it, a backtracking
+// line search on the l1 merit function phi = F + mu sum_i ||beta_i||
+// (F = sum_k ||S_k eta_k||^2, beta_i = Log(C_i)), mu > 2 max_i ||lambda_i||
+// from the QP multipliers and never decreased, Armijo on the directional
+// derivative; a second-order correction step is tried before backtracking
+// (the Maratos effect). Without it, full steps (the paper's pure SQP).
+//
+// Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
+// max_i ||beta_i|| < options.constraint_tolerance; at most
+// options.max_num_iterations iterations. Then, with
+// options.polish_constraints, simplified Newton projections
+// xi = -W G^T (G W G^T)^-1 beta with the last factorization until every
+// cycle closes to 1e-10 (at most 10 of them).
+//
+// Reported cost: the objective f (objective.h) of the poses composed from the
+// relative poses along the spanning tree from the anchor (Sec. IX); the
+// poses written to *poses at the end are composed the same way.
+
+#ifndef CBPGO_CYCLE_BASED_SOLVER_H_
+#define CBPGO_CYCLE_BASED_SOLVER_H_
+
+#include "cbpgo/solver.h"
+#include "cbpgo/spanning_tree.h"
+#include "cbpgo/types.h"
+
+namespace cbpgo {
+
+// `tree` is a spanning tree of the (connected) graph of `constraints`.
+// *poses holds an initial pose for every vertex; the anchor tree.root_id keeps
+// its pose. The relative poses start at the measurements if
+// `start_from_measurements` (the paper's CB), else at T_i^-1 T_j of *poses.
+// Returns false, with summary->message, if the cycle basis cannot be computed
+// (e.g. its memory cap) or an information matrix is not positive definite;
+// *poses is then unchanged. Otherwise returns true and writes every pose;
+// summary->termination_type says whether it converged (FAILURE: non-finite
+// values or a failed factorization; the poses are the last finite iterate).
+bool SolveCycleBased(const SolverOptions& options,
+                     const VectorOfConstraints& constraints,
+                     const SpanningTree& tree, bool start_from_measurements,
+                     MapOfPoses* poses, SolverSummary* summary);
+bool SolveCycleBased(const SolverOptions& options,
+                     const VectorOfConstraints2d& constraints,
+                     const SpanningTree& tree, bool start_from_measurements,
+                     MapOfPoses2d* poses, SolverSummary* summary);
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_CYCLE_BASED_SOLVER_H_
