@@ -69,8 +69,6 @@ class CycleBasedSolver {
                  Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta);
   // beta_i = Log(C_i), stacked.
   Eigen::VectorXd CycleResiduals(const RelativePoses& relative) const;
-  // F = sum_k ||S_k Log(Z_k^-1 T_k)||^2.
-  double EdgeCost(const RelativePoses& relative) const;
   // The merit function F + mu sum_i ||beta_i||; +inf if not finite.
   double Merit(const RelativePoses& relative, double mu,
                Eigen::VectorXd* beta) const;
@@ -230,20 +228,12 @@ Eigen::VectorXd CycleBasedSolver<Traits>::CycleResiduals(
 }
 
 template <typename Traits>
-double CycleBasedSolver<Traits>::EdgeCost(const RelativePoses& relative) const {
-  double cost = 0.0;
-  for (size_t k = 0; k < relative.size(); ++k) {
-    cost += edges_[k]->Cost(relative[k]);
-  }
-  return cost;
-}
-
-template <typename Traits>
 double CycleBasedSolver<Traits>::Merit(const RelativePoses& relative,
                                        double mu,
                                        Eigen::VectorXd* beta) const {
   *beta = CycleResiduals(relative);
-  const double merit = EdgeCost(relative) + mu * SumBlockNorms(*beta);
+  const double merit =
+      RelativePoseObjective(constraints_, relative) + mu * SumBlockNorms(*beta);
   return std::isfinite(merit) ? merit
                               : std::numeric_limits<double>::infinity();
 }

@@ -108,8 +108,6 @@ class EdgeLinearization {
   // xi = 0. False if Ceres reports a failed evaluation.
   bool Linearize(const Group& relative_pose, Tangent* residual,
                  Jacobian* jacobian) const;
-  // ||r||^2 = Log(Z^-1 T)^T Omega Log(Z^-1 T); NaN if the evaluation fails.
-  double Cost(const Group& relative_pose) const;
 
  private:
   explicit EdgeLinearization(ceres::CostFunction* cost);
