@@ -58,7 +58,8 @@ class CycleBasedSolver {
         summary_(summary),
         start_(Clock::now()) {}
 
-  bool Solve(bool start_from_measurements, Poses* poses);
+  bool Solve(bool start_from_measurements, Poses* poses,
+             std::vector<Pose>* relative_poses);
 
  private:
   // The edge terms, the cycle basis and the symbolic analysis: once.
@@ -284,7 +285,8 @@ void CycleBasedSolver<Traits>::Record(int iteration, double cost,
 
 template <typename Traits>
 bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
-                                     Poses* poses) {
+                                     Poses* poses,
+                                     std::vector<Pose>* relative_poses) {
   CHECK(poses != nullptr);
   CHECK(summary_ != nullptr);
   const int num_edges = static_cast<int>(constraints_.size());
@@ -480,6 +482,12 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
   }
 
   for (const auto& [id, pose] : current) (*poses)[id] = pose;
+  if (relative_poses != nullptr) {
+    relative_poses->resize(num_edges);
+    for (int k = 0; k < num_edges; ++k) {
+      (*relative_poses)[k] = Traits::ToPose(relative[k]);
+    }
+  }
   summary_->final_cost = cost;
   summary_->max_constraint_residual = MaxBlockNorm(beta);
   summary_->termination_type = termination;
@@ -492,17 +500,19 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
 bool SolveCycleBased(const SolverOptions& options,
                      const VectorOfConstraints& constraints,
                      const SpanningTree& tree, bool start_from_measurements,
-                     MapOfPoses* poses, SolverSummary* summary) {
+                     MapOfPoses* poses, SolverSummary* summary,
+                     std::vector<Pose3d>* relative_poses) {
   return CycleBasedSolver<CycleTraits3d>(options, constraints, tree, summary)
-      .Solve(start_from_measurements, poses);
+      .Solve(start_from_measurements, poses, relative_poses);
 }
 
 bool SolveCycleBased(const SolverOptions& options,
                      const VectorOfConstraints2d& constraints,
                      const SpanningTree& tree, bool start_from_measurements,
-                     MapOfPoses2d* poses, SolverSummary* summary) {
+                     MapOfPoses2d* poses, SolverSummary* summary,
+                     std::vector<Pose2d>* relative_poses) {
   return CycleBasedSolver<CycleTraits2d>(options, constraints, tree, summary)
-      .Solve(start_from_measurements, poses);
+      .Solve(start_from_measurements, poses, relative_poses);
 }
 
 }  // namespace cbpgo

@@ -36,6 +36,8 @@
 #ifndef CBPGO_CYCLE_BASED_SOLVER_H_
 #define CBPGO_CYCLE_BASED_SOLVER_H_
 
+#include <vector>
+
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "cbpgo/types.h"
@@ -51,14 +53,19 @@ namespace cbpgo {
 // *poses is then unchanged. Otherwise returns true and writes every pose;
 // summary->termination_type says whether it converged (FAILURE: non-finite
 // values or a failed factorization; the poses are the last finite iterate).
+// If `relative_poses` is not null it receives the final T_k, one per
+// constraint (after polishing, T_i^-1 T_j of the returned poses up to the
+// cycle closure).
 bool SolveCycleBased(const SolverOptions& options,
                      const VectorOfConstraints& constraints,
                      const SpanningTree& tree, bool start_from_measurements,
-                     MapOfPoses* poses, SolverSummary* summary);
+                     MapOfPoses* poses, SolverSummary* summary,
+                     std::vector<Pose3d>* relative_poses = nullptr);
 bool SolveCycleBased(const SolverOptions& options,
                      const VectorOfConstraints2d& constraints,
                      const SpanningTree& tree, bool start_from_measurements,
-                     MapOfPoses2d* poses, SolverSummary* summary);
+                     MapOfPoses2d* poses, SolverSummary* summary,
+                     std::vector<Pose2d>* relative_poses = nullptr);
 
 }  // namespace cbpgo
 

@@ -1,0 +1,328 @@
+#include "cbpgo/cycle_based_solver.h"
+
+#include <cstdio>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/geometry/conversions.h"
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/spanning_tree.h"
+#include "gtest/gtest.h"
+#include "test/random_pose_graph.h"
+#include "test/test_data.h"
+
+namespace cbpgo {
+namespace {
+
+using testing::MaxRotationError;
+using testing::MaxTranslationError;
+using testing::RandomGraphOptions;
+using testing::RandomPoseGraph;
+
+template <typename Constraints>
+struct TraitsOf;
+template <>
+struct TraitsOf<VectorOfConstraints> {
+  using type = CycleTraits3d;
+};
+template <>
+struct TraitsOf<VectorOfConstraints2d> {
+  using type = CycleTraits2d;
+};
+
+// One CB solve as the facade runs it: spanning tree, poses composed from the
+// measurements (unless `poses` already holds an initial guess), then the
+// solver. Returns the final relative poses too.
+template <typename Constraints, typename Poses>
+SolverSummary RunCycleBased(
+    const SolverOptions& options, const Constraints& constraints,
+    bool start_from_measurements, Poses* poses,
+    std::vector<typename Poses::mapped_type>* relative) {
+  const SpanningTree tree = BuildSpanningTree(constraints);
+  if (poses->empty()) {
+    ComposeAlongTree(tree, Measurements(constraints),
+                     typename Poses::mapped_type(), poses);
+  }
+  SolverSummary summary;
+  EXPECT_TRUE(SolveCycleBased(options, constraints, tree,
+                              start_from_measurements, poses, &summary,
+                              relative))
+      << summary.message;
+  return summary;
+}
+
+// The solution is consistent: for EVERY constraint (tree edge or not) the
+// returned poses reproduce the returned relative pose, and every cycle of a
+// freshly computed minimum cycle basis closes.
+template <typename Constraints, typename Poses>
+void CheckConsistent(const Constraints& constraints, const Poses& poses,
+                     const std::vector<typename Poses::mapped_type>& relative,
+                     double tolerance) {
+  using Traits = typename TraitsOf<Constraints>::type;
+  ASSERT_EQ(relative.size(), constraints.size());
+  std::vector<typename Traits::Group> groups;
+  double max_edge_error = 0.0;
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    const auto t = Traits::ToGroup(relative[k]);
+    groups.push_back(t);
+    const auto from_poses =
+        Traits::ToGroup(poses.at(constraints[k].id_begin)).Inverse() *
+        Traits::ToGroup(poses.at(constraints[k].id_end));
+    max_edge_error =
+        std::max(max_edge_error, (t.Inverse() * from_poses).Log().norm());
+  }
+  EXPECT_LT(max_edge_error, tolerance);
+
+  const SpanningTree tree = BuildSpanningTree(constraints);
+  mcb::Graph graph(static_cast<int>(tree.vertex_ids.size()));
+  auto index = [&](int id) {
+    return static_cast<int>(std::lower_bound(tree.vertex_ids.begin(),
+                                             tree.vertex_ids.end(), id) -
+                            tree.vertex_ids.begin());
+  };
+  for (const auto& c : constraints) graph.AddEdge(index(c.id_begin), index(c.id_end));
+  mcb::MinimumCycleBasisSummary summary;
+  double max_closure = 0.0;
+  for (const mcb::Cycle& cycle :
+       mcb::MinimumCycleBasis(graph, mcb::MinimumCycleBasisOptions(), &summary)) {
+    max_closure = std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
+  }
+  EXPECT_LT(max_closure, tolerance);
+}
+
+TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses3d) {
+  RandomGraphOptions options;
+  options.turn = 0.8;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  // Start from the truth perturbed: T_k = T_i^-1 T_j of the perturbed poses.
+  MapOfPoses poses = truth;
+  std::mt19937 rng(2);
+  for (auto& [id, pose] : poses) {
+    if (id != 0) {
+      pose = ToPose3d(ToSE3(pose) *
+                      SE3<double>::Exp(testing::RandomVector<6>(&rng, 0.1, 0.1)));
+    }
+  }
+  std::vector<Pose3d> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), constraints, false, &poses, &relative);
+  EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
+      << summary.message;
+  EXPECT_LT(summary.final_cost, 1e-12);
+  EXPECT_LT(MaxRotationError(poses, truth), 1e-7);
+  EXPECT_LT(MaxTranslationError(poses, truth), 1e-6);
+  CheckConsistent(constraints, poses, relative, 1e-9);
+}
+
+TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses2d) {
+  RandomGraphOptions options;
+  options.turn = 0.8;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  MapOfPoses2d poses = truth;
+  std::mt19937 rng(2);
+  for (auto& [id, pose] : poses) {
+    if (id != 0) {
+      pose = ToPose2d(ToSE2(pose) *
+                      SE2<double>::Exp(testing::RandomVector<3>(&rng, 0.1, 0.1)));
+    }
+  }
+  std::vector<Pose2d> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), constraints, false, &poses, &relative);
+  EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
+      << summary.message;
+  EXPECT_LT(summary.final_cost, 1e-12);
+  EXPECT_LT(MaxRotationError(poses, truth), 1e-7);
+  EXPECT_LT(MaxTranslationError(poses, truth), 1e-6);
+  CheckConsistent(constraints, poses, relative, 1e-9);
+}
+
+// Noisy graphs, every basis and globalization setting: converged, cycles
+// closed by the polish, the poses reproduce the relative poses, and all
+// settings agree on the optimum.
+template <typename Poses, typename Constraints>
+void CheckNoisy(const Constraints& constraints) {
+  double reference = -1.0;
+  for (const Method method : {Method::kCycleBasedMinimumBasis,
+                              Method::kCycleBasedFundamentalBasis}) {
+    for (const bool globalization : {true, false}) {
+      SolverOptions options;
+      options.method = method;
+      options.globalization = globalization;
+      options.step_tolerance = 1e-8;
+      options.constraint_tolerance = 1e-8;
+      int callbacks = 0;
+      options.iteration_callback = [&callbacks](const IterationSummary& s) {
+        EXPECT_EQ(s.iteration, callbacks);
+        ++callbacks;
+      };
+      Poses poses;
+      std::vector<typename Poses::mapped_type> relative;
+      const SolverSummary summary =
+          RunCycleBased(options, constraints, true, &poses, &relative);
+      SCOPED_TRACE(std::string(MethodToString(method)) +
+                   (globalization ? " globalized" : " pure SQP"));
+      EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
+          << summary.message;
+      EXPECT_EQ(callbacks, summary.iterations + 1);
+      ASSERT_EQ(static_cast<int>(summary.iterations_log.size()),
+                summary.iterations + 1);
+      EXPECT_LT(summary.max_constraint_residual, 1e-6);
+      EXPECT_NEAR(summary.final_cost, Objective(poses, constraints),
+                  1e-9 * summary.final_cost);
+      CheckConsistent(constraints, poses, relative, 1e-6);
+      if (reference < 0) reference = summary.final_cost;
+      EXPECT_NEAR(summary.final_cost, reference, 1e-6 * reference);
+    }
+  }
+}
+
+TEST(CycleBasedSolver, Noisy3dAllSettingsAgree) {
+  RandomGraphOptions options;
+  options.num_poses = 50;
+  options.num_loop_closures = 20;
+  options.translation_noise = 0.05;
+  options.rotation_noise = 0.02;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  CheckNoisy<MapOfPoses>(constraints);
+}
+
+TEST(CycleBasedSolver, Noisy2dAllSettingsAgree) {
+  RandomGraphOptions options;
+  options.num_poses = 50;
+  options.num_loop_closures = 20;
+  options.translation_noise = 0.05;
+  options.rotation_noise = 0.02;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  CheckNoisy<MapOfPoses2d>(constraints);
+}
+
+TEST(CycleBasedSolver, TreeGraphHasNoCycles) {
+  // nu = 0: the optimum puts every relative pose on its measurement.
+  RandomGraphOptions options;
+  options.num_loop_closures = 0;
+  options.num_poses = 10;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  constraints.pop_back();  // the parallel edge
+  MapOfPoses2d poses;
+  std::vector<Pose2d> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), constraints, true, &poses, &relative);
+  EXPECT_EQ(summary.nu, 0);
+  EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE);
+  EXPECT_LT(summary.final_cost, 1e-20);
+}
+
+TEST(CycleBasedSolver, RejectsIndefiniteInformation) {
+  RandomGraphOptions options;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  constraints[3].information(4, 4) = -1.0;
+  const SpanningTree tree = BuildSpanningTree(constraints);
+  MapOfPoses poses = truth;
+  SolverSummary summary;
+  EXPECT_FALSE(SolveCycleBased(SolverOptions(), constraints, tree, true, &poses,
+                               &summary));
+  EXPECT_NE(summary.message.find("constraint 3"), std::string::npos)
+      << summary.message;
+  EXPECT_EQ(poses.at(5).p, truth.at(5).p);  // unchanged
+}
+
+TEST(CycleBasedSolver, MemoryCapOfTheBasisIsReported) {
+  RandomGraphOptions options;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  SolverOptions solver_options;
+  solver_options.max_memory_bytes = 1;
+  const SpanningTree tree = BuildSpanningTree(constraints);
+  MapOfPoses2d poses = truth;
+  SolverSummary summary;
+  EXPECT_FALSE(SolveCycleBased(solver_options, constraints, tree, true, &poses,
+                               &summary));
+  EXPECT_NE(summary.message.find("cycle basis"), std::string::npos)
+      << summary.message;
+}
+
+// ---------------------------------------------------------------------------
+// The benchmark datasets: CB-MCB from the measurements reaches f* of
+// REFERENCE.md within 0.01% in at most 50 iterations, on every file —
+// including MIT and torus3D, where VB from odometry stops in a local minimum.
+
+struct Dataset {
+  const char* name;
+  const char* file;
+  int dimension;
+  double f_star;
+};
+
+class CycleBasedDatasetTest : public ::testing::TestWithParam<Dataset> {};
+
+template <typename Graph>
+void SolveDataset(const Dataset& dataset) {
+  Graph graph;
+  std::string error;
+  bool ok;
+  if constexpr (std::is_same_v<Graph, PoseGraph3d>) {
+    ok = ReadPoseGraph3d(testing::DatasetPath(dataset.file), &graph, &error);
+  } else {
+    ok = ReadPoseGraph2d(testing::DatasetPath(dataset.file), &graph, &error);
+  }
+  ASSERT_TRUE(ok) << error;
+  decltype(graph.poses) poses;
+  std::vector<typename decltype(graph.poses)::mapped_type> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), graph.constraints, true, &poses, &relative);
+  std::printf("%s: CB-MCB %d iterations, f %.10g (f* %.10g), max |beta| %.2g\n",
+              dataset.name, summary.iterations, summary.final_cost,
+              dataset.f_star, summary.max_constraint_residual);
+  EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
+      << summary.message;
+  EXPECT_LE(summary.iterations, 50);
+  EXPECT_NEAR(summary.final_cost, dataset.f_star, 1e-4 * dataset.f_star);
+  EXPECT_LT(summary.max_constraint_residual, 1e-6);
+  CheckConsistent(graph.constraints, poses, relative, 1e-6);
+}
+
+TEST_P(CycleBasedDatasetTest, MinimumBasisFromMeasurementsReachesFStar) {
+  const Dataset& dataset = GetParam();
+  CBPGO_REQUIRE_DATASET(dataset.file);
+  if (dataset.dimension == 2) {
+    SolveDataset<PoseGraph2d>(dataset);
+  } else {
+    SolveDataset<PoseGraph3d>(dataset);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Datasets, CycleBasedDatasetTest,
+    ::testing::Values(Dataset{"MIT", "MIT.g2o", 2, 41.20694705},
+                      Dataset{"intel", "intel.g2o", 2, 45.00423309},
+                      Dataset{"kitti_00", "kitti_00.g2o", 2, 98.32213823},
+                      Dataset{"manhattan", "manhattan.g2o", 2, 3549.041070},
+                      Dataset{"city10000", "city10000.g2o", 2, 511.98750},
+                      Dataset{"tinyGrid3D", "tinyGrid3D.g2o", 3, 18.62781893},
+                      Dataset{"smallGrid3D", "smallGrid3D.g2o", 3, 1035.850665},
+                      Dataset{"sphere2500", "sphere2500.g2o", 3, 1351.401926},
+                      Dataset{"torus3D", "torus3D.g2o", 3, 24235.27376}),
+    [](const ::testing::TestParamInfo<Dataset>& info) {
+      return std::string(info.param.name);
+    });
+
+}  // namespace
+}  // namespace cbpgo
