@@ -21,13 +21,13 @@ const std::string kTool2d =
 const std::string kTool3d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_3d";
 
-struct Run {
+struct ToolRun {
   int exit_code = -1;
   std::string output;  // stdout and stderr
 };
 
-Run RunCommand(const std::string& command) {
-  Run run;
+ToolRun RunCommand(const std::string& command) {
+  ToolRun run;
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return run;
   char buffer[4096];
@@ -69,7 +69,7 @@ class PoseGraphToolTest : public ::testing::Test {
     return contents.str();
   }
 
-  Run Tool(const std::string& tool, const std::string& arguments) {
+  ToolRun Tool(const std::string& tool, const std::string& arguments) {
     return RunCommand(tool + " --progress=false --output_dir='" + directory_ +
                       "' " + arguments);
   }
@@ -92,7 +92,7 @@ const char kSquare2d[] =
 TEST_F(PoseGraphToolTest, SolvesAndWritesTheCeresExampleOutputs) {
   const std::string input = Write("square.g2o", kSquare2d);
   for (const std::string method : {"cb-mcb", "cb-fcb", "vb"}) {
-    const Run run = Tool(kTool2d, "--input='" + input + "' --method=" + method +
+    const ToolRun run = Tool(kTool2d, "--input='" + input + "' --method=" + method +
                                       " --summary_json='" + directory_ +
                                       "/summary.json'");
     ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -119,14 +119,14 @@ TEST_F(PoseGraphToolTest, BadInputNamesFileAndLineAndWritesNothing) {
   const std::string input =
       Write("bad.g2o",
             "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0\n");
-  const Run run = Tool(kTool2d, "--input='" + input + "'");
+  const ToolRun run = Tool(kTool2d, "--input='" + input + "'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("bad.g2o:3:"), std::string::npos) << run.output;
   EXPECT_FALSE(Exists("poses_optimized.txt"));
 }
 
 TEST_F(PoseGraphToolTest, RejectsMissingFileWrongDimensionAndUnknownFlags) {
-  Run run = Tool(kTool3d, "--input=/nonexistent/graph.g2o");
+  ToolRun run = Tool(kTool3d, "--input=/nonexistent/graph.g2o");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.output.find("/nonexistent/graph.g2o"), std::string::npos);
 
@@ -146,7 +146,7 @@ TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
       "two.g2o",
       "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
       "EDGE_SE2 5 6 1 0 0 1 0 0 1 0 1\n");
-  const Run run = Tool(kTool2d, "--input='" + input + "'");
+  const ToolRun run = Tool(kTool2d, "--input='" + input + "'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("disconnected"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("3, 2"), std::string::npos) << run.output;
@@ -155,14 +155,14 @@ TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
 
 TEST_F(PoseGraphToolTest, NonConvergenceHasItsOwnExitStatus) {
   const std::string input = Write("square.g2o", kSquare2d);
-  const Run run = Tool(kTool2d, "--input='" + input +
+  const ToolRun run = Tool(kTool2d, "--input='" + input +
                                     "' --method=vb --max_num_iterations=0");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_TRUE(Exists("poses_optimized.txt"));
 }
 
 TEST_F(PoseGraphToolTest, RunsTheBuiltInExampleWithoutArguments) {
-  const Run run = RunCommand("cd '" + directory_ + "' && " + kTool3d +
+  const ToolRun run = RunCommand("cd '" + directory_ + "' && " + kTool3d +
                              " --progress=false");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("built-in example"), std::string::npos);
