@@ -51,9 +51,9 @@ TEST(ObjectiveTest, HandComputed2d) {
   c.id_end = 1;
   c.x = 1.0;
   c.information << 2.0, 0.5, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0;
-  EXPECT_LT((EdgeResidual(poses[0], poses[1], c) - Eigen::Vector3d(1, 1, 0))
-                .norm(),
-            1e-15);
+  EXPECT_LT(
+      (EdgeResidual(poses[0], poses[1], c) - Eigen::Vector3d(1, 1, 0)).norm(),
+      1e-15);
   // r^T Omega r = 2 + 1 + 2 * 0.5.
   EXPECT_NEAR(Objective(poses, {c}), 4.0, 1e-14);
 
@@ -70,7 +70,8 @@ TEST(ObjectiveTest, HandComputed2d) {
 
 TEST(ObjectiveTest, HandComputed3d) {
   MapOfPoses poses;
-  poses[0] = MakePose3d(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
+  poses[0] =
+      MakePose3d(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
   poses[1] = MakePose3d(Eigen::Vector3d(1.0, 2.0, 3.0),
                         Eigen::Quaterniond::Identity());
   Constraint3d c;
@@ -83,9 +84,9 @@ TEST(ObjectiveTest, HandComputed3d) {
 
   // A rotation about z by 0.3 against an identity measurement, Omega = 4 I:
   // r = (0, 0, 0, 0, 0, 0.3).
-  poses[1] = MakePose3d(Eigen::Vector3d::Zero(),
-                        Eigen::Quaterniond(Eigen::AngleAxisd(
-                            0.3, Eigen::Vector3d::UnitZ())));
+  poses[1] = MakePose3d(
+      Eigen::Vector3d::Zero(),
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())));
   c.t_be = Pose3d();
   c.information = 4.0 * Eigen::Matrix<double, 6, 6>::Identity();
   Eigen::Matrix<double, 6, 1> expected = Eigen::Matrix<double, 6, 1>::Zero();

@@ -1,5 +1,6 @@
 # Manifolds, cost functions and the vertex-based solver.
 target_sources(cbpgo PRIVATE
+  pose_graph_cost_functions.cc
   se2_manifold.cc
   se3_manifold.cc
   vertex_based_solver.cc

@@ -5,12 +5,14 @@
 // Conventions (as se3.h):
 //  - Tangent vectors are xi = [rho_x, rho_y, theta]: translation first.
 //    Exp(xi) = (theta, V(theta) rho) with
-//      V(theta) = [s, -c; c, s],  s = sin(theta)/theta, c = (1-cos(theta))/theta,
+//      V(theta) = [s, -c; c, s],  s = sin(theta)/theta,
+//      c = (1 - cos(theta))/theta,
 //    and Log is its inverse with theta in (-pi, pi]:
 //      V(theta)^-1 = [a, b; -b, a],  a = (theta/2) cot(theta/2), b = theta/2.
 //  - Perturbations act on the right: T [+] xi = T * Exp(xi).
 //  - Adjoint: T Exp(x) T^-1 = Exp(Ad(T) x), Ad(T) = [R, (t_y, -t_x)^T; 0, 1].
-//  - Exp(x + dx) ~= Exp(x) Exp(J_r(x) dx),  Exp(x + dx) ~= Exp(J_l(x) dx) Exp(x),
+//  - Exp(x + dx) ~= Exp(x) Exp(J_r(x) dx),
+//    Exp(x + dx) ~= Exp(J_l(x) dx) Exp(x),
 //    J_l(x) = J_r(-x) = Ad(Exp(x)) J_r(x).
 //
 // Storage: the angle, always wrapped to (-pi, pi], and the translation.
@@ -104,7 +106,8 @@ Eigen::Matrix<T, 3, 3> InverseOfUnitBlockTriangular(
   a_inverse << j(1, 1) / det, -j(0, 1) / det, -j(1, 0) / det, j(0, 0) / det;
   Eigen::Matrix<T, 3, 3> inverse = Eigen::Matrix<T, 3, 3>::Identity();
   inverse.template block<2, 2>(0, 0) = a_inverse;
-  inverse.template block<2, 1>(0, 2) = -a_inverse * j.template block<2, 1>(0, 2);
+  inverse.template block<2, 1>(0, 2) =
+      -a_inverse * j.template block<2, 1>(0, 2);
   return inverse;
 }
 
@@ -139,9 +142,7 @@ class SE2 {
     return xi;
   }
 
-  SE2 Inverse() const {
-    return SE2(-theta_, -(RotationMatrix(-theta_) * t_));
-  }
+  SE2 Inverse() const { return SE2(-theta_, -(RotationMatrix(-theta_) * t_)); }
 
   SE2 operator*(const SE2& other) const {
     return SE2(theta_ + other.theta_, t_ + rotation_matrix() * other.t_);

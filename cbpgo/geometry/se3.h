@@ -140,8 +140,8 @@ Matrix3<T> SE3QMatrix(const Vector3<T>& rho, const Vector3<T>& phi) {
   const Matrix3<T> pr = p * r;
   const Matrix3<T> rp = r * p;
   const Matrix3<T> prp = pr * p;
-  return T(0.5) * r + c1 * (pr + rp + prp) + c2 * (p * pr + rp * p - T(3.0) * prp) +
-         c3 * (prp * p + p * prp);
+  return T(0.5) * r + c1 * (pr + rp + prp) +
+         c2 * (p * pr + rp * p - T(3.0) * prp) + c3 * (prp * p + p * prp);
 }
 
 }  // namespace geometry_internal

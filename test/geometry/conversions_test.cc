@@ -33,7 +33,8 @@ TEST(ConversionsTest, Pose2dRoundTripWrapsTheAngle) {
 TEST(ConversionsTest, MeasurementIsTheRelativePose) {
   Constraint3d c;
   c.t_be.p = Eigen::Vector3d(1.0, 2.0, 3.0);
-  c.t_be.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+  c.t_be.q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
   const SE3<double> z = MeasurementSE3(c);
   EXPECT_LT((z.translation() - c.t_be.p).norm(), 1e-15);
   const Eigen::Vector3d point(0.5, -1.0, 2.0);

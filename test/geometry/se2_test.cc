@@ -136,10 +136,10 @@ TEST(SE2Test, JacobiansMatchFiniteDifferences) {
     EXPECT_LT((SE2LeftJacobian(xi) - NumericJacobian<3, 3>(left, xi)).norm(),
               tolerance)
         << xi.transpose();
-    EXPECT_LT((SE2RightJacobianInverse(xi) -
-               NumericJacobian<3, 3>(log_right, zero))
-                  .norm(),
-              tolerance)
+    EXPECT_LT(
+        (SE2RightJacobianInverse(xi) - NumericJacobian<3, 3>(log_right, zero))
+            .norm(),
+        tolerance)
         << xi.transpose();
     EXPECT_LT(
         (SE2LeftJacobianInverse(xi) - NumericJacobian<3, 3>(log_left, zero))

@@ -19,10 +19,13 @@ constexpr double kPi = 3.14159265358979323846;
 // threshold, near pi) and random ones with angle < pi.
 std::vector<Eigen::Vector3d> TestRotations(double max_angle) {
   const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -2.0, 0.5).normalized();
-  std::vector<Eigen::Vector3d> points = {
-      Eigen::Vector3d::Zero(), 1e-8 * axis,        0.99e-2 * axis,
-      1.01e-2 * axis,          0.3 * axis,         max_angle * axis,
-      max_angle * Eigen::Vector3d::UnitZ()};
+  std::vector<Eigen::Vector3d> points = {Eigen::Vector3d::Zero(),
+                                         1e-8 * axis,
+                                         0.99e-2 * axis,
+                                         1.01e-2 * axis,
+                                         0.3 * axis,
+                                         max_angle * axis,
+                                         max_angle * Eigen::Vector3d::UnitZ()};
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> angle(0.0, max_angle);
   for (int i = 0; i < 20; ++i) {
@@ -75,8 +78,7 @@ TEST(SO3Test, LogOfExpIsIdentityBelowPi) {
 TEST(SO3Test, LogAtPiHasAnglePiAndIsSignIndependent) {
   const Eigen::Vector3d axis = Eigen::Vector3d(0.2, 1.0, -0.4).normalized();
   const Eigen::Quaterniond q(Eigen::AngleAxisd(kPi, axis));
-  for (const Eigen::Quaterniond& r :
-       {q, Eigen::Quaterniond(-q.coeffs())}) {
+  for (const Eigen::Quaterniond& r : {q, Eigen::Quaterniond(-q.coeffs())}) {
     const Eigen::Vector3d log = SO3Log(r);
     EXPECT_NEAR(log.norm(), kPi, 1e-14);
     // +-pi * axis are the same rotation.
@@ -123,8 +125,7 @@ TEST(SO3Test, LeftJacobianMatchesFiniteDifferences) {
       return SO3Log(Eigen::Quaterniond(SO3Exp(x) * exp_inverse));
     };
     const Eigen::Matrix3d numeric = NumericJacobian<3, 3>(f, phi);
-    EXPECT_LT((SO3LeftJacobian(phi) - numeric).norm(), 1e-8)
-        << phi.transpose();
+    EXPECT_LT((SO3LeftJacobian(phi) - numeric).norm(), 1e-8) << phi.transpose();
   }
 }
 
@@ -138,15 +139,14 @@ TEST(SO3Test, InverseJacobiansAreTheDerivativesOfLog) {
     const auto left = [&](const Eigen::Vector3d& d) -> Eigen::Vector3d {
       return SO3Log(Eigen::Quaterniond(SO3Exp(d) * exp));
     };
-    EXPECT_LT((SO3RightJacobianInverse(phi) -
-               NumericJacobian<3, 3>(right, zero))
-                  .norm(),
-              1e-8)
-        << phi.transpose();
     EXPECT_LT(
-        (SO3LeftJacobianInverse(phi) - NumericJacobian<3, 3>(left, zero))
+        (SO3RightJacobianInverse(phi) - NumericJacobian<3, 3>(right, zero))
             .norm(),
         1e-8)
+        << phi.transpose();
+    EXPECT_LT((SO3LeftJacobianInverse(phi) - NumericJacobian<3, 3>(left, zero))
+                  .norm(),
+              1e-8)
         << phi.transpose();
   }
 }
@@ -154,13 +154,12 @@ TEST(SO3Test, InverseJacobiansAreTheDerivativesOfLog) {
 TEST(SO3Test, JacobianIdentities) {
   for (const Eigen::Vector3d& phi : TestRotations(kPi)) {
     const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
-    EXPECT_LT((SO3LeftJacobian(phi) * SO3LeftJacobianInverse(phi) - identity)
+    EXPECT_LT(
+        (SO3LeftJacobian(phi) * SO3LeftJacobianInverse(phi) - identity).norm(),
+        1e-13);
+    EXPECT_LT((SO3RightJacobian(phi) * SO3RightJacobianInverse(phi) - identity)
                   .norm(),
               1e-13);
-    EXPECT_LT(
-        (SO3RightJacobian(phi) * SO3RightJacobianInverse(phi) - identity)
-            .norm(),
-        1e-13);
     // J_l = R J_r.
     EXPECT_LT((SO3LeftJacobian(phi) -
                SO3Exp(phi).toRotationMatrix() * SO3RightJacobian(phi))
