@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gmock/gmock.h"
+#include "glog/logging.h"
 #include "gtest/gtest.h"
 #include "cbpgo/io/pose_graph_writer.h"
 #include "test/test_data.h"
@@ -213,6 +214,86 @@ TEST(PoseGraphReader, SkipsUtf8ByteOrderMark) {
   std::string error;
   ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
   EXPECT_EQ(graph.poses.size(), 2u);
+}
+
+// Collects the warnings glog emits while it is alive.
+class WarningCollector : public google::LogSink {
+ public:
+  WarningCollector() { google::AddLogSink(this); }
+  ~WarningCollector() override { google::RemoveLogSink(this); }
+  void send(google::LogSeverity severity, const char* /*full_filename*/,
+            const char* /*base_filename*/, int /*line*/,
+            const google::LogMessageTime& /*time*/, const char* message,
+            size_t message_len) override {
+    if (severity == google::GLOG_WARNING) {
+      warnings.emplace_back(message, message_len);
+    }
+  }
+  std::vector<std::string> warnings;
+};
+
+TEST(PoseGraphReader, OneWarningCountsUnknownTagsAndNamesTheFirst) {
+  const std::string path = WriteTemp(
+      "unknown.g2o",
+      "VERTEX_SE2 0 0 0 0\nVERTEX_XY 5 1 2\nVERTEX_SE2 1 1 0 0\n"
+      "EDGE_SE2_XY 0 5 1 2 1 0 1\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+      "PARAMS_SE2OFFSET 0 0 0 0\n");
+  PoseGraph2d graph;
+  std::string error;
+  std::vector<std::string> warnings;
+  {
+    WarningCollector collector;
+    ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+    warnings = collector.warnings;
+  }
+  EXPECT_EQ(graph.poses.size(), 2u);
+  EXPECT_EQ(graph.constraints.size(), 1u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_THAT(warnings[0], HasSubstr(path + ": skipped 3 line(s)"));
+  EXPECT_THAT(warnings[0], HasSubstr("'VERTEX_XY' at line 2"));
+}
+
+// Damaged copies of a valid file are read or rejected with FILE:LINE or
+// FILE: — never a crash, a hang or a partial graph.
+TEST(PoseGraphReader, SurvivesRandomlyDamagedFiles) {
+  const std::string good =
+      std::string(kSixGoodLines3d) + "EDGE_SE3:QUAT 2 1 1 0 0 0 0 0 1 " +
+      kIdentity6 + "\nFIX 0\n";
+  std::mt19937_64 rng(99);
+  const std::string alphabet = " \t\r\n#-+.e0123456789nainfEDGX_:";
+  int accepted = 0;
+  // Damaged tags give one unknown-tag warning per file: keep the log short.
+  const int saved_minloglevel = FLAGS_minloglevel;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string damaged = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % damaged.size();
+      switch (rng() % 3) {
+        case 0: damaged[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: damaged.erase(at, 1 + rng() % 8); break;
+        default: damaged.insert(at, 1, alphabet[rng() % alphabet.size()]);
+      }
+      if (damaged.empty()) damaged = "#";
+    }
+    const std::string path = WriteTemp("damaged.g2o", damaged);
+    PoseGraphFile file;
+    std::string error;
+    if (ReadPoseGraphFile(path, &file, &error)) {
+      ++accepted;
+      EXPECT_GT(file.dimension, 0);
+    } else {
+      EXPECT_EQ(error.rfind(path + ":", 0), 0u) << error;
+      EXPECT_EQ(file.dimension, 0);
+      EXPECT_TRUE(file.graph3d.constraints.empty());
+      EXPECT_TRUE(file.graph3d.poses.empty());
+    }
+  }
+  FLAGS_minloglevel = saved_minloglevel;
+  // Some edits (inside comments, digits for digits) keep the file valid.
+  EXPECT_GT(accepted, 0);
+  EXPECT_LT(accepted, 400);
 }
 
 TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
