@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "cbpgo/geometry/conversions.h"
+#include "cbpgo/objective.h"
 #include "cbpgo/spanning_tree.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -123,12 +123,9 @@ TEST(Simulation, ZeroNoiseMeasurementsAreExact3d) {
   SimulatedGraph3d graph;
   std::string error;
   ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  // The objective (Eq. 2) vanishes at the ground truth.
+  EXPECT_LT(Objective(graph.ground_truth, graph.constraints), 1e-12);
   for (const Constraint3d& c : graph.constraints) {
-    // The residual of the objective, r = Log(Z^-1 T_i^-1 T_j), vanishes.
-    const SE3<double> ti = ToSE3(graph.ground_truth.at(c.id_begin));
-    const SE3<double> tj = ToSE3(graph.ground_truth.at(c.id_end));
-    EXPECT_LT((ToSE3(c.t_be).Inverse() * ti.Inverse() * tj).Log().norm(),
-              1e-12);
     // Information of the default sigma, positive definite.
     EXPECT_EQ(c.information, (Eigen::Matrix<double, 6, 6>::Identity() * 1e6));
   }
@@ -149,12 +146,7 @@ TEST(Simulation, ZeroNoiseMeasurementsAreExact2d) {
   SimulatedGraph2d graph;
   std::string error;
   ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
-  for (const Constraint2d& c : graph.constraints) {
-    const SE2<double> ti = ToSE2(graph.ground_truth.at(c.id_begin));
-    const SE2<double> tj = ToSE2(graph.ground_truth.at(c.id_end));
-    EXPECT_LT((MeasurementSE2(c).Inverse() * ti.Inverse() * tj).Log().norm(),
-              1e-12);
-  }
+  EXPECT_LT(Objective(graph.ground_truth, graph.constraints), 1e-12);
   const SpanningTree tree = BuildSpanningTree(graph.constraints);
   MapOfPoses2d poses;
   ComposeAlongTree(tree, Measurements(graph.constraints), Pose2d(), &poses);
@@ -179,10 +171,9 @@ TEST(Simulation, NoiseHasTheRequestedStandardDeviationPerComponent) {
   Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> sum_sq = sum;
   for (const Constraint3d& c : graph.constraints) {
-    const SE3<double> ti = ToSE3(graph.ground_truth.at(c.id_begin));
-    const SE3<double> tj = ToSE3(graph.ground_truth.at(c.id_end));
-    // Z = T_i^-1 T_j Exp(n)  =>  n = Log((T_i^-1 T_j)^-1 Z).
-    const Vector6<double> n = ((ti.Inverse() * tj).Inverse() * ToSE3(c.t_be)).Log();
+    // Z = T_i^-1 T_j Exp(n)  =>  the residual Log(Z^-1 T_i^-1 T_j) is -n.
+    const Vector6<double> n = -EdgeResidual(graph.ground_truth.at(c.id_begin),
+                                            graph.ground_truth.at(c.id_end), c);
     sum += n;
     sum_sq += n.cwiseProduct(n);
     EXPECT_NEAR(c.information(0, 0), 25.0, 1e-9);
@@ -207,10 +198,8 @@ TEST(Simulation, NoiseHasTheRequestedStandardDeviation2d) {
   ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = sum;
   for (const Constraint2d& c : graph.constraints) {
-    const SE2<double> ti = ToSE2(graph.ground_truth.at(c.id_begin));
-    const SE2<double> tj = ToSE2(graph.ground_truth.at(c.id_end));
-    const Eigen::Vector3d n =
-        ((ti.Inverse() * tj).Inverse() * MeasurementSE2(c)).Log();
+    const Eigen::Vector3d n = -EdgeResidual(graph.ground_truth.at(c.id_begin),
+                                            graph.ground_truth.at(c.id_end), c);
     sum += n;
     sum_sq += n.cwiseProduct(n);
   }
@@ -221,6 +210,30 @@ TEST(Simulation, NoiseHasTheRequestedStandardDeviation2d) {
     EXPECT_NEAR(mean, 0.0, 5 * sigma / std::sqrt(m)) << a;
     EXPECT_NEAR(std::sqrt(sum_sq[a] / m - mean * mean), sigma, 0.05 * sigma)
         << a;
+  }
+}
+
+// With information = diag(1 / sigma^2), the objective at the ground truth is
+// a sum of d |E| squared standard normals: chi-square, mean d |E|, standard
+// deviation sqrt(2 d |E|).
+TEST(Simulation, ObjectiveAtTheTruthIsChiSquare) {
+  for (const uint64_t seed : {1, 2, 3}) {
+    SimulationOptions options = Options(2, 2000, 0.2, seed);
+    options.translation_noise = 0.3;
+    options.rotation_noise = 0.02;
+    SimulatedGraph2d graph2d;
+    std::string error;
+    ASSERT_TRUE(Simulate(options, &graph2d, &error)) << error;
+    const double dof2 = 3.0 * graph2d.constraints.size();
+    EXPECT_NEAR(Objective(graph2d.ground_truth, graph2d.constraints), dof2,
+                5 * std::sqrt(2 * dof2));
+
+    options.dimension = 3;
+    SimulatedGraph3d graph3d;
+    ASSERT_TRUE(Simulate(options, &graph3d, &error)) << error;
+    const double dof3 = 6.0 * graph3d.constraints.size();
+    EXPECT_NEAR(Objective(graph3d.ground_truth, graph3d.constraints), dof3,
+                5 * std::sqrt(2 * dof3));
   }
 }
 
