@@ -65,6 +65,16 @@ std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
 
 }  // namespace
 
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints& constraints) {
+  return EndpointsOf(constraints);
+}
+
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints2d& constraints) {
+  return EndpointsOf(constraints);
+}
+
 SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
                                const std::vector<int>& extra_vertex_ids) {
   SpanningTree tree;
@@ -130,11 +140,11 @@ SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
 }
 
 SpanningTree BuildSpanningTree(const VectorOfConstraints& constraints) {
-  return BuildSpanningTree(EndpointsOf(constraints));
+  return BuildSpanningTree(EdgeEndpoints(constraints));
 }
 
 SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints) {
-  return BuildSpanningTree(EndpointsOf(constraints));
+  return BuildSpanningTree(EdgeEndpoints(constraints));
 }
 
 namespace {

@@ -47,6 +47,13 @@ struct SpanningTree {
   bool IsConnected() const { return component_sizes.size() == 1; }
 };
 
+// (id_begin, id_end) of each constraint, in order: the `edges` of
+// BuildSpanningTree, and the file-order edge list of the MCB tools.
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints& constraints);
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints2d& constraints);
+
 // `edges[k]` = (id_begin, id_end) of constraint k. The vertices are the edge
 // endpoints plus `extra_vertex_ids` (e.g. VERTEX lines without an edge).
 SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,

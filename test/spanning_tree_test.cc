@@ -351,16 +351,7 @@ TEST(SpanningTree, DatasetsAreConnectedAndTreesUseTheOdometry) {
     std::string error;
     ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(name), &file, &error))
         << error;
-    Edges edges;
-    if (file.dimension == 2) {
-      for (const auto& c : file.graph2d.constraints) {
-        edges.emplace_back(c.id_begin, c.id_end);
-      }
-    } else {
-      for (const auto& c : file.graph3d.constraints) {
-        edges.emplace_back(c.id_begin, c.id_end);
-      }
-    }
+    const Edges edges = EdgeEndpoints(file);
     const SpanningTree tree = BuildSpanningTree(edges);
     ExpectTreeInvariants(tree, edges);
     EXPECT_TRUE(tree.IsConnected());

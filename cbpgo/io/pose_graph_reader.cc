@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "Eigen/Cholesky"
+#include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -354,19 +355,10 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   const bool has_vertices = !vertex_lines_.empty();
   file->graph2d.has_vertices = has_vertices && dimension_ == 2;
   file->graph3d.has_vertices = has_vertices && dimension_ == 3;
-  std::vector<std::pair<int, int>> edges;  // (id_begin, id_end)
-  const std::vector<int>* lines = nullptr;
-  if (dimension_ == 2) {
-    for (const Constraint2d& c : file->graph2d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph2d.constraint_lines;
-  } else if (dimension_ == 3) {
-    for (const Constraint3d& c : file->graph3d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph3d.constraint_lines;
-  }
+  const std::vector<std::pair<int, int>> edges = EdgeEndpoints(*file);
+  const std::vector<int>& lines = dimension_ == 2
+                                      ? file->graph2d.constraint_lines
+                                      : file->graph3d.constraint_lines;
   if (edges.empty()) return FailFile("no edges (a pose graph needs at least one)");
 
   // Checked after the whole file: VERTEX lines may follow the edges.
@@ -375,7 +367,7 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
     for (const int id : {edges[k].first, edges[k].second}) {
       endpoints.insert(id);
       if (has_vertices && vertex_lines_.count(id) == 0) {
-        line_ = (*lines)[k];
+        line_ = lines[k];
         return Fail("edge " + std::to_string(edges[k].first) + " -> " +
                     std::to_string(edges[k].second) + ": vertex " +
                     std::to_string(id) + " has no VERTEX line");
@@ -422,6 +414,12 @@ bool ReadContents(const std::string& filename, std::string* contents,
 }
 
 }  // namespace
+
+std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file) {
+  if (file.dimension == 2) return EdgeEndpoints(file.graph2d.constraints);
+  if (file.dimension == 3) return EdgeEndpoints(file.graph3d.constraints);
+  return {};
+}
 
 Eigen::Quaterniond QuaternionFromRollPitchYaw(double roll, double pitch,
                                               double yaw) {

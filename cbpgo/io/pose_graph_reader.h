@@ -44,6 +44,7 @@
 #define CBPGO_IO_POSE_GRAPH_READER_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cbpgo/types.h"
@@ -85,6 +86,10 @@ bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
                      std::string* error);
 bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
                      std::string* error);
+
+// (id_begin, id_end) of each constraint of the file's graph, in file order
+// (the edge indices of the MCB tools); empty for an empty file.
+std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file);
 
 // The quaternion of Z-Y-X Euler angles, R = Rz(yaw) Ry(pitch) Rx(roll), as
 // used by TORO's VERTEX3/EDGE3.

@@ -310,6 +310,19 @@ TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
   EXPECT_EQ(file.graph2d.constraints[1].id_begin, 2);
 }
 
+TEST(PoseGraphReader, EdgeEndpointsInFileOrder) {
+  const std::string path = WriteTemp(
+      "endpoints.g2o",
+      "EDGE_SE3:QUAT 4 2 0 0 0 0 0 0 1 " + std::string(kIdentity6) +
+          "\nEDGE3 2 4 0 0 0 0 0 0 " + kIdentity6 + "\n");
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(path, &file, &error)) << error;
+  EXPECT_EQ(EdgeEndpoints(file),
+            (std::vector<std::pair<int, int>>{{4, 2}, {2, 4}}));
+  EXPECT_TRUE(EdgeEndpoints(PoseGraphFile()).empty());
+}
+
 TEST(PoseGraphReader, DimensionMismatchOfTypedReaders) {
   const std::string path2d = WriteTemp("dim2.g2o", kSixGoodLines2d);
   const std::string path3d = WriteTemp("dim3.g2o", kSixGoodLines3d);
