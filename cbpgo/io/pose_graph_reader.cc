@@ -75,9 +75,17 @@ class Parser {
   explicit Parser(const std::string& filename) : filename_(filename) {}
 
   bool Parse(const std::string& contents, PoseGraphFile* file);
+  // The Ceres poses format (ReadPoses).
+  template <typename Poses>
+  bool ParsePoses(const std::string& contents, Poses* poses);
   const std::string& error() const { return error_; }
 
  private:
+  // Tokenizes the next line that holds a record into tokens_, from *begin
+  // (updated), counting lines. Returns false at the end of the contents.
+  bool NextRecord(const std::string& contents, size_t* begin);
+  bool ParsePose(Pose2d* pose);
+  bool ParsePose(Pose3d* pose);
   bool Fail(const std::string& reason) {
     error_ = filename_ + ":" + std::to_string(line_) + ": " + reason;
     return false;
@@ -322,19 +330,68 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
   return Fail("internal error: unhandled tag");
 }
 
+bool Parser::NextRecord(const std::string& contents, size_t* begin) {
+  // A UTF-8 byte order mark would otherwise hide the first tag.
+  if (*begin == 0 && contents.compare(0, 3, "\xEF\xBB\xBF") == 0) *begin = 3;
+  while (*begin < contents.size()) {
+    size_t end = contents.find('\n', *begin);
+    if (end == std::string::npos) end = contents.size();
+    ++line_;
+    Tokenize(std::string_view(contents).substr(*begin, end - *begin),
+             &tokens_);
+    *begin = end + 1;
+    if (!tokens_.empty()) return true;
+  }
+  return false;
+}
+
+// "id x y yaw_radians"
+bool Parser::ParsePose(Pose2d* pose) {
+  if (tokens_.size() != 4) {
+    return Fail("a 2D pose needs 4 fields (id x y yaw_radians), found " +
+                std::to_string(tokens_.size()));
+  }
+  double values[3];
+  if (!ParseDoubles(1, 3, values)) return false;
+  pose->x = values[0];
+  pose->y = values[1];
+  pose->yaw_radians = values[2];
+  return true;
+}
+
+// "id x y z q_x q_y q_z q_w"
+bool Parser::ParsePose(Pose3d* pose) {
+  if (tokens_.size() != 8) {
+    return Fail("a 3D pose needs 8 fields (id x y z q_x q_y q_z q_w), found " +
+                std::to_string(tokens_.size()));
+  }
+  double values[3];
+  if (!ParseDoubles(1, 3, values)) return false;
+  pose->p = Eigen::Vector3d(values[0], values[1], values[2]);
+  return ParseQuaternion(4, &pose->q);
+}
+
+template <typename Poses>
+bool Parser::ParsePoses(const std::string& contents, Poses* poses) {
+  size_t begin = 0;
+  while (NextRecord(contents, &begin)) {
+    int id;
+    typename Poses::mapped_type pose;
+    if (!ParsePose(&pose) || !ParseId(tokens_[0], &id) || !AddVertex(id)) {
+      return false;
+    }
+    (*poses)[id] = pose;
+  }
+  if (poses->empty()) return FailFile("no poses");
+  return true;
+}
+
 bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   int num_unknown = 0;
   std::string first_unknown;
   int first_unknown_line = 0;
-  // A UTF-8 byte order mark would otherwise hide the first tag.
-  size_t begin = contents.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  while (begin < contents.size()) {
-    size_t end = contents.find('\n', begin);
-    if (end == std::string::npos) end = contents.size();
-    ++line_;
-    Tokenize(std::string_view(contents).substr(begin, end - begin), &tokens_);
-    begin = end + 1;
-    if (tokens_.empty()) continue;
+  size_t begin = 0;
+  while (NextRecord(contents, &begin)) {
     const TagInfo* tag = FindTag(tokens_[0]);
     if (tag == nullptr) {
       if (num_unknown++ == 0) {
@@ -414,6 +471,38 @@ bool ReadContents(const std::string& filename, std::string* contents,
 }
 
 }  // namespace
+
+namespace {
+
+template <typename Poses>
+bool ReadPosesFile(const std::string& filename, Poses* poses,
+                   std::string* error) {
+  CHECK(poses != nullptr);
+  CHECK(error != nullptr);
+  poses->clear();
+  std::string contents;
+  if (!ReadContents(filename, &contents, error)) return false;
+  Poses parsed;
+  Parser parser(filename);
+  if (!parser.ParsePoses(contents, &parsed)) {
+    *error = parser.error();
+    return false;
+  }
+  *poses = std::move(parsed);
+  return true;
+}
+
+}  // namespace
+
+bool ReadPoses(const std::string& filename, MapOfPoses* poses,
+               std::string* error) {
+  return ReadPosesFile(filename, poses, error);
+}
+
+bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
+               std::string* error) {
+  return ReadPosesFile(filename, poses, error);
+}
 
 std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file) {
   if (file.dimension == 2) return EdgeEndpoints(file.graph2d.constraints);

@@ -87,6 +87,17 @@ bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
 bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
                      std::string* error);
 
+// Reads the format of the Ceres pose-graph examples that WritePoses writes:
+// one pose per line, "id x y yaw_radians" (2D) or "id x y z q_x q_y q_z q_w"
+// (3D); blank lines and comments allowed, quaternions normalized. Rejected as
+// in ReadPoseGraphFile: a wrong number of fields, a field that is not a
+// number, NaN/Inf, a bad id or quaternion, a duplicate id, no poses, an
+// unreadable file. On failure *poses is empty.
+bool ReadPoses(const std::string& filename, MapOfPoses* poses,
+               std::string* error);
+bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
+               std::string* error);
+
 // (id_begin, id_end) of each constraint of the file's graph, in file order
 // (the edge indices of the MCB tools); empty for an empty file.
 std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file);

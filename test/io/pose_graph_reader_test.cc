@@ -428,6 +428,74 @@ TEST(PoseGraphReader, RoundTrip3dThroughWriter) {
 }
 
 // ---------------------------------------------------------------------------
+// The Ceres poses format.
+
+TEST(ReadPoses, RoundTripThroughWritePoses) {
+  MapOfPoses2d poses2d;
+  poses2d[3] = {0.1 + 0.2, -1e300, M_PI};
+  poses2d[1] = {1e-310, 0.0, -0.5};
+  MapOfPoses poses3d;
+  poses3d[9].p = Eigen::Vector3d(1.0 / 3.0, 2e8, -7);
+  poses3d[9].q = Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5);
+  poses3d[0] = Pose3d();
+  const std::string path2d = ::testing::TempDir() + "/cbpgo_poses2d.txt";
+  const std::string path3d = ::testing::TempDir() + "/cbpgo_poses3d.txt";
+  std::string error;
+  ASSERT_TRUE(WritePoses(path2d, poses2d, &error)) << error;
+  ASSERT_TRUE(WritePoses(path3d, poses3d, &error)) << error;
+  MapOfPoses2d read2d;
+  MapOfPoses read3d;
+  ASSERT_TRUE(ReadPoses(path2d, &read2d, &error)) << error;
+  ASSERT_TRUE(ReadPoses(path3d, &read3d, &error)) << error;
+  ASSERT_EQ(read2d.size(), 2u);
+  for (const auto& [id, pose] : poses2d) {
+    EXPECT_EQ(read2d.at(id).x, pose.x);
+    EXPECT_EQ(read2d.at(id).y, pose.y);
+    EXPECT_EQ(read2d.at(id).yaw_radians, pose.yaw_radians);
+  }
+  ASSERT_EQ(read3d.size(), 2u);
+  for (const auto& [id, pose] : poses3d) {
+    EXPECT_EQ(read3d.at(id).p, pose.p);
+    EXPECT_EQ(read3d.at(id).q.coeffs(), pose.q.coeffs());
+  }
+  // A 3D file is not a 2D one.
+  EXPECT_FALSE(ReadPoses(path3d, &read2d, &error));
+  EXPECT_THAT(error, HasSubstr(path3d + ":1: a 2D pose needs 4 fields"));
+  EXPECT_TRUE(read2d.empty());
+}
+
+TEST(ReadPoses, BadInputNamesFileAndLine) {
+  const std::string good = "# poses\n0 0 0 0\n\n1 1 0 0\n2 2 0 0\n3 3 0 0\n";
+  struct Case {
+    std::string line;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"4 1 2", ":7: a 2D pose needs 4 fields (id x y yaw_radians), found 3"},
+           {"4 1 2 3 4", ":7: a 2D pose needs 4 fields"},
+           {"4 1 2 x3", ":7: 'x3' is not a number"},
+           {"4 1 inf 0", ":7: 'inf' is not finite"},
+           {"-4 1 2 0", ":7: vertex id -4 is out of range"},
+           {"2 1 2 0", ":7: duplicate vertex id 2 (first defined at line 5)"}}) {
+    SCOPED_TRACE(c.line);
+    const std::string path = WriteTemp("bad_poses.txt", good + c.line + "\n");
+    MapOfPoses2d poses;
+    std::string error;
+    EXPECT_FALSE(ReadPoses(path, &poses, &error));
+    EXPECT_THAT(error, HasSubstr(path + c.message));
+    EXPECT_TRUE(poses.empty());
+  }
+  const std::string empty = WriteTemp("no_poses.txt", "# nothing\n");
+  MapOfPoses poses;
+  std::string error;
+  EXPECT_FALSE(ReadPoses(empty, &poses, &error));
+  EXPECT_THAT(error, HasSubstr(empty + ": no poses"));
+  const std::string zero_q = WriteTemp("zero_q.txt", "0 0 0 0 0 0 0 0\n");
+  EXPECT_FALSE(ReadPoses(zero_q, &poses, &error));
+  EXPECT_THAT(error, HasSubstr(zero_q + ":1: quaternion cannot be normalized"));
+}
+
+// ---------------------------------------------------------------------------
 // Bad input: one test per kind; the message names file and line.
 
 TEST(PoseGraphReaderError, TooFewFields) {
