@@ -149,8 +149,8 @@ bool DrawLoopClosures(const std::vector<GridPose>& walk, int dimension,
                       std::vector<std::vector<int>>* loops_of,
                       int64_t* num_candidates) {
   const int n = static_cast<int>(walk.size());
-  const int64_t num_cells = dimension == 2 ? int64_t{side} * side
-                                           : int64_t{side} * side * side;
+  const int64_t num_cells =
+      dimension == 2 ? int64_t{side} * side : int64_t{side} * side * side;
   auto cell_index = [&](const Eigen::Vector3i& cell) {
     return cell[0] + int64_t{side} * (cell[1] + int64_t{side} * cell[2]);
   };
@@ -224,9 +224,9 @@ bool SimulateTopology(const SimulationOptions& options,
   // closures, so nu / |E| = L / (n - 1 + L) (Sec. III-C).
   const double exact_loops = r * (n - 1) / (1.0 - r);
   if (exact_loops > kMaxLoopClosures) {
-    *error = "cycle ratio " + std::to_string(r) + " with " +
-             std::to_string(n) + " poses needs " +
-             std::to_string(exact_loops) + " loop closures; too many";
+    *error = "cycle ratio " + std::to_string(r) + " with " + std::to_string(n) +
+             " poses needs " + std::to_string(exact_loops) +
+             " loop closures; too many";
     return false;
   }
   const int64_t num_loops = std::llround(exact_loops);
@@ -243,8 +243,8 @@ bool SimulateTopology(const SimulationOptions& options,
   // A box of about one cell per pose: loop closures where the walk crosses
   // itself. Denser boxes give more near pairs when more are requested.
   const int dimension = options.dimension;
-  int side = static_cast<int>(std::ceil(dimension == 2 ? std::sqrt(n)
-                                                       : std::cbrt(n)));
+  int side =
+      static_cast<int>(std::ceil(dimension == 2 ? std::sqrt(n) : std::cbrt(n)));
   side = std::max(side, 2);
   std::vector<std::vector<int>> loops_of;
   while (true) {
@@ -325,8 +325,8 @@ void SetNoisyMeasurement(const Pose3d& begin, const Pose3d& end,
   Vector6<double> n;
   for (int a = 0; a < 3; ++a) n[a] = noise.translation_noise * random->Normal();
   for (int a = 3; a < 6; ++a) n[a] = noise.rotation_noise * random->Normal();
-  constraint->t_be = ToPose3d(ToSE3(begin).Inverse() * ToSE3(end) *
-                              SE3<double>::Exp(n));
+  constraint->t_be =
+      ToPose3d(ToSE3(begin).Inverse() * ToSE3(end) * SE3<double>::Exp(n));
   Vector6<double> diagonal;
   diagonal << Eigen::Vector3d::Constant(Information(noise.translation_noise)),
       Eigen::Vector3d::Constant(Information(noise.rotation_noise));

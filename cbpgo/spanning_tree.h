@@ -67,7 +67,8 @@ SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints);
 // (id_begin -> id_end). Writes (overwrites) the pose of every vertex of the
 // root's component into *poses; other entries are left as they are.
 // The products are those of geometry/se2.h and se3.h: quaternions normalized
-// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that relative_poses covers every tree edge.
+// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that
+// relative_poses covers every tree edge.
 void ComposeAlongTree(const SpanningTree& tree,
                       const std::vector<Pose3d>& relative_poses,
                       const Pose3d& root_pose, MapOfPoses* poses);

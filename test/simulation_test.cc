@@ -70,7 +70,8 @@ TEST(Simulation, ReachesTheCycleRatio2d) {
   for (const int n : {50, 300, 2000}) {
     for (const double ratio : {0.0, 0.01, 0.05, 0.1, 0.25, 0.5, 0.8}) {
       if (n == 50 && ratio == 0.01) continue;  // 0.49 loops: unreachable
-      SCOPED_TRACE(std::to_string(n) + " poses, ratio " + std::to_string(ratio));
+      SCOPED_TRACE(std::to_string(n) + " poses, ratio " +
+                   std::to_string(ratio));
       SimulatedGraph2d graph;
       std::string error;
       ASSERT_TRUE(Simulate(Options(2, n, ratio), &graph, &error)) << error;
@@ -86,7 +87,8 @@ TEST(Simulation, ReachesTheCycleRatio2d) {
 TEST(Simulation, ReachesTheCycleRatio3d) {
   for (const int n : {64, 1000}) {
     for (const double ratio : {0.02, 0.15, 0.3, 0.6}) {
-      SCOPED_TRACE(std::to_string(n) + " poses, ratio " + std::to_string(ratio));
+      SCOPED_TRACE(std::to_string(n) + " poses, ratio " +
+                   std::to_string(ratio));
       SimulatedGraph3d graph;
       std::string error;
       ASSERT_TRUE(Simulate(Options(3, n, ratio), &graph, &error)) << error;
@@ -153,9 +155,9 @@ TEST(Simulation, ZeroNoiseMeasurementsAreExact2d) {
   for (const auto& [id, truth] : graph.ground_truth) {
     EXPECT_NEAR(poses.at(id).x, truth.x, 1e-9);
     EXPECT_NEAR(poses.at(id).y, truth.y, 1e-9);
-    EXPECT_NEAR(std::remainder(poses.at(id).yaw_radians - truth.yaw_radians,
-                               2 * M_PI),
-                0.0, 1e-12);
+    EXPECT_NEAR(
+        std::remainder(poses.at(id).yaw_radians - truth.yaw_radians, 2 * M_PI),
+        0.0, 1e-12);
   }
 }
 
@@ -263,7 +265,8 @@ TEST(Simulation, DeterministicForASeed) {
   ASSERT_EQ(d.constraints.size(), e.constraints.size());
   for (size_t k = 0; k < d.constraints.size(); ++k) {
     EXPECT_EQ(d.constraints[k].t_be.p, e.constraints[k].t_be.p);
-    EXPECT_EQ(d.constraints[k].t_be.q.coeffs(), e.constraints[k].t_be.q.coeffs());
+    EXPECT_EQ(d.constraints[k].t_be.q.coeffs(),
+              e.constraints[k].t_be.q.coeffs());
   }
 }
 

@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include "cbpgo/io/pose_graph_reader.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "cbpgo/io/pose_graph_reader.h"
 #include "test/test_data.h"
 
 namespace cbpgo {
@@ -57,7 +57,8 @@ void ExpectTreeInvariants(const SpanningTree& tree, const Edges& edges,
     vertices.insert(a);
     vertices.insert(b);
   }
-  ASSERT_EQ(tree.vertex_ids, std::vector<int>(vertices.begin(), vertices.end()));
+  ASSERT_EQ(tree.vertex_ids,
+            std::vector<int>(vertices.begin(), vertices.end()));
   if (vertices.empty()) {
     EXPECT_EQ(tree.root_id, -1);
     EXPECT_TRUE(tree.edges.empty());
@@ -80,8 +81,9 @@ void ExpectTreeInvariants(const SpanningTree& tree, const Edges& edges,
     EXPECT_TRUE(reached.insert(edge.child_id).second) << "cycle in the tree";
   }
   int root_size = 0;
-  EXPECT_EQ(tree.component_sizes,
-            BruteForceComponentSizes(edges, vertices, tree.root_id, &root_size));
+  EXPECT_EQ(
+      tree.component_sizes,
+      BruteForceComponentSizes(edges, vertices, tree.root_id, &root_size));
   // Spanning: the tree reaches the whole component of the root.
   EXPECT_EQ(static_cast<int>(reached.size()), root_size);
   EXPECT_EQ(tree.edges.size() + 1, reached.size());
@@ -241,7 +243,8 @@ TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth3d) {
   VectorOfConstraints constraints;
   for (int k = 0; k < 3 * n; ++k) {
     const int i = 2 * static_cast<int>(rng() % n) + 1;
-    const int j = k < n - 1 ? 2 * (k + 1) + 1 : 2 * static_cast<int>(rng() % n) + 1;
+    const int j =
+        k < n - 1 ? 2 * (k + 1) + 1 : 2 * static_cast<int>(rng() % n) + 1;
     const int begin = k < n - 1 ? 2 * k + 1 : i;
     if (begin == j) continue;
     Constraint3d c;
@@ -282,7 +285,8 @@ TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth2d) {
     Pose2d pose;
     pose.x = scale * uniform(rng);
     pose.y = scale * uniform(rng);
-    pose.yaw_radians = i % 4 == 0 ? M_PI - 1e-12 : (i % 4 == 1 ? 1e-8 : 3 * uniform(rng));
+    pose.yaw_radians =
+        i % 4 == 0 ? M_PI - 1e-12 : (i % 4 == 1 ? 1e-8 : 3 * uniform(rng));
     truth[i] = pose;
   }
   VectorOfConstraints2d constraints;
@@ -300,7 +304,10 @@ TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth2d) {
   };
   for (int i = 0; i + 1 < n; ++i) {
     if (i % 10 == 4) continue;  // broken odometry
-    if (i % 3 == 0) add(i + 1, i); else add(i, i + 1);
+    if (i % 3 == 0)
+      add(i + 1, i);
+    else
+      add(i, i + 1);
   }
   for (int k = 0; k < n; ++k) {
     const int a = static_cast<int>(rng() % n), b = static_cast<int>(rng() % n);

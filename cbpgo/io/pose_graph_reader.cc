@@ -113,7 +113,7 @@ class Parser {
   std::vector<std::string_view> tokens_;
   int dimension_ = 0;
   int dimension_line_ = 0;
-  std::map<int, int> vertex_lines_;  // id -> line of its VERTEX record
+  std::map<int, int> vertex_lines_;         // id -> line of its VERTEX record
   std::vector<std::pair<int, int>> fixed_;  // (id, line)
 };
 
@@ -239,8 +239,8 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
     if (num_fields < 1) return Fail("FIX needs at least one vertex id");
   } else if (num_fields != tag.num_fields) {
     return Fail(std::string(tag.name) + " needs " +
-                std::to_string(tag.num_fields) + " fields after the tag, found " +
-                std::to_string(num_fields));
+                std::to_string(tag.num_fields) +
+                " fields after the tag, found " + std::to_string(num_fields));
   }
   double values[32];
   Eigen::MatrixXd information;
@@ -337,8 +337,7 @@ bool Parser::NextRecord(const std::string& contents, size_t* begin) {
     size_t end = contents.find('\n', *begin);
     if (end == std::string::npos) end = contents.size();
     ++line_;
-    Tokenize(std::string_view(contents).substr(*begin, end - *begin),
-             &tokens_);
+    Tokenize(std::string_view(contents).substr(*begin, end - *begin), &tokens_);
     *begin = end + 1;
     if (!tokens_.empty()) return true;
   }
@@ -416,7 +415,9 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   const std::vector<int>& lines = dimension_ == 2
                                       ? file->graph2d.constraint_lines
                                       : file->graph3d.constraint_lines;
-  if (edges.empty()) return FailFile("no edges (a pose graph needs at least one)");
+  if (edges.empty()) {
+    return FailFile("no edges (a pose graph needs at least one)");
+  }
 
   // Checked after the whole file: VERTEX lines may follow the edges.
   std::set<int> endpoints;
@@ -431,8 +432,8 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
       }
     }
   }
-  std::vector<int>& fixed_ids = dimension_ == 2 ? file->graph2d.fixed_ids
-                                                : file->graph3d.fixed_ids;
+  std::vector<int>& fixed_ids =
+      dimension_ == 2 ? file->graph2d.fixed_ids : file->graph3d.fixed_ids;
   std::set<int> seen;
   for (const auto& [id, line] : fixed_) {
     if (vertex_lines_.count(id) == 0 && endpoints.count(id) == 0) {
@@ -540,7 +541,7 @@ namespace {
 // One of the graphs of a file of the expected dimension.
 template <typename Graph>
 bool ReadPoseGraphOfDimension(const std::string& filename, int dimension,
-                              Graph PoseGraphFile::*member, Graph* graph,
+                              Graph PoseGraphFile::* member, Graph* graph,
                               std::string* error) {
   CHECK(graph != nullptr);
   *graph = Graph();

@@ -23,8 +23,9 @@
 //
 // Format (g2o and TORO may be mixed) and dimension are detected from the tags.
 // Blank lines, comments ('#' to the end of the line), CRLF line endings,
-// trailing blanks and a UTF-8 byte order mark are accepted. Lines with an unknown tag are skipped; one LOG(WARNING) at the
-// end counts them and names the first.
+// trailing blanks and a UTF-8 byte order mark are accepted. Lines with an
+// unknown tag are skipped; one LOG(WARNING) at the end counts them and names
+// the first.
 //
 // Rejected, with "FILE:LINE: reason" (or "FILE: reason" for the whole file):
 // too few or too many fields, a field that is not a number (the whole token

@@ -46,9 +46,8 @@ bool AppendPose(int id, const Pose2d& pose, std::string* out) {
 
 bool AppendConstraint(const Constraint3d& c, std::string* out) {
   out->append(std::to_string(c.id_begin) + " " + std::to_string(c.id_end));
-  return AppendNumbers({c.t_be.p.x(), c.t_be.p.y(), c.t_be.p.z(),
-                        c.t_be.q.x(), c.t_be.q.y(), c.t_be.q.z(),
-                        c.t_be.q.w()},
+  return AppendNumbers({c.t_be.p.x(), c.t_be.p.y(), c.t_be.p.z(), c.t_be.q.x(),
+                        c.t_be.q.y(), c.t_be.q.z(), c.t_be.q.w()},
                        out) &&
          AppendUpperTriangle<6>(c.information, out);
 }

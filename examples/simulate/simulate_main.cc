@@ -81,9 +81,9 @@ int SimulateAndWrite(const SimulationOptions& options) {
 
   const int num_edges = static_cast<int>(graph.constraints.size());
   const int nu = num_edges - options.num_poses + 1;
-  std::cout << "Simulated a " << options.dimension << "D pose graph: "
-            << options.num_poses << " poses, " << num_edges << " edges, "
-            << nu << " loop closures, cycle ratio "
+  std::cout << "Simulated a " << options.dimension
+            << "D pose graph: " << options.num_poses << " poses, " << num_edges
+            << " edges, " << nu << " loop closures, cycle ratio "
             << 100.0 * nu / num_edges << "% (requested "
             << 100.0 * options.cycle_ratio << "%), seed " << options.seed
             << ".\nWrote " << FLAGS_output;

@@ -1,16 +1,15 @@
 #include "cbpgo/io/pose_graph_reader.h"
 
-#include <random>
-
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <set>
 #include <string>
 
-#include "gmock/gmock.h"
-#include "glog/logging.h"
-#include "gtest/gtest.h"
 #include "cbpgo/io/pose_graph_writer.h"
+#include "glog/logging.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
 #include "test/test_data.h"
 
 namespace cbpgo {
@@ -63,7 +62,8 @@ std::string ReadError(const std::string& name, const std::string& contents) {
 }
 
 std::string BadLine7(const std::string& name, const std::string& line) {
-  return ReadError(name, kSixGoodLines2d + line + "\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n");
+  return ReadError(
+      name, kSixGoodLines2d + line + "\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n");
 }
 
 std::string BadLine7In3d(const std::string& name, const std::string& line) {
@@ -74,11 +74,11 @@ std::string BadLine7In3d(const std::string& name, const std::string& line) {
 // Good files.
 
 TEST(PoseGraphReader, ReadsG2o2dWithInformationUpperTriangle) {
-  const std::string path = WriteTemp(
-      "g2o2d.g2o",
-      "VERTEX_SE2 5 1.5 -2.25 0.125\n"
-      "VERTEX_SE2 3 0 0 3.0\n"
-      "EDGE_SE2 5 3 0.5 0.25 -0.75 10 1 2 20 3 30\n");
+  const std::string path =
+      WriteTemp("g2o2d.g2o",
+                "VERTEX_SE2 5 1.5 -2.25 0.125\n"
+                "VERTEX_SE2 3 0 0 3.0\n"
+                "EDGE_SE2 5 3 0.5 0.25 -0.75 10 1 2 20 3 30\n");
   PoseGraph2d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
@@ -103,10 +103,9 @@ TEST(PoseGraphReader, ReadsG2o2dWithInformationUpperTriangle) {
 
 TEST(PoseGraphReader, ReadsToro2dInformationInToroOrder) {
   // EDGE2 i j dx dy dth Ixx Ixy Iyy Itt Ixt Iyt
-  const std::string path = WriteTemp(
-      "toro2d.graph",
-      "VERTEX2 0 0 0 0\nVERTEX2 1 1 2 0.5\n"
-      "EDGE2 0 1 1 2 0.5 10 1 20 30 2 3\n");
+  const std::string path = WriteTemp("toro2d.graph",
+                                     "VERTEX2 0 0 0 0\nVERTEX2 1 1 2 0.5\n"
+                                     "EDGE2 0 1 1 2 0.5 10 1 20 30 2 3\n");
   PoseGraph2d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
@@ -122,11 +121,11 @@ TEST(PoseGraphReader, ReadsG2o3dNormalizesQuaternionAndFillsInformation) {
   // Make it diagonally dominant so it is positive definite.
   const std::string information =
       "100 1 2 3 4 5 100 6 7 8 9 100 10 11 12 100 13 14 100 15 100";
-  const std::string path = WriteTemp(
-      "g2o3d.g2o",
-      "VERTEX_SE3:QUAT 7 1 2 3 0 0 0 2\n"
-      "VERTEX_SE3:QUAT 9 0 0 0 0 0 1 1\n"
-      "EDGE_SE3:QUAT 9 7 0.5 0.25 -1 0 0 2 0 " + information + "\n");
+  const std::string path = WriteTemp("g2o3d.g2o",
+                                     "VERTEX_SE3:QUAT 7 1 2 3 0 0 0 2\n"
+                                     "VERTEX_SE3:QUAT 9 0 0 0 0 0 1 1\n"
+                                     "EDGE_SE3:QUAT 9 7 0.5 0.25 -1 0 0 2 0 " +
+                                         information + "\n");
   PoseGraph3d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
@@ -154,9 +153,10 @@ TEST(PoseGraphReader, ReadsG2o3dNormalizesQuaternionAndFillsInformation) {
 TEST(PoseGraphReader, ReadsToro3dEulerZyx) {
   const double roll = 0.1, pitch = -0.2, yaw = 0.3;
   const std::string angles = "0.1 -0.2 0.3";
-  const std::string path = WriteTemp(
-      "toro3d.graph", "VERTEX3 0 1 2 3 " + angles + "\nVERTEX3 1 0 0 0 0 0 0\n" +
-                          "EDGE3 0 1 4 5 6 " + angles + " " + kIdentity6 + "\n");
+  const std::string path =
+      WriteTemp("toro3d.graph",
+                "VERTEX3 0 1 2 3 " + angles + "\nVERTEX3 1 0 0 0 0 0 0\n" +
+                    "EDGE3 0 1 4 5 6 " + angles + " " + kIdentity6 + "\n");
   PoseGraph3d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
@@ -180,19 +180,19 @@ TEST(PoseGraphReader, AcceptsMessyButValidFiles) {
   // CRLF, tabs, trailing blanks, comments, blank lines, an unknown tag, ids
   // neither contiguous nor sorted, a reversed and a parallel edge, FIX, and
   // g2o mixed with TORO.
-  const std::string path = WriteTemp(
-      "messy.g2o",
-      "# header\r\n"
-      "\r\n"
-      "VERTEX_SE2 10 0 0 0  \r\n"
-      "VERTEX2\t4\t1\t0\t0\t\r\n"
-      "   VERTEX_SE2 7 2 0 0 # trailing comment\r\n"
-      "LANDMARK 1 2 3\r\n"
-      "EDGE_SE2 10 4 1 0 0 1 0 0 1 0 1\r\n"
-      "EDGE2 7 4 -1 0 0 1 0 1 1 0 0\r\n"
-      "EDGE_SE2 7 4 -1 0 0 2 0 0 2 0 2\r\n"
-      "FIX 10\r\n"
-      "   \t  \r\n");
+  const std::string path =
+      WriteTemp("messy.g2o",
+                "# header\r\n"
+                "\r\n"
+                "VERTEX_SE2 10 0 0 0  \r\n"
+                "VERTEX2\t4\t1\t0\t0\t\r\n"
+                "   VERTEX_SE2 7 2 0 0 # trailing comment\r\n"
+                "LANDMARK 1 2 3\r\n"
+                "EDGE_SE2 10 4 1 0 0 1 0 0 1 0 1\r\n"
+                "EDGE2 7 4 -1 0 0 1 0 1 1 0 0\r\n"
+                "EDGE_SE2 7 4 -1 0 0 2 0 0 2 0 2\r\n"
+                "FIX 10\r\n"
+                "   \t  \r\n");
   PoseGraph2d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
@@ -207,9 +207,10 @@ TEST(PoseGraphReader, AcceptsMessyButValidFiles) {
 }
 
 TEST(PoseGraphReader, SkipsUtf8ByteOrderMark) {
-  const std::string path = WriteTemp(
-      "bom.g2o", "\xEF\xBB\xBFVERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\n"
-                 "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n");
+  const std::string path =
+      WriteTemp("bom.g2o",
+                "\xEF\xBB\xBFVERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\n"
+                "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n");
   PoseGraph2d graph;
   std::string error;
   ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
@@ -233,11 +234,11 @@ class WarningCollector : public google::LogSink {
 };
 
 TEST(PoseGraphReader, OneWarningCountsUnknownTagsAndNamesTheFirst) {
-  const std::string path = WriteTemp(
-      "unknown.g2o",
-      "VERTEX_SE2 0 0 0 0\nVERTEX_XY 5 1 2\nVERTEX_SE2 1 1 0 0\n"
-      "EDGE_SE2_XY 0 5 1 2 1 0 1\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
-      "PARAMS_SE2OFFSET 0 0 0 0\n");
+  const std::string path =
+      WriteTemp("unknown.g2o",
+                "VERTEX_SE2 0 0 0 0\nVERTEX_XY 5 1 2\nVERTEX_SE2 1 1 0 0\n"
+                "EDGE_SE2_XY 0 5 1 2 1 0 1\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+                "PARAMS_SE2OFFSET 0 0 0 0\n");
   PoseGraph2d graph;
   std::string error;
   std::vector<std::string> warnings;
@@ -256,9 +257,9 @@ TEST(PoseGraphReader, OneWarningCountsUnknownTagsAndNamesTheFirst) {
 // Damaged copies of a valid file are read or rejected with FILE:LINE or
 // FILE: — never a crash, a hang or a partial graph.
 TEST(PoseGraphReader, SurvivesRandomlyDamagedFiles) {
-  const std::string good =
-      std::string(kSixGoodLines3d) + "EDGE_SE3:QUAT 2 1 1 0 0 0 0 0 1 " +
-      kIdentity6 + "\nFIX 0\n";
+  const std::string good = std::string(kSixGoodLines3d) +
+                           "EDGE_SE3:QUAT 2 1 1 0 0 0 0 0 1 " + kIdentity6 +
+                           "\nFIX 0\n";
   std::mt19937_64 rng(99);
   const std::string alphabet = " \t\r\n#-+.e0123456789nainfEDGX_:";
   int accepted = 0;
@@ -271,9 +272,14 @@ TEST(PoseGraphReader, SurvivesRandomlyDamagedFiles) {
     for (int e = 0; e < edits; ++e) {
       const size_t at = rng() % damaged.size();
       switch (rng() % 3) {
-        case 0: damaged[at] = alphabet[rng() % alphabet.size()]; break;
-        case 1: damaged.erase(at, 1 + rng() % 8); break;
-        default: damaged.insert(at, 1, alphabet[rng() % alphabet.size()]);
+        case 0:
+          damaged[at] = alphabet[rng() % alphabet.size()];
+          break;
+        case 1:
+          damaged.erase(at, 1 + rng() % 8);
+          break;
+        default:
+          damaged.insert(at, 1, alphabet[rng() % alphabet.size()]);
       }
       if (damaged.empty()) damaged = "#";
     }
@@ -311,10 +317,10 @@ TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
 }
 
 TEST(PoseGraphReader, EdgeEndpointsInFileOrder) {
-  const std::string path = WriteTemp(
-      "endpoints.g2o",
-      "EDGE_SE3:QUAT 4 2 0 0 0 0 0 0 1 " + std::string(kIdentity6) +
-          "\nEDGE3 2 4 0 0 0 0 0 0 " + kIdentity6 + "\n");
+  const std::string path =
+      WriteTemp("endpoints.g2o",
+                "EDGE_SE3:QUAT 4 2 0 0 0 0 0 0 1 " + std::string(kIdentity6) +
+                    "\nEDGE3 2 4 0 0 0 0 0 0 " + kIdentity6 + "\n");
   PoseGraphFile file;
   std::string error;
   ASSERT_TRUE(ReadPoseGraphFile(path, &file, &error)) << error;
@@ -380,7 +386,8 @@ TEST(PoseGraphReader, RoundTrip2dThroughWriter) {
     EXPECT_EQ(graph.constraints[k].y, constraints[k].y);
     EXPECT_EQ(graph.constraints[k].yaw_radians, constraints[k].yaw_radians);
     EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
-    EXPECT_EQ(graph.constraint_lines[k], static_cast<int>(poses.size() + k + 1));
+    EXPECT_EQ(graph.constraint_lines[k],
+              static_cast<int>(poses.size() + k + 1));
   }
 }
 
@@ -390,7 +397,8 @@ TEST(PoseGraphReader, RoundTrip3dThroughWriter) {
   MapOfPoses poses;
   VectorOfConstraints constraints;
   for (int i = 0; i < 10; ++i) {
-    poses[i].p = 1e5 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
+    poses[i].p =
+        1e5 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
     poses[i].q = Eigen::Quaterniond(uniform(rng), uniform(rng), uniform(rng),
                                     uniform(rng))
                      .normalized();
@@ -421,8 +429,10 @@ TEST(PoseGraphReader, RoundTrip3dThroughWriter) {
   for (size_t k = 0; k < constraints.size(); ++k) {
     EXPECT_EQ(graph.constraints[k].id_begin, constraints[k].id_begin);
     EXPECT_EQ(graph.constraints[k].t_be.p, constraints[k].t_be.p);
-    EXPECT_LT((graph.constraints[k].t_be.q.coeffs() -
-               constraints[k].t_be.q.coeffs()).norm(), 1e-15);
+    EXPECT_LT(
+        (graph.constraints[k].t_be.q.coeffs() - constraints[k].t_be.q.coeffs())
+            .norm(),
+        1e-15);
     EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
   }
 }
@@ -471,12 +481,14 @@ TEST(ReadPoses, BadInputNamesFileAndLine) {
     std::string message;
   };
   for (const Case& c : std::vector<Case>{
-           {"4 1 2", ":7: a 2D pose needs 4 fields (id x y yaw_radians), found 3"},
+           {"4 1 2",
+            ":7: a 2D pose needs 4 fields (id x y yaw_radians), found 3"},
            {"4 1 2 3 4", ":7: a 2D pose needs 4 fields"},
            {"4 1 2 x3", ":7: 'x3' is not a number"},
            {"4 1 inf 0", ":7: 'inf' is not finite"},
            {"-4 1 2 0", ":7: vertex id -4 is out of range"},
-           {"2 1 2 0", ":7: duplicate vertex id 2 (first defined at line 5)"}}) {
+           {"2 1 2 0",
+            ":7: duplicate vertex id 2 (first defined at line 5)"}}) {
     SCOPED_TRACE(c.line);
     const std::string path = WriteTemp("bad_poses.txt", good + c.line + "\n");
     MapOfPoses2d poses;
@@ -499,8 +511,9 @@ TEST(ReadPoses, BadInputNamesFileAndLine) {
 // Bad input: one test per kind; the message names file and line.
 
 TEST(PoseGraphReaderError, TooFewFields) {
-  EXPECT_THAT(BadLine7("few", "EDGE_SE2 1 2 1 0 0 1 0 0 1 0"),
-              HasSubstr(":7: EDGE_SE2 needs 11 fields after the tag, found 10"));
+  EXPECT_THAT(
+      BadLine7("few", "EDGE_SE2 1 2 1 0 0 1 0 0 1 0"),
+      HasSubstr(":7: EDGE_SE2 needs 11 fields after the tag, found 10"));
 }
 
 TEST(PoseGraphReaderError, TooManyFields) {
@@ -561,9 +574,9 @@ TEST(PoseGraphReaderError, InformationNotPositiveDefinite) {
               HasSubstr(":7: information matrix is not positive definite"));
   std::string zero6 = "0";
   for (int k = 1; k < 21; ++k) zero6 += " 0";
-  EXPECT_THAT(BadLine7In3d("singular3d",
-                           "EDGE_SE3:QUAT 1 2 0 0 0 0 0 0 1 " + zero6),
-              HasSubstr(":7: information matrix is not positive definite"));
+  EXPECT_THAT(
+      BadLine7In3d("singular3d", "EDGE_SE3:QUAT 1 2 0 0 0 0 0 0 1 " + zero6),
+      HasSubstr(":7: information matrix is not positive definite"));
 }
 
 TEST(PoseGraphReaderError, EdgeToUndefinedVertex) {
@@ -620,15 +633,16 @@ struct DatasetCounts {
   bool has_vertices;
 };
 
-class PoseGraphReaderDataset : public ::testing::TestWithParam<DatasetCounts> {};
+class PoseGraphReaderDataset : public ::testing::TestWithParam<DatasetCounts> {
+};
 
 TEST_P(PoseGraphReaderDataset, CountsMatchReference) {
   const DatasetCounts& expected = GetParam();
   CBPGO_REQUIRE_DATASET(expected.name);
   PoseGraphFile file;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(expected.name), &file,
-                                &error))
+  ASSERT_TRUE(
+      ReadPoseGraphFile(testing::DatasetPath(expected.name), &file, &error))
       << error;
   ASSERT_EQ(file.dimension, expected.dimension);
   std::set<int> ids;
@@ -642,7 +656,8 @@ TEST_P(PoseGraphReaderDataset, CountsMatchReference) {
     num_edges = file.graph2d.constraints.size();
     num_poses = file.graph2d.poses.size();
     has_vertices = file.graph2d.has_vertices;
-    EXPECT_EQ(static_cast<int>(file.graph2d.constraint_lines.size()), num_edges);
+    EXPECT_EQ(static_cast<int>(file.graph2d.constraint_lines.size()),
+              num_edges);
   } else {
     for (const auto& c : file.graph3d.constraints) {
       ids.insert(c.id_begin);
@@ -682,8 +697,8 @@ TEST(PoseGraphReaderDataset, Kitti00ReversedLoopClosures) {
   CBPGO_REQUIRE_DATASET("kitti_00.g2o");
   PoseGraph2d graph;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath("kitti_00.g2o"), &graph,
-                              &error))
+  ASSERT_TRUE(
+      ReadPoseGraph2d(testing::DatasetPath("kitti_00.g2o"), &graph, &error))
       << error;
   int reversed = 0;
   for (const auto& c : graph.constraints) reversed += c.id_begin > c.id_end;

@@ -106,7 +106,8 @@ TEST(PoseGraphWriter, RefusesNonFiniteValuesAndLeavesTheFile) {
   constraints[1].id_end = 0;
   constraints[1].information(5, 5) = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(WriteG2o(path, poses3d, constraints, &error));
-  EXPECT_THAT(error, HasSubstr(path + ": refusing to write constraint 1 (1 -> 0)"));
+  EXPECT_THAT(error,
+              HasSubstr(path + ": refusing to write constraint 1 (1 -> 0)"));
   poses3d[0].q.w() = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(WritePoses(path, poses3d, &error));
   EXPECT_THAT(error, HasSubstr("pose 0"));

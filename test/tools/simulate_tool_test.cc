@@ -46,7 +46,8 @@ class SimulateToolTest : public ::testing::Test {
 };
 
 TEST_F(SimulateToolTest, Writes2dGraphWithOdometryVerticesAndGroundTruth) {
-  const auto run = RunCommand(kTool + " --dimension=2 --poses=500 "
+  const auto run = RunCommand(kTool +
+                              " --dimension=2 --poses=500 "
                               "--cycle_ratio=0.2 --seed=4 --output='" +
                               Path("sim.g2o") + "' --ground_truth='" +
                               Path("truth.txt") + "'");
@@ -81,11 +82,11 @@ TEST_F(SimulateToolTest, Writes2dGraphWithOdometryVerticesAndGroundTruth) {
 }
 
 TEST_F(SimulateToolTest, Writes3dGraphAndG2oGroundTruth) {
-  const auto run =
-      RunCommand(kTool + " --dimension=3 --poses=300 --cycle_ratio=0.3 "
-                 "--translation_noise=0 --rotation_noise=0 --output='" +
-                 Path("sim3.g2o") + "' --ground_truth='" + Path("truth3.g2o") +
-                 "'");
+  const auto run = RunCommand(
+      kTool +
+      " --dimension=3 --poses=300 --cycle_ratio=0.3 "
+      "--translation_noise=0 --rotation_noise=0 --output='" +
+      Path("sim3.g2o") + "' --ground_truth='" + Path("truth3.g2o") + "'");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   PoseGraph3d noisy, truth;
   std::string error;
@@ -101,8 +102,10 @@ TEST_F(SimulateToolTest, Writes3dGraphAndG2oGroundTruth) {
 
 TEST_F(SimulateToolTest, BadOptionsFailAndWriteNothing) {
   for (const std::string options :
-       {"--cycle_ratio=1", "--dimension=4", "--poses=1", "--cycle_ratio=0.9 "
-        "--poses=6", "--rotation_noise=-1", "extra_argument"}) {
+       {"--cycle_ratio=1", "--dimension=4", "--poses=1",
+        "--cycle_ratio=0.9 "
+        "--poses=6",
+        "--rotation_noise=-1", "extra_argument"}) {
     SCOPED_TRACE(options);
     const auto run =
         RunCommand(kTool + " " + options + " --output='" + Path("x.g2o") + "'");
