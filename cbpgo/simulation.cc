@@ -16,7 +16,7 @@ namespace {
 // with the same seed does not replay the walk's numbers.
 constexpr uint64_t kWalkStream = 0x9E3779B97F4A7C15ull;
 // Requests beyond this many loop closures are refused rather than attempted.
-constexpr double kMaxLoopClosures = 5e7;
+constexpr double kMaxLoopClosures = 1e7;
 
 // Draws from std::mt19937_64 with samplers of our own, whose output is fixed
 // by the engine's (standardized) sequence alone.

@@ -317,6 +317,9 @@ TEST(Simulation, RejectsImpossibleRequests) {
   // 6 poses have at most 10 non-consecutive pairs; 0.9 needs 45.
   EXPECT_FALSE(Simulate(Options(2, 6, 0.9), &graph, &error));
   EXPECT_THAT(error, HasSubstr("pairs of near poses"));
+  // 0.999 with 100,000 poses needs ~1e8 loop closures: refused, not tried.
+  EXPECT_FALSE(Simulate(Options(2, 100000, 0.999), &graph, &error));
+  EXPECT_THAT(error, HasSubstr("too many"));
   SimulationOptions negative = Options(2, 100, 0.1);
   negative.rotation_noise = -1.0;
   EXPECT_FALSE(Simulate(negative, &graph, &error));
