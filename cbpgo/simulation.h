@@ -61,8 +61,9 @@ struct SimulatedGraph3d {
   VectorOfConstraints constraints;
 };
 
-// Returns false with *error when the options are invalid or the cycle ratio
-// cannot be reached; *graph is then empty. options.dimension must match the
+// Returns false with *error when the options are invalid, the cycle ratio
+// cannot be reached, or it would need more than 1e7 loop closures; *graph is
+// then empty. options.dimension must match the
 // graph type.
 bool Simulate(const SimulationOptions& options, SimulatedGraph2d* graph,
               std::string* error);
