@@ -221,7 +221,7 @@ bool SimulateTopology(const SimulationOptions& options,
   const int n = options.num_poses;
   const double r = options.cycle_ratio;
   // nu = L for a connected graph with n - 1 odometry edges and L loop
-  // closures, so nu / |E| = L / (n - 1 + L) (Sec. III-C).
+  // closures, so nu / |E| = L / (n - 1 + L) (Sec. V).
   const double exact_loops = r * (n - 1) / (1.0 - r);
   if (exact_loops > kMaxLoopClosures) {
     *error = "cycle ratio " + std::to_string(r) + " with " + std::to_string(n) +

@@ -1,5 +1,5 @@
 // Simulated pose graphs with a known ground truth and a requested sparsity,
-// for the Monte-Carlo experiments of Sec. VI-C of the paper (Fig. 5: re-noised
+// for the Monte-Carlo experiments of Sec. IX-C of the paper (Fig. 5: re-noised
 // benchmarks; Fig. 7: timing against the number of poses and the cycle ratio).
 //
 // Topology. The robot walks on a unit grid inside a box: in 2D it moves one
@@ -10,7 +10,7 @@
 // |i - j| >= 2 whose cells are equal or adjacent (grid distance <= 1); they are
 // drawn uniformly, without repetition, among all such pairs. The number of
 // loop closures L is chosen so that the cycle ratio nu / |E| = L / (n - 1 + L)
-// of the connected graph is the requested one (Sec. III-C); a walk with too
+// of the connected graph is the requested one (Sec. V); a walk with too
 // few near pairs is repeated in a smaller box. Loop closures appear in time
 // order, each after the odometry edge of its later pose, in a random
 // direction (so that readers and solvers meet reversed edges).

@@ -3,7 +3,7 @@
 //
 // The tree gives the initial poses of files without VERTEX lines, the check
 // that a graph is connected, and the map from relative poses (the variables of
-// the cycle-based solver, Sec. IV of the paper) back to absolute poses:
+// the cycle-based solver, Sec. V-C of the paper) back to absolute poses:
 // composing the relative poses of the tree edges from a root pose gives every
 // pose of the root's connected component.
 //

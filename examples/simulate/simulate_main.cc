@@ -10,7 +10,7 @@
 // measurements. --ground_truth gets the true poses in the Ceres poses format
 // (id x y yaw, or id x y z q_x q_y q_z q_w), or, if its name ends in .g2o, a
 // g2o file with the true poses as VERTEX lines and the same noisy edges (to
-// solve from the ground-truth initialization, as Sec. VI of the paper does to
+// solve from the ground-truth initialization, as Sec. IX of the paper does to
 // find the global minimum).
 //
 // Exit status: 0 written; 1 bad options or I/O error (message on stderr).
