@@ -3,7 +3,7 @@
 //
 // The tree gives the initial poses of files without VERTEX lines, the check
 // that a graph is connected, and the map from relative poses (the variables of
-// the cycle-based solver, Sec. IV of the paper) back to absolute poses:
+// the cycle-based solver, Sec. V-C of the paper) back to absolute poses:
 // composing the relative poses of the tree edges from a root pose gives every
 // pose of the root's connected component.
 //
@@ -47,6 +47,13 @@ struct SpanningTree {
   bool IsConnected() const { return component_sizes.size() == 1; }
 };
 
+// (id_begin, id_end) of each constraint, in order: the `edges` of
+// BuildSpanningTree, and the file-order edge list of the MCB tools.
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints& constraints);
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints2d& constraints);
+
 // `edges[k]` = (id_begin, id_end) of constraint k. The vertices are the edge
 // endpoints plus `extra_vertex_ids` (e.g. VERTEX lines without an edge).
 SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
@@ -60,7 +67,8 @@ SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints);
 // (id_begin -> id_end). Writes (overwrites) the pose of every vertex of the
 // root's component into *poses; other entries are left as they are.
 // The products are those of geometry/se2.h and se3.h: quaternions normalized
-// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that relative_poses covers every tree edge.
+// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that
+// relative_poses covers every tree edge.
 void ComposeAlongTree(const SpanningTree& tree,
                       const std::vector<Pose3d>& relative_poses,
                       const Pose3d& root_pose, MapOfPoses* poses);

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "Eigen/Cholesky"
+#include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -74,9 +75,17 @@ class Parser {
   explicit Parser(const std::string& filename) : filename_(filename) {}
 
   bool Parse(const std::string& contents, PoseGraphFile* file);
+  // The Ceres poses format (ReadPoses).
+  template <typename Poses>
+  bool ParsePoses(const std::string& contents, Poses* poses);
   const std::string& error() const { return error_; }
 
  private:
+  // Tokenizes the next line that holds a record into tokens_, from *begin
+  // (updated), counting lines. Returns false at the end of the contents.
+  bool NextRecord(const std::string& contents, size_t* begin);
+  bool ParsePose(Pose2d* pose);
+  bool ParsePose(Pose3d* pose);
   bool Fail(const std::string& reason) {
     error_ = filename_ + ":" + std::to_string(line_) + ": " + reason;
     return false;
@@ -104,7 +113,7 @@ class Parser {
   std::vector<std::string_view> tokens_;
   int dimension_ = 0;
   int dimension_line_ = 0;
-  std::map<int, int> vertex_lines_;  // id -> line of its VERTEX record
+  std::map<int, int> vertex_lines_;         // id -> line of its VERTEX record
   std::vector<std::pair<int, int>> fixed_;  // (id, line)
 };
 
@@ -230,8 +239,8 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
     if (num_fields < 1) return Fail("FIX needs at least one vertex id");
   } else if (num_fields != tag.num_fields) {
     return Fail(std::string(tag.name) + " needs " +
-                std::to_string(tag.num_fields) + " fields after the tag, found " +
-                std::to_string(num_fields));
+                std::to_string(tag.num_fields) +
+                " fields after the tag, found " + std::to_string(num_fields));
   }
   double values[32];
   Eigen::MatrixXd information;
@@ -321,19 +330,67 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
   return Fail("internal error: unhandled tag");
 }
 
+bool Parser::NextRecord(const std::string& contents, size_t* begin) {
+  // A UTF-8 byte order mark would otherwise hide the first tag.
+  if (*begin == 0 && contents.compare(0, 3, "\xEF\xBB\xBF") == 0) *begin = 3;
+  while (*begin < contents.size()) {
+    size_t end = contents.find('\n', *begin);
+    if (end == std::string::npos) end = contents.size();
+    ++line_;
+    Tokenize(std::string_view(contents).substr(*begin, end - *begin), &tokens_);
+    *begin = end + 1;
+    if (!tokens_.empty()) return true;
+  }
+  return false;
+}
+
+// "id x y yaw_radians"
+bool Parser::ParsePose(Pose2d* pose) {
+  if (tokens_.size() != 4) {
+    return Fail("a 2D pose needs 4 fields (id x y yaw_radians), found " +
+                std::to_string(tokens_.size()));
+  }
+  double values[3];
+  if (!ParseDoubles(1, 3, values)) return false;
+  pose->x = values[0];
+  pose->y = values[1];
+  pose->yaw_radians = values[2];
+  return true;
+}
+
+// "id x y z q_x q_y q_z q_w"
+bool Parser::ParsePose(Pose3d* pose) {
+  if (tokens_.size() != 8) {
+    return Fail("a 3D pose needs 8 fields (id x y z q_x q_y q_z q_w), found " +
+                std::to_string(tokens_.size()));
+  }
+  double values[3];
+  if (!ParseDoubles(1, 3, values)) return false;
+  pose->p = Eigen::Vector3d(values[0], values[1], values[2]);
+  return ParseQuaternion(4, &pose->q);
+}
+
+template <typename Poses>
+bool Parser::ParsePoses(const std::string& contents, Poses* poses) {
+  size_t begin = 0;
+  while (NextRecord(contents, &begin)) {
+    int id;
+    typename Poses::mapped_type pose;
+    if (!ParsePose(&pose) || !ParseId(tokens_[0], &id) || !AddVertex(id)) {
+      return false;
+    }
+    (*poses)[id] = pose;
+  }
+  if (poses->empty()) return FailFile("no poses");
+  return true;
+}
+
 bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   int num_unknown = 0;
   std::string first_unknown;
   int first_unknown_line = 0;
-  // A UTF-8 byte order mark would otherwise hide the first tag.
-  size_t begin = contents.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  while (begin < contents.size()) {
-    size_t end = contents.find('\n', begin);
-    if (end == std::string::npos) end = contents.size();
-    ++line_;
-    Tokenize(std::string_view(contents).substr(begin, end - begin), &tokens_);
-    begin = end + 1;
-    if (tokens_.empty()) continue;
+  size_t begin = 0;
+  while (NextRecord(contents, &begin)) {
     const TagInfo* tag = FindTag(tokens_[0]);
     if (tag == nullptr) {
       if (num_unknown++ == 0) {
@@ -354,20 +411,13 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   const bool has_vertices = !vertex_lines_.empty();
   file->graph2d.has_vertices = has_vertices && dimension_ == 2;
   file->graph3d.has_vertices = has_vertices && dimension_ == 3;
-  std::vector<std::pair<int, int>> edges;  // (id_begin, id_end)
-  const std::vector<int>* lines = nullptr;
-  if (dimension_ == 2) {
-    for (const Constraint2d& c : file->graph2d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph2d.constraint_lines;
-  } else if (dimension_ == 3) {
-    for (const Constraint3d& c : file->graph3d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph3d.constraint_lines;
+  const std::vector<std::pair<int, int>> edges = EdgeEndpoints(*file);
+  const std::vector<int>& lines = dimension_ == 2
+                                      ? file->graph2d.constraint_lines
+                                      : file->graph3d.constraint_lines;
+  if (edges.empty()) {
+    return FailFile("no edges (a pose graph needs at least one)");
   }
-  if (edges.empty()) return FailFile("no edges (a pose graph needs at least one)");
 
   // Checked after the whole file: VERTEX lines may follow the edges.
   std::set<int> endpoints;
@@ -375,15 +425,15 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
     for (const int id : {edges[k].first, edges[k].second}) {
       endpoints.insert(id);
       if (has_vertices && vertex_lines_.count(id) == 0) {
-        line_ = (*lines)[k];
+        line_ = lines[k];
         return Fail("edge " + std::to_string(edges[k].first) + " -> " +
                     std::to_string(edges[k].second) + ": vertex " +
                     std::to_string(id) + " has no VERTEX line");
       }
     }
   }
-  std::vector<int>& fixed_ids = dimension_ == 2 ? file->graph2d.fixed_ids
-                                                : file->graph3d.fixed_ids;
+  std::vector<int>& fixed_ids =
+      dimension_ == 2 ? file->graph2d.fixed_ids : file->graph3d.fixed_ids;
   std::set<int> seen;
   for (const auto& [id, line] : fixed_) {
     if (vertex_lines_.count(id) == 0 && endpoints.count(id) == 0) {
@@ -423,6 +473,44 @@ bool ReadContents(const std::string& filename, std::string* contents,
 
 }  // namespace
 
+namespace {
+
+template <typename Poses>
+bool ReadPosesFile(const std::string& filename, Poses* poses,
+                   std::string* error) {
+  CHECK(poses != nullptr);
+  CHECK(error != nullptr);
+  poses->clear();
+  std::string contents;
+  if (!ReadContents(filename, &contents, error)) return false;
+  Poses parsed;
+  Parser parser(filename);
+  if (!parser.ParsePoses(contents, &parsed)) {
+    *error = parser.error();
+    return false;
+  }
+  *poses = std::move(parsed);
+  return true;
+}
+
+}  // namespace
+
+bool ReadPoses(const std::string& filename, MapOfPoses* poses,
+               std::string* error) {
+  return ReadPosesFile(filename, poses, error);
+}
+
+bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
+               std::string* error) {
+  return ReadPosesFile(filename, poses, error);
+}
+
+std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file) {
+  if (file.dimension == 2) return EdgeEndpoints(file.graph2d.constraints);
+  if (file.dimension == 3) return EdgeEndpoints(file.graph3d.constraints);
+  return {};
+}
+
 Eigen::Quaterniond QuaternionFromRollPitchYaw(double roll, double pitch,
                                               double yaw) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -453,7 +541,7 @@ namespace {
 // One of the graphs of a file of the expected dimension.
 template <typename Graph>
 bool ReadPoseGraphOfDimension(const std::string& filename, int dimension,
-                              Graph PoseGraphFile::*member, Graph* graph,
+                              Graph PoseGraphFile::* member, Graph* graph,
                               std::string* error) {
   CHECK(graph != nullptr);
   *graph = Graph();

@@ -22,9 +22,10 @@
 // noise lives.
 //
 // Format (g2o and TORO may be mixed) and dimension are detected from the tags.
-// Blank lines, lines starting with '#', CRLF line endings and trailing blanks
-// are accepted. Lines with an unknown tag are skipped; one LOG(WARNING) at the
-// end counts them and names the first.
+// Blank lines, comments ('#' to the end of the line), CRLF line endings,
+// trailing blanks and a UTF-8 byte order mark are accepted. Lines with an
+// unknown tag are skipped; one LOG(WARNING) at the end counts them and names
+// the first.
 //
 // Rejected, with "FILE:LINE: reason" (or "FILE: reason" for the whole file):
 // too few or too many fields, a field that is not a number (the whole token
@@ -44,6 +45,7 @@
 #define CBPGO_IO_POSE_GRAPH_READER_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cbpgo/types.h"
@@ -85,6 +87,21 @@ bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
                      std::string* error);
 bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
                      std::string* error);
+
+// Reads the format of the Ceres pose-graph examples that WritePoses writes:
+// one pose per line, "id x y yaw_radians" (2D) or "id x y z q_x q_y q_z q_w"
+// (3D); blank lines and comments allowed, quaternions normalized. Rejected as
+// in ReadPoseGraphFile: a wrong number of fields, a field that is not a
+// number, NaN/Inf, a bad id or quaternion, a duplicate id, no poses, an
+// unreadable file. On failure *poses is empty.
+bool ReadPoses(const std::string& filename, MapOfPoses* poses,
+               std::string* error);
+bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
+               std::string* error);
+
+// (id_begin, id_end) of each constraint of the file's graph, in file order
+// (the edge indices of the MCB tools); empty for an empty file.
+std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file);
 
 // The quaternion of Z-Y-X Euler angles, R = Rz(yaw) Ry(pitch) Rx(roll), as
 // used by TORO's VERTEX3/EDGE3.
