@@ -13,6 +13,7 @@ target_sources(cbpgo_mcb PRIVATE
   isometric_cycles.cc
   lex_dijkstra.cc
   minimum_cycle_basis.cc
+  monotone_queue.cc
   parallel_for.cc
   simplify_graph.cc
   support_vectors.cc

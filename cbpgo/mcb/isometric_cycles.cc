@@ -82,6 +82,20 @@ bool ComputeIsometricCycles(const Graph& graph,
     return false;
   }
 
+  // Optional cache of every tree's first/last path edges (8 |V|^2 bytes).
+  const int64_t cache_bytes = int64_t{n} * n * 2 * sizeof(int);
+  const bool cached = options.max_tree_cache_bytes > 0 &&
+                      cache_bytes <= options.max_tree_cache_bytes &&
+                      base_bytes + cache_bytes <= options.max_memory_bytes;
+  statistics->trees_cached = cached;
+  std::vector<int> cached_first;  // [x * n + v] = BranchEdge(v) in tree x
+  std::vector<int> cached_last;   // [x * n + v] = ParentEdge(v) in tree x
+  if (cached) {
+    cached_first.resize(static_cast<size_t>(n) * n);
+    cached_last.resize(static_cast<size_t>(n) * n);
+  }
+  const int64_t cache_in_use = cached ? cache_bytes : 0;
+
   // Pass 1: a tree per source, candidates per source (in edge order).
   auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
@@ -90,13 +104,21 @@ bool ComputeIsometricCycles(const Graph& graph,
   std::atomic<int64_t> total_candidates(0);
   std::atomic<bool> over_budget(false);
   const int64_t candidate_budget =
-      (options.max_memory_bytes - base_bytes) /
+      (options.max_memory_bytes - base_bytes - cache_in_use) /
       static_cast<int64_t>(2 * sizeof(HortonCandidate) + 2 * sizeof(Answer) +
                            24);
   ParallelFor(0, n, threads, [&](int thread, int x) {
     if (over_budget.load(std::memory_order_relaxed)) return;
     LexDijkstra& tree = *trees[thread];
     tree.Run(x);
+    if (cached) {
+      int* first = cached_first.data() + static_cast<size_t>(x) * n;
+      int* last = cached_last.data() + static_cast<size_t>(x) * n;
+      for (int v = 0; v < n; ++v) {
+        first[v] = tree.BranchEdge(v);
+        last[v] = tree.ParentEdge(v);
+      }
+    }
     AppendHortonCandidates(graph, tree, &per_source[x]);
     per_source[x].shrink_to_fit();
     if (total_candidates.fetch_add(per_source[x].size()) +
@@ -111,9 +133,11 @@ bool ComputeIsometricCycles(const Graph& graph,
   const int64_t candidate_bytes =
       num_candidates * static_cast<int64_t>(sizeof(HortonCandidate) +
                                             2 * sizeof(Answer) + 24);
-  statistics->peak_memory_estimate_bytes = base_bytes + 2 * candidate_bytes;
+  statistics->peak_memory_estimate_bytes =
+      base_bytes + cache_in_use + 2 * candidate_bytes;
   if (over_budget) {
-    *error = MemoryMessage("Horton candidates", base_bytes + 2 * candidate_bytes,
+    *error = MemoryMessage("Horton candidates",
+                           statistics->peak_memory_estimate_bytes,
                            options.max_memory_bytes);
     return false;
   }
@@ -138,6 +162,8 @@ bool ComputeIsometricCycles(const Graph& graph,
     return it != last && it->edge == e ? it - candidates.begin() : -1;
   };
 
+  std::vector<Answer> answers;
+  if (!cached) {
   // Queries: slot 2i+side of candidate i, side 0 takes u = u(e), side 1
   // u = v(e); none when x == u (Lemma 2, case 1). Bucketed by x'.
   std::vector<int64_t> query_offset(n + 1, 0);
@@ -169,7 +195,7 @@ bool ComputeIsometricCycles(const Graph& graph,
   };
 
   // Pass 2: answer every query from the tree of its x'.
-  std::vector<Answer> answers(2 * num_candidates);
+  answers.resize(2 * num_candidates);
   {
     std::vector<std::vector<int>> targets(threads);
     ParallelFor(0, n, threads, [&](int thread, int x) {
@@ -189,7 +215,13 @@ bool ComputeIsometricCycles(const Graph& graph,
     });
   }
   std::vector<int64_t>().swap(query_slot);
+  }  // !cached
   trees.clear();
+  auto answer = [&](int64_t slot, int x_prime, int v) {
+    if (!cached) return answers[slot];
+    const size_t at = static_cast<size_t>(x_prime) * n + v;
+    return Answer{cached_first[at], cached_last[at]};
+  };
 
   // Lemma 2 links.
   std::vector<int64_t> link(2 * num_candidates, -1);
@@ -205,15 +237,17 @@ bool ComputeIsometricCycles(const Graph& graph,
       }
       const int first = side == 0 ? c.first_edge_u : c.first_edge_v;
       const int x_prime = graph.Opposite(first, c.source);
-      const Answer& answer = answers[2 * i + side];
-      if (answer.first == first) {
+      const Answer reply = answer(2 * i + side, x_prime, v);
+      if (reply.first == first) {
         link[2 * i + side] = lookup(x_prime, c.edge);  // case 2a
-      } else if (answer.last == c.edge) {
+      } else if (reply.last == c.edge) {
         link[2 * i + side] = lookup(v, first);  // case 2b
       }  // else case 2c: not isometric
     }
   }
   std::vector<Answer>().swap(answers);
+  std::vector<int>().swap(cached_first);
+  std::vector<int>().swap(cached_last);
 
   // Theorem 1: walk each double-linked cycle of representations.
   std::vector<char> visited(num_candidates, 0);

@@ -29,7 +29,8 @@
 // afterwards. Self-loops are isometric cycles of one edge and are added
 // directly.
 //
-// Memory: O(candidates + threads * (|V| + |E|)); nothing is O(|V|^2).
+// Memory: O(candidates + threads * (|V| + |E|)); nothing is O(|V|^2) unless
+// the trees fit the (optional) tree cache budget.
 
 #ifndef CBPGO_MCB_ISOMETRIC_CYCLES_H_
 #define CBPGO_MCB_ISOMETRIC_CYCLES_H_
@@ -73,12 +74,17 @@ struct IsometricCycle {
 struct IsometricCyclesOptions {
   int num_threads = 1;  // >= 1
   int64_t max_memory_bytes = int64_t{16} << 30;
+  // If 8 |V|^2 bytes (first and last edge of every tree path) fit in this
+  // budget, pass 1 keeps the trees and pass 2 is a lookup; otherwise the
+  // two-pass scheme runs. 0 forces the two-pass scheme.
+  int64_t max_tree_cache_bytes = int64_t{1} << 30;
 };
 
 struct IsometricCyclesStatistics {
   int64_t num_candidates = 0;
   int64_t num_queries = 0;
   int64_t peak_memory_estimate_bytes = 0;
+  bool trees_cached = false;
   double pass1_seconds = 0.0;  // LexDijkstra from every source + candidates
   double pass2_seconds = 0.0;  // queries, links, component traversal
 };

@@ -31,32 +31,21 @@ CompactAdjacency::CompactAdjacency(const Graph& graph) {
       neighbor[slot] = incidence.neighbor;
       edge[slot] = incidence.edge;
       weight[slot] = graph.edge(incidence.edge).weight;
+      max_weight = std::max(max_weight, weight[slot]);
       ++slot;
     }
   }
 }
 
-namespace {
-
-// Min-heap order on (distance, number of edges): Definition 3, cases 1-2.
-template <typename Entry>
-struct Later {
-  bool operator()(const Entry& a, const Entry& b) const {
-    if (a.distance != b.distance) return a.distance > b.distance;
-    return a.num_edges > b.num_edges;
-  }
-};
-
-}  // namespace
-
 LexDijkstra::LexDijkstra(const Graph& graph)
-    : graph_(graph), adjacency_(graph) {
+    : graph_(graph), adjacency_(graph), queue_(adjacency_.max_weight) {
   const int n = graph.NumVertices();
   distance_.assign(n, 0);
   num_edges_.assign(n, 0);
   parent_edge_.assign(n, -1);
   parent_.assign(n, -1);
   branch_edge_.assign(n, -1);
+  min_edge_.assign(n, -1);
   state_.assign(n, kUnreached);
   is_target_.assign(n, 0);
 }
@@ -71,14 +60,15 @@ void LexDijkstra::Reset(int source) {
   }
   touched_.clear();
   settled_.clear();
-  heap_.clear();
+  queue_.Clear();
   num_tie_breaks_ = 0;
   source_ = source;
   distance_[source] = 0;
   num_edges_[source] = 0;
+  min_edge_[source] = -1;
   state_[source] = kQueued;
   touched_.push_back(source);
-  heap_.push_back(Entry{0, 0, source});
+  queue_.Push(0, source);
 }
 
 bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
@@ -88,6 +78,13 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   // difference is exactly their union.
   int mine = e;
   int theirs = parent_edge_[y];
+  // Whole-path minima: if they differ, the smaller lies below the common
+  // prefix and decides; if equal, the minimum is shared and we must walk.
+  const int p = parent_[y];
+  const int mine_total = min_edge_[u] < 0 ? mine : std::min(mine, min_edge_[u]);
+  const int theirs_total =
+      min_edge_[p] < 0 ? theirs : std::min(theirs, min_edge_[p]);
+  if (mine_total != theirs_total) return mine_total < theirs_total;
   int a = u;
   int b = parent_[y];
   while (a != b) {
@@ -100,23 +97,23 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
 }
 
 int LexDijkstra::SettleNext() {
-  const Later<Entry> later;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), later);
-    const Entry top = heap_.back();
-    heap_.pop_back();
-    const int u = top.vertex;
-    if (state_[u] == kSettled || top.distance != distance_[u] ||
-        top.num_edges != num_edges_[u]) {
+  while (!queue_.Empty()) {
+    const std::pair<int64_t, int> top = queue_.Pop();
+    const int u = top.second;
+    if (state_[u] == kSettled || top.first != distance_[u]) {
       continue;  // stale entry
     }
     state_[u] = kSettled;
     settled_.push_back(u);
-    // Proposition 1: every equal-weight path into u has been compared (all
-    // predecessors are settled earlier), so u's path is final now.
+    // Proposition 1 / Theorem 4: every equal-weight path into u has been
+    // compared, since each predecessor has a strictly smaller distance and is
+    // settled already; so u's path is final now. (Hence the queue needs only
+    // the distance as key; the edge count is compared on relaxation.)
     if (u != source_) {
       const int p = parent_[u];
       branch_edge_[u] = p == source_ ? parent_edge_[u] : branch_edge_[p];
+      min_edge_[u] = p == source_ ? parent_edge_[u]
+                                  : std::min(parent_edge_[u], min_edge_[p]);
     }
     const int64_t base = distance_[u];
     const int edges = num_edges_[u] + 1;
@@ -148,8 +145,7 @@ int LexDijkstra::SettleNext() {
       num_edges_[y] = edges;
       parent_[y] = u;
       parent_edge_[y] = e;
-      heap_.push_back(Entry{distance, edges, y});
-      std::push_heap(heap_.begin(), heap_.end(), later);
+      queue_.Push(distance, y);
     }
     return u;
   }
@@ -194,7 +190,8 @@ Path LexDijkstra::PathTo(int v) const {
   return path;
 }
 
-Dijkstra::Dijkstra(const Graph& graph) : adjacency_(graph) {
+Dijkstra::Dijkstra(const Graph& graph)
+    : adjacency_(graph), queue_(adjacency_.max_weight) {
   distance_.assign(graph.NumVertices(), 0);
   parent_edge_.assign(graph.NumVertices(), kUnreachedMark);
   settled_.assign(graph.NumVertices(), 0);
@@ -203,16 +200,12 @@ Dijkstra::Dijkstra(const Graph& graph) : adjacency_(graph) {
 void Dijkstra::Run(int source) {
   std::fill(parent_edge_.begin(), parent_edge_.end(), kUnreachedMark);
   std::fill(settled_.begin(), settled_.end(), 0);
-  using Item = std::pair<int64_t, int>;
-  const std::greater<Item> later;
-  heap_.clear();
+  queue_.Clear();
   distance_[source] = 0;
   parent_edge_[source] = -1;
-  heap_.emplace_back(0, source);
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), later);
-    const Item top = heap_.back();
-    heap_.pop_back();
+  queue_.Push(0, source);
+  while (!queue_.Empty()) {
+    const std::pair<int64_t, int> top = queue_.Pop();
     const int u = top.second;
     if (settled_[u] || top.first != distance_[u]) continue;
     settled_[u] = 1;
@@ -224,8 +217,7 @@ void Dijkstra::Run(int source) {
       if (parent_edge_[y] == kUnreachedMark || distance < distance_[y]) {
         distance_[y] = distance;
         parent_edge_[y] = adjacency_.edge[slot];
-        heap_.emplace_back(distance, y);
-        std::push_heap(heap_.begin(), heap_.end(), later);
+        queue_.Push(distance, y);
       }
     }
   }

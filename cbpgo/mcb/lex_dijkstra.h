@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "cbpgo/mcb/graph.h"
+#include "cbpgo/mcb/monotone_queue.h"
 
 namespace cbpgo {
 namespace mcb {
@@ -35,6 +36,7 @@ struct CompactAdjacency {
   std::vector<int> neighbor;
   std::vector<int> edge;
   std::vector<int64_t> weight;
+  int64_t max_weight = 0;
 };
 
 class LexDijkstra {
@@ -71,11 +73,6 @@ class LexDijkstra {
 
  private:
   enum State : char { kUnreached = 0, kQueued = 1, kSettled = 2 };
-  struct Entry {
-    int64_t distance;
-    int num_edges;
-    int vertex;
-  };
   void Reset(int source);
   // Settles the top of the heap; returns the settled vertex or -1.
   int SettleNext();
@@ -90,10 +87,13 @@ class LexDijkstra {
   std::vector<int> parent_edge_;
   std::vector<int> parent_;
   std::vector<int> branch_edge_;
+  // Smallest edge index on the chosen source-v path (-1 at the source): lets
+  // most case-3 comparisons finish without walking.
+  std::vector<int> min_edge_;
   std::vector<State> state_;
   std::vector<int> touched_;
   std::vector<int> settled_;
-  std::vector<Entry> heap_;
+  MonotoneQueue queue_;
   std::vector<char> is_target_;
   int64_t num_tie_breaks_ = 0;
 };
@@ -114,7 +114,7 @@ class Dijkstra {
   std::vector<int64_t> distance_;
   std::vector<int> parent_edge_;
   std::vector<char> settled_;
-  std::vector<std::pair<int64_t, int>> heap_;
+  MonotoneQueue queue_;
 };
 
 }  // namespace mcb

@@ -18,6 +18,10 @@ bool MinimumCycleBasisOptions::IsValid(std::string* error) const {
     *error = "num_threads must be >= 0 (0 = all hardware threads)";
     return false;
   }
+  if (max_tree_cache_bytes < 0) {
+    *error = "max_tree_cache_bytes must be >= 0";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -49,6 +53,7 @@ std::string MinimumCycleBasisSummary::FullReport() const {
       << "  isometric cycles       " << num_isometric_cycles << "\n"
       << "  total weight           " << total_weight << "\n"
       << "  threads                " << num_threads << "\n"
+      << "  trees cached           " << (trees_cached ? "yes" : "no") << "\n"
       << "  peak memory estimate   " << peak_memory_estimate_bytes / 1048576.0
       << " MiB\n"
       << "  seconds: simplify      " << simplify_seconds << "\n"
@@ -98,6 +103,7 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   IsometricCyclesOptions isometric_options;
   isometric_options.num_threads = summary->num_threads;
   isometric_options.max_memory_bytes = options.max_memory_bytes;
+  isometric_options.max_tree_cache_bytes = options.max_tree_cache_bytes;
   std::vector<IsometricCycle> isometric;
   IsometricCyclesStatistics statistics;
   const bool ok = ComputeIsometricCycles(reduced, isometric_options, &isometric,
@@ -107,6 +113,7 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   summary->num_candidates = statistics.num_candidates;
   summary->num_isometric_cycles = static_cast<int64_t>(isometric.size());
   summary->peak_memory_estimate_bytes = statistics.peak_memory_estimate_bytes;
+  summary->trees_cached = statistics.trees_cached;
   if (!ok) {
     summary->message = error;
     summary->total_seconds = SecondsSince(start);

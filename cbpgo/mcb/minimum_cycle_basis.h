@@ -41,6 +41,10 @@ struct MinimumCycleBasisOptions {
   // Refuse (fail with a message) before any allocation whose estimate would
   // bring the working set above this many bytes.
   int64_t max_memory_bytes = int64_t{16} << 30;
+  // Speed/memory trade-off: when 8 |V̄|^2 bytes (|V̄| = reduced vertices) fit
+  // here, the shortest-path trees of pass 1 are kept and pass 2 becomes a
+  // lookup; above it (or with 0) memory stays O(candidates + threads |V̄|).
+  int64_t max_tree_cache_bytes = int64_t{1} << 30;
 
   // False with a reason if an option is out of range.
   bool IsValid(std::string* error) const;
@@ -69,6 +73,8 @@ struct MinimumCycleBasisSummary {
   int num_threads = 0;       // threads actually used
   // Largest estimate of the algorithm's working set, in bytes.
   int64_t peak_memory_estimate_bytes = 0;
+  // Whether the shortest-path trees were cached (see the options).
+  bool trees_cached = false;
 
   // Wall-clock seconds per stage.
   double simplify_seconds = 0.0;

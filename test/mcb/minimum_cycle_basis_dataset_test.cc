@@ -1,5 +1,6 @@
 // MCB on the standard datasets against REFERENCE.md.
 
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,23 @@ TEST_P(DatasetTest, MinimumCycleBasisMatchesReference) {
   }
   EXPECT_EQ(weight, reference.mcb_weight);
   std::cout << summary.FullReport();
+}
+
+// The two-pass scheme (no tree cache) on the mid-size files: same weight.
+TEST_P(DatasetTest, TwoPassSchemeGivesTheSameWeight) {
+  const Reference& reference = GetParam();
+  CBPGO_REQUIRE_DATASET(reference.file);
+  if (reference.edges > 6000) GTEST_SKIP() << "covered by the cached run";
+  const Graph graph =
+      testing::LoadTopology(cbpgo::testing::DatasetPath(reference.file));
+  MinimumCycleBasisOptions options;
+  options.max_tree_cache_bytes = 0;
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = MinimumCycleBasis(graph, options, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_FALSE(summary.trees_cached);
+  EXPECT_EQ(summary.total_weight, reference.mcb_weight);
+  EXPECT_EQ(static_cast<int>(basis.size()), reference.nu);
 }
 
 INSTANTIATE_TEST_SUITE_P(

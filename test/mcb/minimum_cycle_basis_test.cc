@@ -10,10 +10,13 @@ namespace cbpgo {
 namespace mcb {
 namespace {
 
+// cache_trees = false forces the two-pass (O(candidates) memory) scheme.
 std::vector<Cycle> Mcb(const Graph& graph, int threads,
-                       MinimumCycleBasisSummary* summary) {
+                       MinimumCycleBasisSummary* summary,
+                       bool cache_trees = true) {
   MinimumCycleBasisOptions options;
   options.num_threads = threads;
+  if (!cache_trees) options.max_tree_cache_bytes = 0;
   return MinimumCycleBasis(graph, options, summary);
 }
 
@@ -98,8 +101,10 @@ TEST(MinimumCycleBasis, MatchesBruteForceOnRandomMultigraphs) {
     options.max_weight = trial % 3 == 0 ? 1 : (trial % 3 == 1 ? 3 : 9);
     const Graph graph = testing::RandomGraph(options, &rng);
     MinimumCycleBasisSummary summary;
-    const std::vector<Cycle> basis = Mcb(graph, 1 + trial % 3, &summary);
+    const std::vector<Cycle> basis =
+        Mcb(graph, 1 + trial % 3, &summary, trial % 2 == 0);
     ASSERT_TRUE(summary.success) << summary.message;
+    EXPECT_EQ(summary.trees_cached, trial % 2 == 0);
     const int64_t weight = testing::ExpectCycleBasis(graph, basis);
     EXPECT_EQ(weight, summary.total_weight);
     ASSERT_EQ(weight, testing::BruteForceMinimumCycleBasisWeight(graph))
@@ -122,11 +127,16 @@ TEST(MinimumCycleBasis, ResultDoesNotDependOnThreadCount) {
   options.max_weight = 2;
   for (int trial = 0; trial < 20; ++trial) {
     const Graph graph = testing::RandomGraph(options, &rng);
-    MinimumCycleBasisSummary one, three;
+    MinimumCycleBasisSummary one, three, two_pass;
     const std::vector<Cycle> a = Mcb(graph, 1, &one);
     const std::vector<Cycle> b = Mcb(graph, 3, &three);
+    const std::vector<Cycle> c = Mcb(graph, 2, &two_pass, false);
     ASSERT_EQ(a.size(), b.size());
-    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]);
+    ASSERT_EQ(a.size(), c.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i], b[i]);
+      EXPECT_EQ(a[i], c[i]);
+    }
     testing::ExpectCycleBasis(graph, a);
   }
 }

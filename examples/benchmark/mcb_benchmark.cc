@@ -1,0 +1,210 @@
+// Table II of the paper for given pose-graph files: reduced graph size, MCB
+// stage times (median of --repetitions runs), and the consistent-APSP cost
+// of LexDijkstra against plain Dijkstra APSP on the same reduced graph.
+//
+//   mcb_benchmark --repetitions=5 --threads=0 a.g2o b.g2o ...
+//   mcb_benchmark --synthetic_poses=30000 --synthetic_cycle_ratio=0.25
+//
+// --synthetic_poses generates a random walk on a grid with loop closures
+// (topology only) until nu/|E| reaches the cycle ratio, then benchmarks it.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/mcb/lex_dijkstra.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/mcb/parallel_for.h"
+#include "cbpgo/mcb/simplify_graph.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_int32(repetitions, 3, "runs per file; medians are reported");
+DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
+DEFINE_int32(synthetic_poses, 0, "also benchmark a generated graph of N poses");
+DEFINE_double(synthetic_cycle_ratio, 0.25, "nu/|E| of the generated graph");
+DEFINE_int32(seed, 1, "seed of the generated graph");
+
+namespace {
+
+using cbpgo::mcb::Graph;
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      return line.substr(line.find(':') + 2);
+    }
+  }
+  return "unknown";
+}
+
+double PeakRssMb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1.0;
+}
+
+bool LoadTopology(const std::string& path, Graph* graph, std::string* error) {
+  cbpgo::PoseGraphFile file;
+  if (!cbpgo::ReadPoseGraphFile(path, &file, error)) return false;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> ids;
+  if (file.dimension == 2) {
+    for (const auto& c : file.graph2d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
+  } else {
+    for (const auto& c : file.graph3d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
+  }
+  *graph = cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  return true;
+}
+
+// Random walk on a grid, odometry i -> i+1; whenever the walk revisits a grid
+// cell, a loop closure to an earlier pose there, until nu/|E| >= ratio. The
+// walk prefers going straight so it explores before it loops.
+Graph SyntheticGraph(int poses, double ratio, int seed) {
+  std::mt19937 rng(seed);
+  Graph graph(poses);
+  std::vector<std::vector<int>> visits;  // per cell
+  const int side = static_cast<int>(std::sqrt(poses / 4.0)) + 2;
+  visits.resize(side * side);
+  int x = side / 2, y = side / 2, heading = 0;
+  const int dx[4] = {1, 0, -1, 0};
+  const int dy[4] = {0, 1, 0, -1};
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  int closures = 0;
+  for (int i = 0; i < poses; ++i) {
+    if (i > 0) graph.AddEdge(i - 1, i);
+    std::vector<int>& here = visits[y * side + x];
+    // Closures so far vs. the target: nu = closures for a connected graph.
+    const double edges = (i > 0 ? i : 1) + closures;
+    if (!here.empty() && closures < ratio * edges / (1.0 - ratio) &&
+        here.back() < i - 1) {
+      graph.AddEdge(here[std::uniform_int_distribution<int>(
+                         0, static_cast<int>(here.size()) - 1)(rng)],
+                    i);
+      ++closures;
+    }
+    here.push_back(i);
+    if (uniform(rng) < 0.3) heading = (heading + (uniform(rng) < 0.5 ? 1 : 3)) % 4;
+    int nx = x + dx[heading], ny = y + dy[heading];
+    if (nx < 0 || ny < 0 || nx >= side || ny >= side) {
+      heading = (heading + 2) % 4;
+      nx = x + dx[heading];
+      ny = y + dy[heading];
+    }
+    x = nx;
+    y = ny;
+  }
+  return graph;
+}
+
+void Benchmark(const std::string& name, const Graph& graph, int threads) {
+  cbpgo::mcb::MinimumCycleBasisOptions options;
+  options.num_threads = threads;
+  std::vector<double> simplify, apsp, isometric, independence, total,
+      dijkstra, lex;
+  cbpgo::mcb::MinimumCycleBasisSummary summary;
+  for (int r = 0; r < FLAGS_repetitions; ++r) {
+    cbpgo::mcb::MinimumCycleBasis(graph, options, &summary);
+    if (!summary.success) {
+      std::printf("%-16s FAILED: %s\n", name.c_str(), summary.message.c_str());
+      return;
+    }
+    simplify.push_back(summary.simplify_seconds);
+    apsp.push_back(summary.apsp_seconds);
+    isometric.push_back(summary.isometric_seconds);
+    independence.push_back(summary.independence_seconds);
+    total.push_back(summary.total_seconds);
+  }
+  // APSP on the reduced graph: plain Dijkstra vs LexDijkstra, full trees.
+  const cbpgo::mcb::SimplifiedGraph reduced = cbpgo::mcb::SimplifyGraph(graph);
+  const Graph& g = reduced.graph;
+  for (int r = 0; r < FLAGS_repetitions; ++r) {
+    std::vector<std::unique_ptr<cbpgo::mcb::Dijkstra>> plain(threads);
+    std::vector<std::unique_ptr<cbpgo::mcb::LexDijkstra>> lexi(threads);
+    for (int t = 0; t < threads; ++t) {
+      plain[t].reset(new cbpgo::mcb::Dijkstra(g));
+      lexi[t].reset(new cbpgo::mcb::LexDijkstra(g));
+    }
+    auto start = std::chrono::steady_clock::now();
+    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
+                            [&](int t, int s) { plain[t]->Run(s); });
+    dijkstra.push_back(Seconds(start));
+    start = std::chrono::steady_clock::now();
+    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
+                            [&](int t, int s) { lexi[t]->Run(s); });
+    lex.push_back(Seconds(start));
+  }
+  const double d = Median(dijkstra), l = Median(lex);
+  std::printf(
+      "%-16s %7d %7d %7d %7d %9lld %9lld | %9.3e %9.3e %9.3e %9.3e %9.3e | "
+      "%9.3e %9.3e %5.2f | %8lld\n",
+      name.c_str(), summary.num_vertices, summary.num_edges, summary.nu,
+      summary.reduced_vertices, static_cast<long long>(summary.reduced_edges),
+      static_cast<long long>(summary.num_candidates), Median(simplify),
+      Median(apsp), Median(isometric), Median(independence), Median(total), d,
+      l, l / d, static_cast<long long>(summary.total_weight));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("mcb_benchmark [flags] FILE...");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+  const int threads = cbpgo::mcb::ResolveNumThreads(FLAGS_threads);
+  std::printf("# machine: %s, threads: %d, repetitions: %d (medians)\n",
+              CpuModel().c_str(), threads, FLAGS_repetitions);
+  std::printf(
+      "%-16s %7s %7s %7s %7s %9s %9s | %9s %9s %9s %9s %9s | %9s %9s %5s | %8s\n",
+      "graph", "|V|", "|E|", "nu", "|Vr|", "|Er|", "cand", "simplify", "apsp",
+      "isometric", "independ", "MCB total", "Dijkstra", "LexDijk", "ratio",
+      "weight");
+  int status = 0;
+  for (int i = 1; i < argc; ++i) {
+    Graph graph;
+    std::string error;
+    if (!LoadTopology(argv[i], &graph, &error)) {
+      std::fprintf(stderr, "%s\n", error.c_str());
+      status = 1;
+      continue;
+    }
+    std::string name = argv[i];
+    name = name.substr(name.find_last_of('/') + 1);
+    Benchmark(name, graph, threads);
+  }
+  if (FLAGS_synthetic_poses > 0) {
+    const Graph graph = SyntheticGraph(FLAGS_synthetic_poses,
+                                       FLAGS_synthetic_cycle_ratio, FLAGS_seed);
+    Benchmark("synthetic" + std::to_string(FLAGS_synthetic_poses), graph,
+              threads);
+  }
+  std::printf("# peak RSS: %.1f MB\n", PeakRssMb());
+  return status;
+}
