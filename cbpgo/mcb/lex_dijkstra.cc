@@ -21,52 +21,32 @@ CompactAdjacency::CompactAdjacency(const Graph& graph) {
     }
     offset[x + 1] = offset[x] + count;
   }
-  neighbor.resize(offset[n]);
-  edge.resize(offset[n]);
-  weight.resize(offset[n]);
+  arcs.reserve(offset[n]);
   for (int x = 0; x < n; ++x) {
-    int slot = offset[x];
     for (const Incidence& incidence : graph.Incident(x)) {
       if (incidence.neighbor == x) continue;
-      neighbor[slot] = incidence.neighbor;
-      edge[slot] = incidence.edge;
-      weight[slot] = graph.edge(incidence.edge).weight;
-      max_weight = std::max(max_weight, weight[slot]);
-      ++slot;
+      const int64_t weight = graph.edge(incidence.edge).weight;
+      arcs.push_back(Arc{incidence.neighbor, incidence.edge, weight});
+      max_weight = std::max(max_weight, weight);
     }
   }
 }
 
 LexDijkstra::LexDijkstra(const Graph& graph)
     : graph_(graph), adjacency_(graph), queue_(adjacency_.max_weight) {
-  const int n = graph.NumVertices();
-  distance_.assign(n, 0);
-  num_edges_.assign(n, 0);
-  parent_edge_.assign(n, -1);
-  parent_.assign(n, -1);
-  branch_edge_.assign(n, -1);
-  min_edge_.assign(n, -1);
-  state_.assign(n, kUnreached);
-  is_target_.assign(n, 0);
+  node_.resize(graph.NumVertices());
+  is_target_.assign(graph.NumVertices(), 0);
 }
 
 void LexDijkstra::Reset(int source) {
   CBPGO_MCB_CHECK(source >= 0 && source < graph_.NumVertices());
-  for (const int v : touched_) {
-    state_[v] = kUnreached;
-    parent_edge_[v] = -1;
-    parent_[v] = -1;
-    branch_edge_[v] = -1;
-  }
+  for (const int v : touched_) node_[v] = Node();
   touched_.clear();
   settled_.clear();
   queue_.Clear();
   num_tie_breaks_ = 0;
   source_ = source;
-  distance_[source] = 0;
-  num_edges_[source] = 0;
-  min_edge_[source] = -1;
-  state_[source] = kQueued;
+  node_[source].state = kQueued;
   touched_.push_back(source);
   queue_.Push(0, source);
 }
@@ -77,21 +57,22 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   // (Theorem 2). The segments below it are edge-disjoint: the symmetric
   // difference is exactly their union.
   int mine = e;
-  int theirs = parent_edge_[y];
+  int theirs = node_[y].parent_edge;
+  const int p = node_[y].parent;
   // Whole-path minima: if they differ, the smaller lies below the common
   // prefix and decides; if equal, the minimum is shared and we must walk.
-  const int p = parent_[y];
-  const int mine_total = min_edge_[u] < 0 ? mine : std::min(mine, min_edge_[u]);
+  const int mine_total =
+      node_[u].min_edge < 0 ? mine : std::min(mine, node_[u].min_edge);
   const int theirs_total =
-      min_edge_[p] < 0 ? theirs : std::min(theirs, min_edge_[p]);
+      node_[p].min_edge < 0 ? theirs : std::min(theirs, node_[p].min_edge);
   if (mine_total != theirs_total) return mine_total < theirs_total;
   int a = u;
-  int b = parent_[y];
+  int b = p;
   while (a != b) {
-    mine = std::min(mine, parent_edge_[a]);
-    theirs = std::min(theirs, parent_edge_[b]);
-    a = parent_[a];
-    b = parent_[b];
+    mine = std::min(mine, node_[a].parent_edge);
+    theirs = std::min(theirs, node_[b].parent_edge);
+    a = node_[a].parent;
+    b = node_[b].parent;
   }
   return mine < theirs;
 }
@@ -100,52 +81,57 @@ int LexDijkstra::SettleNext() {
   while (!queue_.Empty()) {
     const std::pair<int64_t, int> top = queue_.Pop();
     const int u = top.second;
-    if (state_[u] == kSettled || top.first != distance_[u]) {
+    Node& settled = node_[u];
+    if (settled.state == kSettled || top.first != settled.distance) {
       continue;  // stale entry
     }
-    state_[u] = kSettled;
+    settled.state = kSettled;
     settled_.push_back(u);
     // Proposition 1 / Theorem 4: every equal-weight path into u has been
     // compared, since each predecessor has a strictly smaller distance and is
     // settled already; so u's path is final now. (Hence the queue needs only
     // the distance as key; the edge count is compared on relaxation.)
     if (u != source_) {
-      const int p = parent_[u];
-      branch_edge_[u] = p == source_ ? parent_edge_[u] : branch_edge_[p];
-      min_edge_[u] = p == source_ ? parent_edge_[u]
-                                  : std::min(parent_edge_[u], min_edge_[p]);
+      const int p = settled.parent;
+      if (p == source_) {
+        settled.branch_edge = settled.parent_edge;
+        settled.min_edge = settled.parent_edge;
+      } else {
+        settled.branch_edge = node_[p].branch_edge;
+        settled.min_edge = std::min(settled.parent_edge, node_[p].min_edge);
+      }
     }
-    const int64_t base = distance_[u];
-    const int edges = num_edges_[u] + 1;
-    for (int slot = adjacency_.offset[u]; slot < adjacency_.offset[u + 1];
-         ++slot) {
-      const int y = adjacency_.neighbor[slot];
-      if (state_[y] == kSettled) continue;
-      const int e = adjacency_.edge[slot];
-      const int64_t distance = base + adjacency_.weight[slot];
-      bool better;
-      if (state_[y] == kUnreached) {
-        state_[y] = kQueued;
+    const int64_t base = settled.distance;
+    const int edges = settled.num_edges + 1;
+    const CompactAdjacency::Arc* arc = adjacency_.arcs.data() + adjacency_.offset[u];
+    const CompactAdjacency::Arc* end =
+        adjacency_.arcs.data() + adjacency_.offset[u + 1];
+    for (; arc != end; ++arc) {
+      const int y = arc->neighbor;
+      Node& node = node_[y];
+      if (node.state == kSettled) continue;
+      const int64_t distance = base + arc->weight;
+      if (node.state == kUnreached) {
+        node.state = kQueued;
         touched_.push_back(y);
-        better = true;
-      } else if (distance != distance_[y]) {
-        better = distance < distance_[y];
-      } else if (edges != num_edges_[y]) {
-        better = edges < num_edges_[y];
+      } else if (distance != node.distance) {
+        if (distance > node.distance) continue;
+      } else if (edges != node.num_edges) {
+        if (edges > node.num_edges) continue;
       } else {
         ++num_tie_breaks_;
-        if (LexicographicallyShorter(u, e, y)) {
-          parent_[y] = u;  // same key: no new heap entry needed
-          parent_edge_[y] = e;
+        if (LexicographicallyShorter(u, arc->edge, y)) {
+          node.parent = u;  // same key: no new queue entry needed
+          node.parent_edge = arc->edge;
         }
         continue;
       }
-      if (!better) continue;
-      distance_[y] = distance;
-      num_edges_[y] = edges;
-      parent_[y] = u;
-      parent_edge_[y] = e;
-      queue_.Push(distance, y);
+      const bool requeue = distance != node.distance || node.parent < 0;
+      node.distance = distance;
+      node.num_edges = edges;
+      node.parent = u;
+      node.parent_edge = arc->edge;
+      if (requeue) queue_.Push(distance, y);
     }
     return u;
   }
@@ -177,13 +163,13 @@ void LexDijkstra::RunUntilSettled(int source, const std::vector<int>& targets) {
 
 int LexDijkstra::Branch(int v) const {
   if (v == source_) return source_;
-  return graph_.Opposite(branch_edge_[v], source_);
+  return graph_.Opposite(node_[v].branch_edge, source_);
 }
 
 Path LexDijkstra::PathTo(int v) const {
   Path path;
-  for (int x = v; x != source_; x = parent_[x]) {
-    const int e = parent_edge_[x];
+  for (int x = v; x != source_; x = node_[x].parent) {
+    const int e = node_[x].parent_edge;
     path.push_back(OrientedEdge{e, -graph_.DirectionFrom(e, x)});
   }
   std::reverse(path.begin(), path.end());
@@ -211,12 +197,13 @@ void Dijkstra::Run(int source) {
     settled_[u] = 1;
     for (int slot = adjacency_.offset[u]; slot < adjacency_.offset[u + 1];
          ++slot) {
-      const int y = adjacency_.neighbor[slot];
-      const int64_t distance = top.first + adjacency_.weight[slot];
+      const CompactAdjacency::Arc& arc = adjacency_.arcs[slot];
+      const int y = arc.neighbor;
+      const int64_t distance = top.first + arc.weight;
       if (settled_[y]) continue;
       if (parent_edge_[y] == kUnreachedMark || distance < distance_[y]) {
         distance_[y] = distance;
-        parent_edge_[y] = adjacency_.edge[slot];
+        parent_edge_[y] = arc.edge;
         queue_.Push(distance, y);
       }
     }

@@ -31,11 +31,14 @@ namespace mcb {
 // Compressed adjacency (CSR) of a graph without its self-loops, for the hot
 // loops of the shortest-path runs.
 struct CompactAdjacency {
+  struct Arc {
+    int neighbor;
+    int edge;
+    int64_t weight;
+  };
   explicit CompactAdjacency(const Graph& graph);
-  std::vector<int> offset;  // size |V|+1
-  std::vector<int> neighbor;
-  std::vector<int> edge;
-  std::vector<int64_t> weight;
+  std::vector<int> offset;  // size |V|+1; arcs of x: [offset[x], offset[x+1])
+  std::vector<Arc> arcs;
   int64_t max_weight = 0;
 };
 
@@ -51,16 +54,16 @@ class LexDijkstra {
 
   int source() const { return source_; }
   // Settled by the last run (false for other components).
-  bool Reached(int v) const { return state_[v] == kSettled; }
-  int64_t Distance(int v) const { return distance_[v]; }
+  bool Reached(int v) const { return node_[v].state == kSettled; }
+  int64_t Distance(int v) const { return node_[v].distance; }
   // Number of edges of the chosen path (= depth in the tree).
-  int NumEdges(int v) const { return num_edges_[v]; }
+  int NumEdges(int v) const { return node_[v].num_edges; }
   // Last edge of the chosen source-v path; -1 at the source.
-  int ParentEdge(int v) const { return parent_edge_[v]; }
+  int ParentEdge(int v) const { return node_[v].parent_edge; }
   // Previous vertex on the path; -1 at the source.
-  int Parent(int v) const { return parent_[v]; }
+  int Parent(int v) const { return node_[v].parent; }
   // First edge of the chosen source-v path; -1 at the source.
-  int BranchEdge(int v) const { return branch_edge_[v]; }
+  int BranchEdge(int v) const { return node_[v].branch_edge; }
   // s_source(v): first vertex after the source on the path; the source
   // itself for v == source.
   int Branch(int v) const;
@@ -79,18 +82,23 @@ class LexDijkstra {
   // True if the path via (u, e) beats the current one via (Parent(y), f).
   bool LexicographicallyShorter(int u, int e, int y) const;
 
+  // Everything a relaxation touches, in one cache line per vertex.
+  struct Node {
+    int64_t distance = 0;
+    int num_edges = 0;
+    int parent = -1;
+    int parent_edge = -1;
+    int branch_edge = -1;
+    // Smallest edge index on the chosen source-v path (-1 at the source):
+    // lets most case-3 comparisons finish without walking.
+    int min_edge = -1;
+    State state = kUnreached;
+  };
+
   const Graph& graph_;
   CompactAdjacency adjacency_;
   int source_ = -1;
-  std::vector<int64_t> distance_;
-  std::vector<int> num_edges_;
-  std::vector<int> parent_edge_;
-  std::vector<int> parent_;
-  std::vector<int> branch_edge_;
-  // Smallest edge index on the chosen source-v path (-1 at the source): lets
-  // most case-3 comparisons finish without walking.
-  std::vector<int> min_edge_;
-  std::vector<State> state_;
+  std::vector<Node> node_;
   std::vector<int> touched_;
   std::vector<int> settled_;
   MonotoneQueue queue_;
