@@ -1,0 +1,232 @@
+#include "cbpgo/mcb/lex_dijkstra.h"
+
+#include <algorithm>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "test/mcb/cycle_basis_checks.h"
+
+namespace cbpgo {
+namespace mcb {
+namespace {
+
+// Definition 3 as a strict order on simple paths given as edge lists.
+struct PathKey {
+  int64_t weight;
+  int length;
+  std::vector<int> edges;  // sorted
+};
+
+bool LexLess(const PathKey& a, const PathKey& b) {
+  if (a.weight != b.weight) return a.weight < b.weight;
+  if (a.length != b.length) return a.length < b.length;
+  std::vector<int> only_a, only_b;
+  std::set_difference(a.edges.begin(), a.edges.end(), b.edges.begin(),
+                      b.edges.end(), std::back_inserter(only_a));
+  std::set_difference(b.edges.begin(), b.edges.end(), a.edges.begin(),
+                      a.edges.end(), std::back_inserter(only_b));
+  if (only_a.empty() || only_b.empty()) return false;  // same edge set
+  return only_a.front() < only_b.front();
+}
+
+// Lexicographic shortest s-t path by enumerating every simple path (DFS).
+PathKey BruteForceLexPath(const Graph& graph, int s, int t) {
+  PathKey best{-1, 0, {}};
+  std::vector<char> on_path(graph.NumVertices(), 0);
+  std::vector<int> edges;
+  int64_t weight = 0;
+  auto dfs = [&](auto&& self, int x) -> void {
+    if (x == t) {
+      PathKey key{weight, static_cast<int>(edges.size()), edges};
+      std::sort(key.edges.begin(), key.edges.end());
+      if (best.weight < 0 || LexLess(key, best)) best = key;
+      return;
+    }
+    on_path[x] = 1;
+    for (const Incidence& incidence : graph.Incident(x)) {
+      if (on_path[incidence.neighbor]) continue;  // also skips self-loops
+      edges.push_back(incidence.edge);
+      weight += graph.edge(incidence.edge).weight;
+      self(self, incidence.neighbor);
+      weight -= graph.edge(incidence.edge).weight;
+      edges.pop_back();
+    }
+    on_path[x] = 0;
+  };
+  dfs(dfs, s);
+  return best;
+}
+
+std::vector<int> SortedEdges(const Path& path) {
+  std::vector<int> edges;
+  for (const OrientedEdge& oriented : path) edges.push_back(oriented.edge);
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+TEST(LexDijkstra, PrefersFewerEdgesThenSmallerEdgeIndex) {
+  // 0-1-3 (edges 0, 1: weight 2, 2 edges) vs 0-3 direct (edge 2, weight 2)
+  // vs 0-2-3 (edges 3, 4).
+  Graph graph(4);
+  graph.AddEdge(0, 1);     // 0
+  graph.AddEdge(1, 3);     // 1
+  graph.AddEdge(0, 3, 2);  // 2
+  graph.AddEdge(0, 2);     // 3
+  graph.AddEdge(2, 3);     // 4
+  graph.AddEdge(1, 3);     // 5, parallel to 1
+  LexDijkstra tree(graph);
+  tree.Run(0);
+  EXPECT_EQ(tree.Distance(3), 2);
+  EXPECT_EQ(tree.NumEdges(3), 1);
+  EXPECT_EQ(tree.ParentEdge(3), 2);
+  // Without the direct edge: 0-1-3 by edge 1 beats 0-1-3 by edge 5 and
+  // 0-2-3 (min index 0 < 3).
+  Graph two(4);
+  two.AddEdge(0, 2);  // 0
+  two.AddEdge(2, 3);  // 1
+  two.AddEdge(0, 1);  // 2
+  two.AddEdge(1, 3);  // 3
+  LexDijkstra other(two);
+  other.Run(3);
+  EXPECT_EQ(other.ParentEdge(0), 0);
+  EXPECT_EQ(other.Parent(0), 2);
+  EXPECT_EQ(other.Branch(0), 2);
+  EXPECT_EQ(other.BranchEdge(0), 1);
+  EXPECT_EQ(other.PathTo(0), (Path{{1, -1}, {0, -1}}));
+  EXPECT_EQ(other.Branch(3), 3);
+  EXPECT_EQ(other.ParentEdge(3), -1);
+  EXPECT_TRUE(other.PathTo(3).empty());
+}
+
+TEST(LexDijkstra, MatchesBruteForceLexicographicPaths) {
+  std::mt19937 rng(11);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 7;
+  options.max_edges = 11;
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    options.max_weight = trial % 2 ? 1 : 3;
+    const Graph graph = testing::RandomGraph(options, &rng);
+    LexDijkstra tree(graph);
+    for (int s = 0; s < graph.NumVertices(); ++s) {
+      tree.Run(s);
+      for (int t = 0; t < graph.NumVertices(); ++t) {
+        const PathKey expected = BruteForceLexPath(graph, s, t);
+        ASSERT_EQ(tree.Reached(t), expected.weight >= 0);
+        if (!tree.Reached(t)) continue;
+        const Path path = tree.PathTo(t);
+        EXPECT_EQ(tree.Distance(t), expected.weight);
+        EXPECT_EQ(tree.NumEdges(t), expected.length);
+        EXPECT_EQ(SortedEdges(path), expected.edges) << s << "->" << t;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 5000);
+}
+
+// Definition 1 and the tree invariants, on larger graphs with many ties.
+TEST(LexDijkstra, PathsAreConsistentAndTreeInvariantsHold) {
+  std::mt19937 rng(3);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 30;
+  options.max_edges = 70;
+  for (int trial = 0; trial < 30; ++trial) {
+    options.max_weight = trial % 3 == 0 ? 4 : 1;
+    const Graph graph = testing::RandomGraph(options, &rng);
+    const int n = graph.NumVertices();
+    std::vector<std::vector<Path>> paths(n, std::vector<Path>(n));
+    std::vector<std::vector<char>> reached(n, std::vector<char>(n, 0));
+    LexDijkstra tree(graph);
+    for (int s = 0; s < n; ++s) {
+      tree.Run(s);
+      for (int v = 0; v < n; ++v) {
+        reached[s][v] = tree.Reached(v);
+        if (!tree.Reached(v)) continue;
+        paths[s][v] = tree.PathTo(v);
+        if (v == s) continue;
+        // LEMON-style invariant: dist(v) = dist(parent) + w(parent edge).
+        const int p = tree.Parent(v);
+        EXPECT_EQ(tree.Distance(v),
+                  tree.Distance(p) + graph.edge(tree.ParentEdge(v)).weight);
+        EXPECT_EQ(tree.NumEdges(v), tree.NumEdges(p) + 1);
+        EXPECT_EQ(graph.Opposite(tree.ParentEdge(v), v), p);
+        EXPECT_EQ(graph.Tail(paths[s][v].front()), s);
+        EXPECT_EQ(graph.Head(paths[s][v].back()), v);
+        EXPECT_EQ(tree.BranchEdge(v), paths[s][v].front().edge);
+        EXPECT_EQ(tree.Branch(v), graph.Head(paths[s][v].front()));
+      }
+    }
+    for (int s = 0; s < n; ++s) {
+      for (int t = 0; t < n; ++t) {
+        if (!reached[s][t]) continue;
+        // P_st = P_ts as edge sets (uniqueness of lexicographic paths).
+        EXPECT_EQ(SortedEdges(paths[s][t]), SortedEdges(paths[t][s]));
+        // Every subpath P_ab of P_st is the chosen P_ab (Definition 1).
+        const Path& path = paths[s][t];
+        std::vector<int> vertices{s};
+        for (const OrientedEdge& o : path) vertices.push_back(graph.Head(o));
+        for (size_t i = 0; i < vertices.size(); ++i) {
+          for (size_t j = i + 1; j < vertices.size(); ++j) {
+            const Path sub(path.begin() + i, path.begin() + j);
+            EXPECT_EQ(SortedEdges(sub),
+                      SortedEdges(paths[vertices[i]][vertices[j]]));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(LexDijkstra, RunUntilSettledAgreesOnTheTargets) {
+  std::mt19937 rng(8);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 40;
+  options.max_edges = 80;
+  options.max_weight = 3;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Graph graph = testing::RandomGraph(options, &rng);
+    LexDijkstra full(graph), partial(graph);
+    std::uniform_int_distribution<int> vertex(0, graph.NumVertices() - 1);
+    const int s = vertex(rng);
+    full.Run(s);
+    const std::vector<int> targets{vertex(rng), vertex(rng), vertex(rng)};
+    partial.RunUntilSettled(s, targets);
+    for (const int t : targets) {
+      ASSERT_EQ(partial.Reached(t), full.Reached(t));
+      if (!full.Reached(t)) continue;
+      EXPECT_EQ(partial.ParentEdge(t), full.ParentEdge(t));
+      EXPECT_EQ(partial.BranchEdge(t), full.BranchEdge(t));
+      EXPECT_EQ(partial.Distance(t), full.Distance(t));
+    }
+    EXPECT_LE(partial.SettledOrder().size(), full.SettledOrder().size());
+  }
+}
+
+TEST(Dijkstra, DistancesEqualLexDijkstraIncludingLargeWeights) {
+  std::mt19937 rng(4);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 30;
+  options.max_edges = 60;
+  for (int trial = 0; trial < 20; ++trial) {
+    // Weights above MonotoneQueue::kMaxBucketWeight switch to the heap.
+    options.max_weight = trial % 2 ? 5 : 1000000;
+    const Graph graph = testing::RandomGraph(options, &rng);
+    Dijkstra plain(graph);
+    LexDijkstra lex(graph);
+    for (int s = 0; s < graph.NumVertices(); ++s) {
+      plain.Run(s);
+      lex.Run(s);
+      for (int v = 0; v < graph.NumVertices(); ++v) {
+        ASSERT_EQ(plain.Reached(v), lex.Reached(v));
+        if (plain.Reached(v)) EXPECT_EQ(plain.Distance(v), lex.Distance(v));
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mcb
+}  // namespace cbpgo
