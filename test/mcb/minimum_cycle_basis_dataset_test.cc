@@ -54,10 +54,11 @@ TEST_P(DatasetTest, MinimumCycleBasisMatchesReference) {
 }
 
 // The two-pass scheme (no tree cache) on the mid-size files: same weight.
-TEST_P(DatasetTest, TwoPassSchemeGivesTheSameWeight) {
+class TwoPassDatasetTest : public ::testing::TestWithParam<Reference> {};
+
+TEST_P(TwoPassDatasetTest, TwoPassSchemeGivesTheSameWeight) {
   const Reference& reference = GetParam();
   CBPGO_REQUIRE_DATASET(reference.file);
-  if (reference.edges > 6000) GTEST_SKIP() << "covered by the cached run";
   const Graph graph =
       testing::LoadTopology(cbpgo::testing::DatasetPath(reference.file));
   MinimumCycleBasisOptions options;
@@ -70,9 +71,7 @@ TEST_P(DatasetTest, TwoPassSchemeGivesTheSameWeight) {
   EXPECT_EQ(static_cast<int>(basis.size()), reference.nu);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Datasets, DatasetTest,
-    ::testing::Values(Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56},
+const Reference kReferences[] = {Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56},
                       Reference{"intel.g2o", 1728, 2512, 785, 4412, 1060, 1844},
                       Reference{"kitti_00.g2o", 4541, 4677, 137, 6391, 266, 402},
                       Reference{"manhattan.g2o", 3500, 5453, 1954, 11845, 2397,
@@ -84,11 +83,22 @@ INSTANTIATE_TEST_SUITE_P(
                       Reference{"sphere2500.g2o", 2500, 4949, 2450, 9847, 2498,
                                 4947},
                       Reference{"torus3D.g2o", 5000, 9048, 4049, 18231, 4820,
-                                8868}),
-    [](const ::testing::TestParamInfo<Reference>& info) {
-      std::string name = info.param.file;
-      return name.substr(0, name.find('.'));
-    });
+                                8868}};
+
+std::string Name(const ::testing::TestParamInfo<Reference>& info) {
+  std::string name = info.param.file;
+  return name.substr(0, name.find('.'));
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets, DatasetTest, ::testing::ValuesIn(kReferences),
+                         Name);
+// city10000 and torus3D are left to the cached run to keep the suite fast.
+INSTANTIATE_TEST_SUITE_P(MidSizeDatasets, TwoPassDatasetTest,
+                         ::testing::Values(kReferences[0], kReferences[1],
+                                           kReferences[2], kReferences[3],
+                                           kReferences[5], kReferences[6],
+                                           kReferences[7]),
+                         Name);
 
 }  // namespace
 }  // namespace mcb
