@@ -11,13 +11,13 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define CBPGO_MCB_CHECK(condition)                                       \
-  do {                                                                   \
-    if (!(condition)) {                                                  \
-      std::fprintf(stderr, "%s:%d: CBPGO_MCB_CHECK failed: %s\n",       \
-                   __FILE__, __LINE__, #condition);                      \
-      std::abort();                                                      \
-    }                                                                    \
+#define CBPGO_MCB_CHECK(condition)                                          \
+  do {                                                                      \
+    if (!(condition)) {                                                     \
+      std::fprintf(stderr, "%s:%d: CBPGO_MCB_CHECK failed: %s\n", __FILE__, \
+                   __LINE__, #condition);                                   \
+      std::abort();                                                         \
+    }                                                                       \
   } while (0)
 
 #endif  // CBPGO_MCB_CHECK_H_

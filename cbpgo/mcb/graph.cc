@@ -83,7 +83,8 @@ int Graph::CycleSpaceDimension() const {
 
 int64_t Graph::Weight(const std::vector<OrientedEdge>& walk) const {
   int64_t total = 0;
-  for (const OrientedEdge& oriented : walk) total += edges_[oriented.edge].weight;
+  for (const OrientedEdge& oriented : walk)
+    total += edges_[oriented.edge].weight;
   return total;
 }
 
@@ -115,7 +116,8 @@ bool Graph::IsCycle(const Cycle& cycle, std::string* why) const {
 }
 
 Graph GraphFromIdPairs(const std::vector<std::pair<int, int>>& id_pairs,
-                       const std::vector<int>& extra_ids, std::vector<int>* ids) {
+                       const std::vector<int>& extra_ids,
+                       std::vector<int>* ids) {
   std::vector<int> sorted(extra_ids);
   sorted.reserve(extra_ids.size() + 2 * id_pairs.size());
   for (const auto& pair : id_pairs) {

@@ -106,7 +106,8 @@ class Graph {
 // id_pairs[k] (so edge index = pair index), weight 1. *ids (may be null)
 // receives the ascending ids, i.e. dense index -> id.
 Graph GraphFromIdPairs(const std::vector<std::pair<int, int>>& id_pairs,
-                       const std::vector<int>& extra_ids, std::vector<int>* ids);
+                       const std::vector<int>& extra_ids,
+                       std::vector<int>* ids);
 
 }  // namespace mcb
 }  // namespace cbpgo

@@ -49,8 +49,8 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 std::string MemoryMessage(const char* stage, int64_t bytes, int64_t cap) {
   return std::string("minimum cycle basis needs more memory than allowed (") +
-         stage + ": ~" + std::to_string(bytes >> 20) + " MiB > max_memory_bytes " +
-         std::to_string(cap >> 20) + " MiB)";
+         stage + ": ~" + std::to_string(bytes >> 20) +
+         " MiB > max_memory_bytes " + std::to_string(cap >> 20) + " MiB)";
 }
 
 // The answer to one Lemma-2 query (x', v): first and last edge of P_x'v.
@@ -70,7 +70,8 @@ bool ComputeIsometricCycles(const Graph& graph,
   *statistics = IsometricCyclesStatistics();
   cycles->clear();
   const int n = graph.NumVertices();
-  const int threads = std::max(1, std::min(options.num_threads, std::max(1, n)));
+  const int threads =
+      std::max(1, std::min(options.num_threads, std::max(1, n)));
 
   // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
   const int64_t per_thread_bytes =
@@ -131,8 +132,8 @@ bool ComputeIsometricCycles(const Graph& graph,
   const int64_t num_candidates = total_candidates.load();
   statistics->num_candidates = num_candidates;
   const int64_t candidate_bytes =
-      num_candidates * static_cast<int64_t>(sizeof(HortonCandidate) +
-                                            2 * sizeof(Answer) + 24);
+      num_candidates *
+      static_cast<int64_t>(sizeof(HortonCandidate) + 2 * sizeof(Answer) + 24);
   statistics->peak_memory_estimate_bytes =
       base_bytes + cache_in_use + 2 * candidate_bytes;
   if (over_budget) {
@@ -164,57 +165,58 @@ bool ComputeIsometricCycles(const Graph& graph,
 
   std::vector<Answer> answers;
   if (!cached) {
-  // Queries: slot 2i+side of candidate i, side 0 takes u = u(e), side 1
-  // u = v(e); none when x == u (Lemma 2, case 1). Bucketed by x'.
-  std::vector<int64_t> query_offset(n + 1, 0);
-  auto query_source = [&](const HortonCandidate& c, int side) {
-    const int first = side == 0 ? c.first_edge_u : c.first_edge_v;
-    return first < 0 ? -1 : graph.Opposite(first, c.source);
-  };
-  for (const HortonCandidate& c : candidates) {
-    for (int side = 0; side < 2; ++side) {
-      const int target = query_source(c, side);
-      if (target >= 0) ++query_offset[target + 1];
-    }
-  }
-  for (int x = 0; x < n; ++x) query_offset[x + 1] += query_offset[x];
-  statistics->num_queries = query_offset[n];
-  std::vector<int64_t> query_slot(query_offset[n]);
-  {
-    std::vector<int64_t> fill(query_offset.begin(), query_offset.end() - 1);
-    for (int64_t i = 0; i < num_candidates; ++i) {
+    // Queries: slot 2i+side of candidate i, side 0 takes u = u(e), side 1
+    // u = v(e); none when x == u (Lemma 2, case 1). Bucketed by x'.
+    std::vector<int64_t> query_offset(n + 1, 0);
+    auto query_source = [&](const HortonCandidate& c, int side) {
+      const int first = side == 0 ? c.first_edge_u : c.first_edge_v;
+      return first < 0 ? -1 : graph.Opposite(first, c.source);
+    };
+    for (const HortonCandidate& c : candidates) {
       for (int side = 0; side < 2; ++side) {
-        const int target = query_source(candidates[i], side);
-        if (target >= 0) query_slot[fill[target]++] = 2 * i + side;
+        const int target = query_source(c, side);
+        if (target >= 0) ++query_offset[target + 1];
       }
     }
-  }
-  auto query_vertex = [&](int64_t slot) {
-    const Edge& e = graph.edge(candidates[slot / 2].edge);
-    return slot % 2 == 0 ? e.v : e.u;  // v of the side
-  };
+    for (int x = 0; x < n; ++x) query_offset[x + 1] += query_offset[x];
+    statistics->num_queries = query_offset[n];
+    std::vector<int64_t> query_slot(query_offset[n]);
+    {
+      std::vector<int64_t> fill(query_offset.begin(), query_offset.end() - 1);
+      for (int64_t i = 0; i < num_candidates; ++i) {
+        for (int side = 0; side < 2; ++side) {
+          const int target = query_source(candidates[i], side);
+          if (target >= 0) query_slot[fill[target]++] = 2 * i + side;
+        }
+      }
+    }
+    auto query_vertex = [&](int64_t slot) {
+      const Edge& e = graph.edge(candidates[slot / 2].edge);
+      return slot % 2 == 0 ? e.v : e.u;  // v of the side
+    };
 
-  // Pass 2: answer every query from the tree of its x'.
-  answers.resize(2 * num_candidates);
-  {
-    std::vector<std::vector<int>> targets(threads);
-    ParallelFor(0, n, threads, [&](int thread, int x) {
-      if (query_offset[x] == query_offset[x + 1]) return;
-      std::vector<int>& wanted = targets[thread];
-      wanted.clear();
-      for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
-        wanted.push_back(query_vertex(query_slot[q]));
-      }
-      LexDijkstra& tree = *trees[thread];
-      tree.RunUntilSettled(x, wanted);
-      for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
-        const int v = query_vertex(query_slot[q]);
-        if (!tree.Reached(v)) continue;
-        answers[query_slot[q]] = Answer{tree.BranchEdge(v), tree.ParentEdge(v)};
-      }
-    });
-  }
-  std::vector<int64_t>().swap(query_slot);
+    // Pass 2: answer every query from the tree of its x'.
+    answers.resize(2 * num_candidates);
+    {
+      std::vector<std::vector<int>> targets(threads);
+      ParallelFor(0, n, threads, [&](int thread, int x) {
+        if (query_offset[x] == query_offset[x + 1]) return;
+        std::vector<int>& wanted = targets[thread];
+        wanted.clear();
+        for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
+          wanted.push_back(query_vertex(query_slot[q]));
+        }
+        LexDijkstra& tree = *trees[thread];
+        tree.RunUntilSettled(x, wanted);
+        for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
+          const int v = query_vertex(query_slot[q]);
+          if (!tree.Reached(v)) continue;
+          answers[query_slot[q]] =
+              Answer{tree.BranchEdge(v), tree.ParentEdge(v)};
+        }
+      });
+    }
+    std::vector<int64_t>().swap(query_slot);
   }  // !cached
   trees.clear();
   auto answer = [&](int64_t slot, int x_prime, int v) {
@@ -279,7 +281,8 @@ bool ComputeIsometricCycles(const Graph& graph,
         break;
       }
       const int64_t next = l0 != previous ? l0 : l1;
-      const bool mutual = link[2 * next] == current || link[2 * next + 1] == current;
+      const bool mutual =
+          link[2 * next] == current || link[2 * next + 1] == current;
       if (!mutual) {
         isometric = false;
         break;

@@ -67,8 +67,8 @@ struct IsometricCycle {
   // The representation kept (self-loops: their vertex and edge).
   int source = 0;
   int edge = 0;
-  Cycle walk;               // closed walk starting at `source`
-  std::vector<int> edges;   // edge indices, ascending
+  Cycle walk;              // closed walk starting at `source`
+  std::vector<int> edges;  // edge indices, ascending
 };
 
 struct IsometricCyclesOptions {

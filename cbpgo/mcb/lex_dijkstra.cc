@@ -103,7 +103,8 @@ int LexDijkstra::SettleNext() {
     }
     const int64_t base = settled.distance;
     const int edges = settled.num_edges + 1;
-    const CompactAdjacency::Arc* arc = adjacency_.arcs.data() + adjacency_.offset[u];
+    const CompactAdjacency::Arc* arc =
+        adjacency_.arcs.data() + adjacency_.offset[u];
     const CompactAdjacency::Arc* end =
         adjacency_.arcs.data() + adjacency_.offset[u + 1];
     for (; arc != end; ++arc) {

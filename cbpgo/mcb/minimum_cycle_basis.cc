@@ -32,8 +32,8 @@ bool MinimumCycleBasisOptions::IsValid(std::string* error) const {
 std::string MinimumCycleBasisSummary::BriefReport() const {
   std::ostringstream out;
   out << "MCB " << (success ? "SUCCESS" : "FAILURE") << ": |V|=" << num_vertices
-      << " |E|=" << num_edges << " nu=" << nu << " total_weight=" << total_weight
-      << " time=" << total_seconds << "s";
+      << " |E|=" << num_edges << " nu=" << nu
+      << " total_weight=" << total_weight << " time=" << total_seconds << "s";
   if (!success) out << " (" << message << ")";
   return out.str();
 }
@@ -41,7 +41,8 @@ std::string MinimumCycleBasisSummary::BriefReport() const {
 std::string MinimumCycleBasisSummary::FullReport() const {
   std::ostringstream out;
   out << "Cycle basis report\n"
-      << "  status                 " << (success ? "SUCCESS" : "FAILURE") << "\n";
+      << "  status                 " << (success ? "SUCCESS" : "FAILURE")
+      << "\n";
   if (!message.empty()) out << "  message                " << message << "\n";
   out << "  vertices               " << num_vertices << "\n"
       << "  edges                  " << num_edges << "\n"
@@ -132,9 +133,9 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   }
   summary->independence_seconds = SecondsSince(stage);
   if (static_cast<int>(chosen.size()) != nu) {
-    summary->message = "internal error: only " +
-                       std::to_string(chosen.size()) + " of nu = " +
-                       std::to_string(nu) + " independent isometric cycles";
+    summary->message = "internal error: only " + std::to_string(chosen.size()) +
+                       " of nu = " + std::to_string(nu) +
+                       " independent isometric cycles";
     summary->total_seconds = SecondsSince(start);
     return {};
   }

@@ -78,8 +78,8 @@ struct MinimumCycleBasisSummary {
 
   // Wall-clock seconds per stage.
   double simplify_seconds = 0.0;
-  double apsp_seconds = 0.0;         // pass 1 (shortest-path trees + candidates)
-  double isometric_seconds = 0.0;    // pass 2 queries + Lemma 2 links + select
+  double apsp_seconds = 0.0;       // pass 1 (shortest-path trees + candidates)
+  double isometric_seconds = 0.0;  // pass 2 queries + Lemma 2 links + select
   double independence_seconds = 0.0;
   double reconstruct_seconds = 0.0;
   double total_seconds = 0.0;
@@ -98,9 +98,9 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
 // Fundamental cycle basis of a breadth-first spanning forest (rooted at the
 // smallest vertex of each component; see fundamental_cycle_basis.h). Fills
 // the input-graph fields, total_weight and the timings of `summary`.
-std::vector<Cycle> FundamentalCycleBasis(const Graph& graph,
-                                         const MinimumCycleBasisOptions& options,
-                                         MinimumCycleBasisSummary* summary);
+std::vector<Cycle> FundamentalCycleBasis(
+    const Graph& graph, const MinimumCycleBasisOptions& options,
+    MinimumCycleBasisSummary* summary);
 
 }  // namespace mcb
 }  // namespace cbpgo

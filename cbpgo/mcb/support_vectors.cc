@@ -45,8 +45,8 @@ void SupportVectorIndependenceTest::UpdateStatus(int e) {
   status_[e] = supports_of_edge_[e].empty() ? kRetired : kSupported;
 }
 
-void SupportVectorIndependenceTest::OddSupports(const std::vector<int>& relevant,
-                                                std::vector<int>* odd) {
+void SupportVectorIndependenceTest::OddSupports(
+    const std::vector<int>& relevant, std::vector<int>* odd) {
   // <C, S_j> mod 2 for every S_j touching C, via the inverted index.
   odd->clear();
   scratch_.clear();

@@ -62,7 +62,7 @@ class SupportVectorIndependenceTest {
   const Graph& graph_;
   std::vector<int> forest_parent_;
   std::vector<Status> status_;
-  std::vector<std::vector<int>> supports_;        // sorted edge lists
+  std::vector<std::vector<int>> supports_;          // sorted edge lists
   std::vector<std::vector<int>> supports_of_edge_;  // inverted index
   std::vector<int> parity_;  // scratch, per support vector
   std::vector<int> scratch_;

@@ -10,8 +10,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -74,10 +74,12 @@ bool LoadTopology(const std::string& path, Graph* graph, std::string* error) {
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> ids;
   if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& c : file.graph2d.constraints)
+      pairs.emplace_back(c.id_begin, c.id_end);
     for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
   } else {
-    for (const auto& c : file.graph3d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& c : file.graph3d.constraints)
+      pairs.emplace_back(c.id_begin, c.id_end);
     for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
   }
   *graph = cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
@@ -106,12 +108,13 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
     if (!here.empty() && closures < ratio * edges / (1.0 - ratio) &&
         here.back() < i - 1) {
       graph.AddEdge(here[std::uniform_int_distribution<int>(
-                         0, static_cast<int>(here.size()) - 1)(rng)],
+                        0, static_cast<int>(here.size()) - 1)(rng)],
                     i);
       ++closures;
     }
     here.push_back(i);
-    if (uniform(rng) < 0.3) heading = (heading + (uniform(rng) < 0.5 ? 1 : 3)) % 4;
+    if (uniform(rng) < 0.3)
+      heading = (heading + (uniform(rng) < 0.5 ? 1 : 3)) % 4;
     int nx = x + dx[heading], ny = y + dy[heading];
     if (nx < 0 || ny < 0 || nx >= side || ny >= side) {
       heading = (heading + 2) % 4;
@@ -127,8 +130,8 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
 void Benchmark(const std::string& name, const Graph& graph, int threads) {
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = threads;
-  std::vector<double> simplify, apsp, isometric, independence, total,
-      dijkstra, lex;
+  std::vector<double> simplify, apsp, isometric, independence, total, dijkstra,
+      lex;
   cbpgo::mcb::MinimumCycleBasisSummary summary;
   for (int r = 0; r < FLAGS_repetitions; ++r) {
     cbpgo::mcb::MinimumCycleBasis(graph, options, &summary);
@@ -182,7 +185,8 @@ int main(int argc, char** argv) {
   std::printf("# machine: %s, threads: %d, repetitions: %d (medians)\n",
               CpuModel().c_str(), threads, FLAGS_repetitions);
   std::printf(
-      "%-16s %7s %7s %7s %7s %9s %9s | %9s %9s %9s %9s %9s | %9s %9s %5s | %8s\n",
+      "%-16s %7s %7s %7s %7s %9s %9s | %9s %9s %9s %9s %9s | %9s %9s %5s | "
+      "%8s\n",
       "graph", "|V|", "|E|", "nu", "|Vr|", "|Er|", "cand", "simplify", "apsp",
       "isometric", "independ", "MCB total", "Dijkstra", "LexDijk", "ratio",
       "weight");

@@ -25,7 +25,8 @@
 #include "glog/logging.h"
 
 DEFINE_string(input, "", "pose graph file (g2o or TORO, 2D or 3D)");
-DEFINE_string(basis, "mcb", "mcb (minimum cycle basis) or fcb (BFS fundamental)");
+DEFINE_string(basis, "mcb",
+              "mcb (minimum cycle basis) or fcb (BFS fundamental)");
 DEFINE_string(cycles_out, "", "write the cycles here, one per line");
 DEFINE_string(json, "", "write the summary as JSON here");
 DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
@@ -113,13 +114,16 @@ int main(int argc, char** argv) {
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> ids;
   if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& c : file.graph2d.constraints)
+      pairs.emplace_back(c.id_begin, c.id_end);
     for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
   } else {
-    for (const auto& c : file.graph3d.constraints) pairs.emplace_back(c.id_begin, c.id_end);
+    for (const auto& c : file.graph3d.constraints)
+      pairs.emplace_back(c.id_begin, c.id_end);
     for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
   }
-  const cbpgo::mcb::Graph graph = cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  const cbpgo::mcb::Graph graph =
+      cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
 
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = FLAGS_threads;
@@ -135,7 +139,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!FLAGS_cycles_out.empty() &&
-      !cbpgo::WriteFileAtomically(FLAGS_cycles_out, CyclesText(cycles), &error)) {
+      !cbpgo::WriteFileAtomically(FLAGS_cycles_out, CyclesText(cycles),
+                                  &error)) {
     std::fprintf(stderr, "cbpgo_mcb: %s\n", error.c_str());
     return 1;
   }

@@ -64,7 +64,8 @@ Check CheckCyclesFile(const std::string& cycles_path,
         break;
       }
       const auto& edge = edges[e];
-      walk.push_back(dir == '+' ? edge : std::make_pair(edge.second, edge.first));
+      walk.push_back(dir == '+' ? edge
+                                : std::make_pair(edge.second, edge.first));
       set.push_back(e);
     }
     std::vector<int> sorted = set;
@@ -98,8 +99,8 @@ TEST_P(CbpgoMcbToolTest, CyclesFileIsAMinimumCycleBasis) {
   const ToolCase& c = GetParam();
   CBPGO_REQUIRE_DATASET(c.file);
   const std::string input = cbpgo::testing::DatasetPath(c.file);
-  const std::string out = std::string(CBPGO_BINARY_DIR) + "/test_mcb_tool_" +
-                          c.file + ".cycles";
+  const std::string out =
+      std::string(CBPGO_BINARY_DIR) + "/test_mcb_tool_" + c.file + ".cycles";
   const std::string json = out + ".json";
   const std::string command = std::string(CBPGO_BINARY_DIR) +
                               "/examples/mcb/cbpgo_mcb --input=" + input +
@@ -126,17 +127,22 @@ INSTANTIATE_TEST_SUITE_P(Datasets, CbpgoMcbToolTest,
                          ::testing::Values(ToolCase{"MIT.g2o", 20, 1059},
                                            ToolCase{"kitti_00.g2o", 137, 6391},
                                            ToolCase{"intel.g2o", 785, 4412},
-                                           ToolCase{"smallGrid3D.g2o", 173, 692}),
+                                           ToolCase{"smallGrid3D.g2o", 173,
+                                                    692}),
                          [](const ::testing::TestParamInfo<ToolCase>& info) {
                            std::string name = info.param.file;
                            return name.substr(0, name.find('.'));
                          });
 
 TEST(CbpgoMcbTool, BadInputExitsNonZero) {
-  const std::string tool = std::string(CBPGO_BINARY_DIR) + "/examples/mcb/cbpgo_mcb";
-  EXPECT_NE(std::system((tool + " --input=/nonexistent.g2o 2> /dev/null").c_str()), 0);
+  const std::string tool =
+      std::string(CBPGO_BINARY_DIR) + "/examples/mcb/cbpgo_mcb";
+  EXPECT_NE(
+      std::system((tool + " --input=/nonexistent.g2o 2> /dev/null").c_str()),
+      0);
   EXPECT_NE(std::system((tool + " 2> /dev/null").c_str()), 0);
-  EXPECT_NE(std::system((tool + " --input=x --basis=other 2> /dev/null").c_str()), 0);
+  EXPECT_NE(
+      std::system((tool + " --input=x --basis=other 2> /dev/null").c_str()), 0);
 }
 
 }  // namespace

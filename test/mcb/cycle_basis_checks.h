@@ -33,8 +33,8 @@ inline int Gf2Rank(const std::vector<std::vector<int>>& sets, int num_edges) {
     rows.push_back(std::move(row));
   }
   int rank = 0;
-  for (int column = 0; column < num_edges && rank < static_cast<int>(rows.size());
-       ++column) {
+  for (int column = 0;
+       column < num_edges && rank < static_cast<int>(rows.size()); ++column) {
     const uint64_t bit = uint64_t{1} << (column % 64);
     int pivot = -1;
     for (int r = rank; r < static_cast<int>(rows.size()); ++r) {

@@ -58,8 +58,8 @@ TEST(Graph, IsCycleAcceptsClosedWalksOnly) {
   EXPECT_TRUE(graph.IsCycle({{4, 1}}, &why)) << why;
   EXPECT_FALSE(graph.IsCycle({}, &why));
   EXPECT_FALSE(graph.IsCycle({{0, 1}, {1, 1}, {2, 1}}, &why));  // wrong way
-  EXPECT_FALSE(graph.IsCycle({{0, 1}, {0, -1}}, &why));  // repeated edge
-  EXPECT_FALSE(graph.IsCycle({{0, 1}, {1, 1}}, &why));   // not closed
+  EXPECT_FALSE(graph.IsCycle({{0, 1}, {0, -1}}, &why));         // repeated edge
+  EXPECT_FALSE(graph.IsCycle({{0, 1}, {1, 1}}, &why));          // not closed
   EXPECT_FALSE(graph.IsCycle({{7, 1}}, &why));
 }
 

@@ -30,8 +30,8 @@ std::vector<uint32_t> Circuits(const Graph& graph) {
       touched += sub.Degree(x) > 0;
     }
     // Connected on its touched vertices: components = untouched + 1.
-    if (ok && sub.ConnectedComponents(nullptr) ==
-                  sub.NumVertices() - touched + 1) {
+    if (ok &&
+        sub.ConnectedComponents(nullptr) == sub.NumVertices() - touched + 1) {
       circuits.push_back(mask);
     }
   }

@@ -71,27 +71,24 @@ TEST_P(TwoPassDatasetTest, TwoPassSchemeGivesTheSameWeight) {
   EXPECT_EQ(static_cast<int>(basis.size()), reference.nu);
 }
 
-const Reference kReferences[] = {Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56},
-                      Reference{"intel.g2o", 1728, 2512, 785, 4412, 1060, 1844},
-                      Reference{"kitti_00.g2o", 4541, 4677, 137, 6391, 266, 402},
-                      Reference{"manhattan.g2o", 3500, 5453, 1954, 11845, 2397,
-                                4350},
-                      Reference{"city10000.g2o", 10000, 20687, 10688, 49424,
-                                8841, 19528},
-                      Reference{"tinyGrid3D.g2o", 9, 11, 3, 12, 4, 6},
-                      Reference{"smallGrid3D.g2o", 125, 297, 173, 692, 124, 296},
-                      Reference{"sphere2500.g2o", 2500, 4949, 2450, 9847, 2498,
-                                4947},
-                      Reference{"torus3D.g2o", 5000, 9048, 4049, 18231, 4820,
-                                8868}};
+const Reference kReferences[] = {
+    Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56},
+    Reference{"intel.g2o", 1728, 2512, 785, 4412, 1060, 1844},
+    Reference{"kitti_00.g2o", 4541, 4677, 137, 6391, 266, 402},
+    Reference{"manhattan.g2o", 3500, 5453, 1954, 11845, 2397, 4350},
+    Reference{"city10000.g2o", 10000, 20687, 10688, 49424, 8841, 19528},
+    Reference{"tinyGrid3D.g2o", 9, 11, 3, 12, 4, 6},
+    Reference{"smallGrid3D.g2o", 125, 297, 173, 692, 124, 296},
+    Reference{"sphere2500.g2o", 2500, 4949, 2450, 9847, 2498, 4947},
+    Reference{"torus3D.g2o", 5000, 9048, 4049, 18231, 4820, 8868}};
 
 std::string Name(const ::testing::TestParamInfo<Reference>& info) {
   std::string name = info.param.file;
   return name.substr(0, name.find('.'));
 }
 
-INSTANTIATE_TEST_SUITE_P(Datasets, DatasetTest, ::testing::ValuesIn(kReferences),
-                         Name);
+INSTANTIATE_TEST_SUITE_P(Datasets, DatasetTest,
+                         ::testing::ValuesIn(kReferences), Name);
 // city10000 and torus3D are left to the cached run to keep the suite fast.
 INSTANTIATE_TEST_SUITE_P(MidSizeDatasets, TwoPassDatasetTest,
                          ::testing::Values(kReferences[0], kReferences[1],

@@ -48,14 +48,14 @@ TEST(MinimumCycleBasis, SquareWithDiagonalUsesTriangles) {
 
 TEST(MinimumCycleBasis, SelfLoopsParallelEdgesRingsAndTrees) {
   Graph graph(9);
-  graph.AddEdge(0, 0);     // self-loop on an isolated vertex
-  graph.AddEdge(1, 2);     // parallel pair
+  graph.AddEdge(0, 0);  // self-loop on an isolated vertex
+  graph.AddEdge(1, 2);  // parallel pair
   graph.AddEdge(2, 1);
-  graph.AddEdge(2, 3);     // dangling tree
-  graph.AddEdge(4, 5);     // ring 4-5-6
+  graph.AddEdge(2, 3);  // dangling tree
+  graph.AddEdge(4, 5);  // ring 4-5-6
   graph.AddEdge(5, 6);
   graph.AddEdge(6, 4);
-  graph.AddEdge(7, 8);     // 2-cycle with a chain
+  graph.AddEdge(7, 8);  // 2-cycle with a chain
   graph.AddEdge(8, 7);
   graph.AddEdge(7, 7);
   MinimumCycleBasisSummary summary;

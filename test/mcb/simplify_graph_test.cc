@@ -28,14 +28,14 @@ TEST(SimplifyGraph, PrunesTreesAndSmoothsChains) {
   ASSERT_EQ(simplified.graph.NumVertices(), 2);
   ASSERT_EQ(simplified.graph.NumEdges(), 3);
   EXPECT_EQ(simplified.original_vertex, (std::vector<int>{0, 1}));
-  EXPECT_EQ(simplified.graph.CycleSpaceDimension(), graph.CycleSpaceDimension());
+  EXPECT_EQ(simplified.graph.CycleSpaceDimension(),
+            graph.CycleSpaceDimension());
   int64_t total = 0;
   for (int e = 0; e < 3; ++e) {
     const Edge& edge = simplified.graph.edge(e);
     const Path& chain = simplified.chains[e];
     EXPECT_EQ(edge.weight, static_cast<int64_t>(chain.size()));
-    EXPECT_EQ(graph.Tail(chain.front()),
-              simplified.original_vertex[edge.u]);
+    EXPECT_EQ(graph.Tail(chain.front()), simplified.original_vertex[edge.u]);
     EXPECT_EQ(graph.Head(chain.back()), simplified.original_vertex[edge.v]);
     total += edge.weight;
   }
@@ -104,8 +104,10 @@ TEST(SimplifyGraph, RandomGraphsKeepTheCycleSpace) {
     }
     for (int x = 0; x < reduced.NumVertices(); ++x) {
       bool self_loop = false;
-      for (const Incidence& i : reduced.Incident(x)) self_loop |= i.neighbor == x;
-      EXPECT_TRUE(reduced.Degree(x) >= 3 || (self_loop && reduced.Degree(x) == 2))
+      for (const Incidence& i : reduced.Incident(x))
+        self_loop |= i.neighbor == x;
+      EXPECT_TRUE(reduced.Degree(x) >= 3 ||
+                  (self_loop && reduced.Degree(x) == 2))
           << "vertex " << x << " degree " << reduced.Degree(x);
     }
     for (int e = 0; e < graph.NumEdges(); ++e) EXPECT_LE(uses[e], 1);
@@ -121,8 +123,8 @@ TEST(SimplifyGraph, RandomGraphsKeepTheCycleSpace) {
       for (int f = e + 1; f < reduced.NumEdges(); ++f) {
         const Edge& a = reduced.edge(e);
         const Edge& b = reduced.edge(f);
-        if (a.u == a.v || !((a.u == b.u && a.v == b.v) ||
-                            (a.u == b.v && a.v == b.u))) {
+        if (a.u == a.v ||
+            !((a.u == b.u && a.v == b.v) || (a.u == b.v && a.v == b.u))) {
           continue;
         }
         const int back = a.u == b.u ? -1 : 1;

@@ -69,8 +69,8 @@ TEST(SupportVectorIndependenceTest, AgreesWithDenseRankOnRandomCycleSequences) {
     for (const std::vector<int>& offer : offers) {
       std::vector<std::vector<int>> with = accepted;
       with.push_back(offer);
-      const bool independent =
-          testing::Gf2Rank(with, graph.NumEdges()) == static_cast<int>(with.size());
+      const bool independent = testing::Gf2Rank(with, graph.NumEdges()) ==
+                               static_cast<int>(with.size());
       ASSERT_EQ(test.TestAndAdd(offer), independent) << "trial " << trial;
       if (independent) accepted.push_back(offer);
       rejections += !independent;
