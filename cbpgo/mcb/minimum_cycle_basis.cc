@@ -18,6 +18,10 @@ bool MinimumCycleBasisOptions::IsValid(std::string* error) const {
     *error = "num_threads must be >= 0 (0 = all hardware threads)";
     return false;
   }
+  if (max_tree_cache_bytes < 0) {
+    *error = "max_tree_cache_bytes must be >= 0";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -28,8 +32,8 @@ bool MinimumCycleBasisOptions::IsValid(std::string* error) const {
 std::string MinimumCycleBasisSummary::BriefReport() const {
   std::ostringstream out;
   out << "MCB " << (success ? "SUCCESS" : "FAILURE") << ": |V|=" << num_vertices
-      << " |E|=" << num_edges << " nu=" << nu << " total_weight=" << total_weight
-      << " time=" << total_seconds << "s";
+      << " |E|=" << num_edges << " nu=" << nu
+      << " total_weight=" << total_weight << " time=" << total_seconds << "s";
   if (!success) out << " (" << message << ")";
   return out.str();
 }
@@ -37,7 +41,8 @@ std::string MinimumCycleBasisSummary::BriefReport() const {
 std::string MinimumCycleBasisSummary::FullReport() const {
   std::ostringstream out;
   out << "Cycle basis report\n"
-      << "  status                 " << (success ? "SUCCESS" : "FAILURE") << "\n";
+      << "  status                 " << (success ? "SUCCESS" : "FAILURE")
+      << "\n";
   if (!message.empty()) out << "  message                " << message << "\n";
   out << "  vertices               " << num_vertices << "\n"
       << "  edges                  " << num_edges << "\n"
@@ -49,6 +54,7 @@ std::string MinimumCycleBasisSummary::FullReport() const {
       << "  isometric cycles       " << num_isometric_cycles << "\n"
       << "  total weight           " << total_weight << "\n"
       << "  threads                " << num_threads << "\n"
+      << "  trees cached           " << (trees_cached ? "yes" : "no") << "\n"
       << "  peak memory estimate   " << peak_memory_estimate_bytes / 1048576.0
       << " MiB\n"
       << "  seconds: simplify      " << simplify_seconds << "\n"
@@ -98,6 +104,7 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   IsometricCyclesOptions isometric_options;
   isometric_options.num_threads = summary->num_threads;
   isometric_options.max_memory_bytes = options.max_memory_bytes;
+  isometric_options.max_tree_cache_bytes = options.max_tree_cache_bytes;
   std::vector<IsometricCycle> isometric;
   IsometricCyclesStatistics statistics;
   const bool ok = ComputeIsometricCycles(reduced, isometric_options, &isometric,
@@ -107,6 +114,7 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   summary->num_candidates = statistics.num_candidates;
   summary->num_isometric_cycles = static_cast<int64_t>(isometric.size());
   summary->peak_memory_estimate_bytes = statistics.peak_memory_estimate_bytes;
+  summary->trees_cached = statistics.trees_cached;
   if (!ok) {
     summary->message = error;
     summary->total_seconds = SecondsSince(start);
@@ -125,9 +133,9 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   }
   summary->independence_seconds = SecondsSince(stage);
   if (static_cast<int>(chosen.size()) != nu) {
-    summary->message = "internal error: only " +
-                       std::to_string(chosen.size()) + " of nu = " +
-                       std::to_string(nu) + " independent isometric cycles";
+    summary->message = "internal error: only " + std::to_string(chosen.size()) +
+                       " of nu = " + std::to_string(nu) +
+                       " independent isometric cycles";
     summary->total_seconds = SecondsSince(start);
     return {};
   }
