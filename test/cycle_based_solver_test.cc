@@ -57,7 +57,8 @@ SolverSummary RunCycleBased(
 
 // The solution is consistent: for EVERY constraint (tree edge or not) the
 // returned poses reproduce the returned relative pose, and every cycle of a
-// freshly computed minimum cycle basis closes.
+// fundamental basis (a different basis from the solver's MCB, with longer
+// cycles) closes.
 template <typename Constraints, typename Poses>
 void CheckConsistent(const Constraints& constraints, const Poses& poses,
                      const std::vector<typename Poses::mapped_type>& relative,
@@ -88,7 +89,8 @@ void CheckConsistent(const Constraints& constraints, const Poses& poses,
   mcb::MinimumCycleBasisSummary summary;
   double max_closure = 0.0;
   for (const mcb::Cycle& cycle :
-       mcb::MinimumCycleBasis(graph, mcb::MinimumCycleBasisOptions(), &summary)) {
+       mcb::FundamentalCycleBasis(graph, mcb::MinimumCycleBasisOptions(),
+                                  &summary)) {
     max_closure = std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
   }
   EXPECT_LT(max_closure, tolerance);
