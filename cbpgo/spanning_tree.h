@@ -47,6 +47,13 @@ struct SpanningTree {
   bool IsConnected() const { return component_sizes.size() == 1; }
 };
 
+// (id_begin, id_end) of each constraint, in order: the `edges` of
+// BuildSpanningTree, and the file-order edge list of the MCB tools.
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints& constraints);
+std::vector<std::pair<int, int>> EdgeEndpoints(
+    const VectorOfConstraints2d& constraints);
+
 // `edges[k]` = (id_begin, id_end) of constraint k. The vertices are the edge
 // endpoints plus `extra_vertex_ids` (e.g. VERTEX lines without an edge).
 SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
@@ -59,8 +66,8 @@ SpanningTree BuildSpanningTree(const VectorOfConstraints2d& constraints);
 // where relative_poses[k] = Z_k is the relative pose of constraint k
 // (id_begin -> id_end). Writes (overwrites) the pose of every vertex of the
 // root's component into *poses; other entries are left as they are.
-// Quaternions are normalized after each product; 2D angles are wrapped to
-// [-pi, pi). CHECKs that relative_poses covers every tree edge.
+// The products are those of geometry/se2.h and se3.h: quaternions normalized
+// after each product, 2D angles wrapped to (-pi, pi]. CHECKs that relative_poses covers every tree edge.
 void ComposeAlongTree(const SpanningTree& tree,
                       const std::vector<Pose3d>& relative_poses,
                       const Pose3d& root_pose, MapOfPoses* poses);

@@ -320,8 +320,8 @@ TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth2d) {
     EXPECT_NEAR(AngleDifference(actual.yaw_radians, expected.yaw_radians), 0.0,
                 1e-10)
         << id;
-    EXPECT_GE(actual.yaw_radians, -M_PI);
-    EXPECT_LT(actual.yaw_radians, M_PI);
+    EXPECT_GT(actual.yaw_radians, -M_PI);
+    EXPECT_LE(actual.yaw_radians, M_PI);
   }
 }
 
@@ -351,16 +351,7 @@ TEST(SpanningTree, DatasetsAreConnectedAndTreesUseTheOdometry) {
     std::string error;
     ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(name), &file, &error))
         << error;
-    Edges edges;
-    if (file.dimension == 2) {
-      for (const auto& c : file.graph2d.constraints) {
-        edges.emplace_back(c.id_begin, c.id_end);
-      }
-    } else {
-      for (const auto& c : file.graph3d.constraints) {
-        edges.emplace_back(c.id_begin, c.id_end);
-      }
-    }
+    const Edges edges = EdgeEndpoints(file);
     const SpanningTree tree = BuildSpanningTree(edges);
     ExpectTreeInvariants(tree, edges);
     EXPECT_TRUE(tree.IsConnected());

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "Eigen/Cholesky"
+#include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -113,7 +114,8 @@ bool Parser::ParseId(std::string_view token, int* id) {
   errno = 0;
   char* end = nullptr;
   const long value = std::strtol(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0') {
+  // The whole token must parse (an embedded NUL byte must not end it early).
+  if (text.empty() || end != text.c_str() + text.size()) {
     return Fail("'" + text + "' is not an integer vertex id");
   }
   if (errno == ERANGE || value < 0 || value > std::numeric_limits<int>::max()) {
@@ -127,7 +129,7 @@ bool Parser::ParseDouble(std::string_view token, double* value) {
   const std::string text(token);
   char* end = nullptr;
   *value = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0') {
+  if (text.empty() || end != text.c_str() + text.size()) {
     return Fail("'" + text + "' is not a number");
   }
   if (!std::isfinite(*value)) {
@@ -324,7 +326,8 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   int num_unknown = 0;
   std::string first_unknown;
   int first_unknown_line = 0;
-  size_t begin = 0;
+  // A UTF-8 byte order mark would otherwise hide the first tag.
+  size_t begin = contents.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   while (begin < contents.size()) {
     size_t end = contents.find('\n', begin);
     if (end == std::string::npos) end = contents.size();
@@ -352,19 +355,10 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   const bool has_vertices = !vertex_lines_.empty();
   file->graph2d.has_vertices = has_vertices && dimension_ == 2;
   file->graph3d.has_vertices = has_vertices && dimension_ == 3;
-  std::vector<std::pair<int, int>> edges;  // (id_begin, id_end)
-  const std::vector<int>* lines = nullptr;
-  if (dimension_ == 2) {
-    for (const Constraint2d& c : file->graph2d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph2d.constraint_lines;
-  } else if (dimension_ == 3) {
-    for (const Constraint3d& c : file->graph3d.constraints) {
-      edges.emplace_back(c.id_begin, c.id_end);
-    }
-    lines = &file->graph3d.constraint_lines;
-  }
+  const std::vector<std::pair<int, int>> edges = EdgeEndpoints(*file);
+  const std::vector<int>& lines = dimension_ == 2
+                                      ? file->graph2d.constraint_lines
+                                      : file->graph3d.constraint_lines;
   if (edges.empty()) return FailFile("no edges (a pose graph needs at least one)");
 
   // Checked after the whole file: VERTEX lines may follow the edges.
@@ -373,7 +367,7 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
     for (const int id : {edges[k].first, edges[k].second}) {
       endpoints.insert(id);
       if (has_vertices && vertex_lines_.count(id) == 0) {
-        line_ = (*lines)[k];
+        line_ = lines[k];
         return Fail("edge " + std::to_string(edges[k].first) + " -> " +
                     std::to_string(edges[k].second) + ": vertex " +
                     std::to_string(id) + " has no VERTEX line");
@@ -421,6 +415,12 @@ bool ReadContents(const std::string& filename, std::string* contents,
 
 }  // namespace
 
+std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file) {
+  if (file.dimension == 2) return EdgeEndpoints(file.graph2d.constraints);
+  if (file.dimension == 3) return EdgeEndpoints(file.graph3d.constraints);
+  return {};
+}
+
 Eigen::Quaterniond QuaternionFromRollPitchYaw(double roll, double pitch,
                                               double yaw) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -446,32 +446,38 @@ bool ReadPoseGraphFile(const std::string& filename, PoseGraphFile* file,
   return true;
 }
 
-bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
-                     std::string* error) {
+namespace {
+
+// One of the graphs of a file of the expected dimension.
+template <typename Graph>
+bool ReadPoseGraphOfDimension(const std::string& filename, int dimension,
+                              Graph PoseGraphFile::*member, Graph* graph,
+                              std::string* error) {
   CHECK(graph != nullptr);
-  *graph = PoseGraph2d();
+  *graph = Graph();
   PoseGraphFile file;
   if (!ReadPoseGraphFile(filename, &file, error)) return false;
-  if (file.dimension != 2) {
-    *error = filename + ": is a 3D pose graph; expected 2D";
+  if (file.dimension != dimension) {
+    *error = filename + ": is a " + std::to_string(file.dimension) +
+             "D pose graph; expected " + std::to_string(dimension) + "D";
     return false;
   }
-  *graph = std::move(file.graph2d);
+  *graph = std::move(file.*member);
   return true;
+}
+
+}  // namespace
+
+bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
+                     std::string* error) {
+  return ReadPoseGraphOfDimension(filename, 2, &PoseGraphFile::graph2d, graph,
+                                  error);
 }
 
 bool ReadPoseGraph3d(const std::string& filename, PoseGraph3d* graph,
                      std::string* error) {
-  CHECK(graph != nullptr);
-  *graph = PoseGraph3d();
-  PoseGraphFile file;
-  if (!ReadPoseGraphFile(filename, &file, error)) return false;
-  if (file.dimension != 3) {
-    *error = filename + ": is a 2D pose graph; expected 3D";
-    return false;
-  }
-  *graph = std::move(file.graph3d);
-  return true;
+  return ReadPoseGraphOfDimension(filename, 3, &PoseGraphFile::graph3d, graph,
+                                  error);
 }
 
 }  // namespace cbpgo

@@ -1,12 +1,16 @@
 #include "cbpgo/io/pose_graph_reader.h"
 
+#include <random>
+
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <string>
 
 #include "gmock/gmock.h"
+#include "glog/logging.h"
 #include "gtest/gtest.h"
+#include "cbpgo/io/pose_graph_writer.h"
 #include "test/test_data.h"
 
 namespace cbpgo {
@@ -202,6 +206,96 @@ TEST(PoseGraphReader, AcceptsMessyButValidFiles) {
   EXPECT_EQ(graph.poses.at(7).x, 2.0);
 }
 
+TEST(PoseGraphReader, SkipsUtf8ByteOrderMark) {
+  const std::string path = WriteTemp(
+      "bom.g2o", "\xEF\xBB\xBFVERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\n"
+                 "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  EXPECT_EQ(graph.poses.size(), 2u);
+}
+
+// Collects the warnings glog emits while it is alive.
+class WarningCollector : public google::LogSink {
+ public:
+  WarningCollector() { google::AddLogSink(this); }
+  ~WarningCollector() override { google::RemoveLogSink(this); }
+  void send(google::LogSeverity severity, const char* /*full_filename*/,
+            const char* /*base_filename*/, int /*line*/,
+            const google::LogMessageTime& /*time*/, const char* message,
+            size_t message_len) override {
+    if (severity == google::GLOG_WARNING) {
+      warnings.emplace_back(message, message_len);
+    }
+  }
+  std::vector<std::string> warnings;
+};
+
+TEST(PoseGraphReader, OneWarningCountsUnknownTagsAndNamesTheFirst) {
+  const std::string path = WriteTemp(
+      "unknown.g2o",
+      "VERTEX_SE2 0 0 0 0\nVERTEX_XY 5 1 2\nVERTEX_SE2 1 1 0 0\n"
+      "EDGE_SE2_XY 0 5 1 2 1 0 1\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+      "PARAMS_SE2OFFSET 0 0 0 0\n");
+  PoseGraph2d graph;
+  std::string error;
+  std::vector<std::string> warnings;
+  {
+    WarningCollector collector;
+    ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+    warnings = collector.warnings;
+  }
+  EXPECT_EQ(graph.poses.size(), 2u);
+  EXPECT_EQ(graph.constraints.size(), 1u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_THAT(warnings[0], HasSubstr(path + ": skipped 3 line(s)"));
+  EXPECT_THAT(warnings[0], HasSubstr("'VERTEX_XY' at line 2"));
+}
+
+// Damaged copies of a valid file are read or rejected with FILE:LINE or
+// FILE: — never a crash, a hang or a partial graph.
+TEST(PoseGraphReader, SurvivesRandomlyDamagedFiles) {
+  const std::string good =
+      std::string(kSixGoodLines3d) + "EDGE_SE3:QUAT 2 1 1 0 0 0 0 0 1 " +
+      kIdentity6 + "\nFIX 0\n";
+  std::mt19937_64 rng(99);
+  const std::string alphabet = " \t\r\n#-+.e0123456789nainfEDGX_:";
+  int accepted = 0;
+  // Damaged tags give one unknown-tag warning per file: keep the log short.
+  const int saved_minloglevel = FLAGS_minloglevel;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string damaged = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % damaged.size();
+      switch (rng() % 3) {
+        case 0: damaged[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: damaged.erase(at, 1 + rng() % 8); break;
+        default: damaged.insert(at, 1, alphabet[rng() % alphabet.size()]);
+      }
+      if (damaged.empty()) damaged = "#";
+    }
+    const std::string path = WriteTemp("damaged.g2o", damaged);
+    PoseGraphFile file;
+    std::string error;
+    if (ReadPoseGraphFile(path, &file, &error)) {
+      ++accepted;
+      EXPECT_GT(file.dimension, 0);
+    } else {
+      EXPECT_EQ(error.rfind(path + ":", 0), 0u) << error;
+      EXPECT_EQ(file.dimension, 0);
+      EXPECT_TRUE(file.graph3d.constraints.empty());
+      EXPECT_TRUE(file.graph3d.poses.empty());
+    }
+  }
+  FLAGS_minloglevel = saved_minloglevel;
+  // Some edits (inside comments, digits for digits) keep the file valid.
+  EXPECT_GT(accepted, 0);
+  EXPECT_LT(accepted, 400);
+}
+
 TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
   const std::string path = WriteTemp(
       "novertex.g2o",
@@ -216,6 +310,19 @@ TEST(PoseGraphReader, FileWithoutVerticesAndWithoutFinalNewline) {
   EXPECT_EQ(file.graph2d.constraints[1].id_begin, 2);
 }
 
+TEST(PoseGraphReader, EdgeEndpointsInFileOrder) {
+  const std::string path = WriteTemp(
+      "endpoints.g2o",
+      "EDGE_SE3:QUAT 4 2 0 0 0 0 0 0 1 " + std::string(kIdentity6) +
+          "\nEDGE3 2 4 0 0 0 0 0 0 " + kIdentity6 + "\n");
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(path, &file, &error)) << error;
+  EXPECT_EQ(EdgeEndpoints(file),
+            (std::vector<std::pair<int, int>>{{4, 2}, {2, 4}}));
+  EXPECT_TRUE(EdgeEndpoints(PoseGraphFile()).empty());
+}
+
 TEST(PoseGraphReader, DimensionMismatchOfTypedReaders) {
   const std::string path2d = WriteTemp("dim2.g2o", kSixGoodLines2d);
   const std::string path3d = WriteTemp("dim3.g2o", kSixGoodLines3d);
@@ -228,6 +335,96 @@ TEST(PoseGraphReader, DimensionMismatchOfTypedReaders) {
   EXPECT_THAT(error, HasSubstr(path2d + ": is a 2D"));
   EXPECT_TRUE(ReadPoseGraph2d(path2d, &graph2d, &error)) << error;
   EXPECT_TRUE(ReadPoseGraph3d(path3d, &graph3d, &error)) << error;
+}
+
+// ---------------------------------------------------------------------------
+// Round trips with the writer: every double comes back bit for bit.
+
+TEST(PoseGraphReader, RoundTrip2dThroughWriter) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uniform(-1e3, 1e3);
+  MapOfPoses2d poses;
+  VectorOfConstraints2d constraints;
+  for (int i = 0; i < 20; ++i) {
+    poses[3 * i + 1] = {uniform(rng), uniform(rng) * 1e-9, uniform(rng)};
+  }
+  for (int k = 0; k < 30; ++k) {
+    Constraint2d c;
+    c.id_begin = 3 * (k % 20) + 1;
+    c.id_end = 3 * ((k * 7 + 1) % 20) + 1;
+    if (c.id_begin == c.id_end) continue;
+    c.x = uniform(rng);
+    c.y = uniform(rng);
+    c.yaw_radians = uniform(rng) / 1e3;
+    const Eigen::Matrix3d a = Eigen::Matrix3d::Random();
+    const Eigen::Matrix3d spd = a * a.transpose() + Eigen::Matrix3d::Identity();
+    c.information = 0.5 * (spd + spd.transpose());  // exactly symmetric
+    constraints.push_back(c);
+  }
+  const std::string path = ::testing::TempDir() + "/cbpgo_roundtrip2d.g2o";
+  std::string error;
+  ASSERT_TRUE(WriteG2o(path, poses, constraints, &error)) << error;
+  PoseGraph2d graph;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.poses.size(), poses.size());
+  for (const auto& [id, pose] : poses) {
+    EXPECT_EQ(graph.poses.at(id).x, pose.x);
+    EXPECT_EQ(graph.poses.at(id).y, pose.y);
+    EXPECT_EQ(graph.poses.at(id).yaw_radians, pose.yaw_radians);
+  }
+  ASSERT_EQ(graph.constraints.size(), constraints.size());
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    EXPECT_EQ(graph.constraints[k].id_begin, constraints[k].id_begin);
+    EXPECT_EQ(graph.constraints[k].id_end, constraints[k].id_end);
+    EXPECT_EQ(graph.constraints[k].x, constraints[k].x);
+    EXPECT_EQ(graph.constraints[k].y, constraints[k].y);
+    EXPECT_EQ(graph.constraints[k].yaw_radians, constraints[k].yaw_radians);
+    EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
+    EXPECT_EQ(graph.constraint_lines[k], static_cast<int>(poses.size() + k + 1));
+  }
+}
+
+TEST(PoseGraphReader, RoundTrip3dThroughWriter) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  MapOfPoses poses;
+  VectorOfConstraints constraints;
+  for (int i = 0; i < 10; ++i) {
+    poses[i].p = 1e5 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
+    poses[i].q = Eigen::Quaterniond(uniform(rng), uniform(rng), uniform(rng),
+                                    uniform(rng))
+                     .normalized();
+  }
+  for (int k = 0; k < 15; ++k) {
+    Constraint3d c;
+    c.id_begin = (k + 1) % 10;
+    c.id_end = k % 10;
+    c.t_be = poses[k % 10];
+    const Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random();
+    const Eigen::Matrix<double, 6, 6> spd =
+        a * a.transpose() + Eigen::Matrix<double, 6, 6>::Identity();
+    c.information = 0.5 * (spd + spd.transpose());
+    constraints.push_back(c);
+  }
+  const std::string path = ::testing::TempDir() + "/cbpgo_roundtrip3d.g2o";
+  std::string error;
+  ASSERT_TRUE(WriteG2o(path, poses, constraints, &error)) << error;
+  PoseGraph3d graph;
+  ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
+  ASSERT_EQ(graph.poses.size(), poses.size());
+  for (const auto& [id, pose] : poses) {
+    EXPECT_EQ(graph.poses.at(id).p, pose.p);
+    // Re-normalization may move the last bit.
+    EXPECT_LT((graph.poses.at(id).q.coeffs() - pose.q.coeffs()).norm(), 1e-15);
+  }
+  ASSERT_EQ(graph.constraints.size(), constraints.size());
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    EXPECT_EQ(graph.constraints[k].id_begin, constraints[k].id_begin);
+    EXPECT_EQ(graph.constraints[k].t_be.p, constraints[k].t_be.p);
+    EXPECT_LT((graph.constraints[k].t_be.q.coeffs() -
+               constraints[k].t_be.q.coeffs()).norm(), 1e-15);
+    EXPECT_EQ(graph.constraints[k].information, constraints[k].information);
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -251,6 +448,13 @@ TEST(PoseGraphReaderError, TooFewFields3d) {
 TEST(PoseGraphReaderError, NotANumber) {
   EXPECT_THAT(BadLine7("nan_token", "EDGE_SE2 1 2 1.0abc 0 0 1 0 0 1 0 1"),
               HasSubstr(":7: '1.0abc' is not a number"));
+}
+
+TEST(PoseGraphReaderError, NulByteInsideANumber) {
+  EXPECT_THAT(BadLine7("nul", std::string("VERTEX_SE2 3 1\0x 0 0", 20)),
+              HasSubstr(":7: '1"));
+  EXPECT_THAT(BadLine7("nul_id", std::string("VERTEX_SE2 3\0 1 0 0", 19)),
+              HasSubstr(":7: '3"));
 }
 
 TEST(PoseGraphReaderError, IdNotAnInteger) {
