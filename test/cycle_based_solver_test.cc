@@ -6,10 +6,12 @@
 #include <vector>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/ceres_adapter/vertex_based_solver.h"
 #include "cbpgo/geometry/conversions.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
 #include "cbpgo/spanning_tree.h"
 #include "gtest/gtest.h"
 #include "test/random_pose_graph.h"
@@ -211,6 +213,41 @@ TEST(CycleBasedSolver, Noisy2dAllSettingsAgree) {
   CheckNoisy<MapOfPoses2d>(constraints);
 }
 
+// Very noisy measurements (1 rad): far from the solution full SQP steps can
+// overshoot; the merit line search shortens some of them and still converges,
+// to an objective no higher than the pure SQP iteration reaches.
+TEST(CycleBasedSolver, LineSearchShortensStepsOnHardGraphs) {
+  RandomGraphOptions graph_options;
+  graph_options.num_poses = 40;
+  graph_options.num_loop_closures = 20;
+  graph_options.translation_noise = 1.0;
+  graph_options.rotation_noise = 1.0;
+  graph_options.turn = 1.0;
+  graph_options.seed = 2;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(graph_options, &truth, &constraints);
+  SolverOptions options;
+  options.max_num_iterations = 100;
+  MapOfPoses globalized_poses, pure_poses;
+  std::vector<Pose3d> relative;
+  const SolverSummary globalized =
+      RunCycleBased(options, constraints, true, &globalized_poses, &relative);
+  options.globalization = false;
+  const SolverSummary pure =
+      RunCycleBased(options, constraints, true, &pure_poses, &relative);
+  EXPECT_EQ(globalized.termination_type, TerminationType::CONVERGENCE);
+  double shortest = 1.0;
+  for (const IterationSummary& line : globalized.iterations_log) {
+    shortest = std::min(shortest, line.step_size);
+  }
+  EXPECT_LT(shortest, 1.0);
+  for (const IterationSummary& line : pure.iterations_log) {
+    EXPECT_EQ(line.step_size, 1.0);
+  }
+  EXPECT_LE(globalized.final_cost, pure.final_cost * (1 + 1e-9));
+}
+
 TEST(CycleBasedSolver, TreeGraphHasNoCycles) {
   // nu = 0: the optimum puts every relative pose on its measurement.
   RandomGraphOptions options;
@@ -259,6 +296,63 @@ TEST(CycleBasedSolver, MemoryCapOfTheBasisIsReported) {
                                &summary));
   EXPECT_NE(summary.message.find("cycle basis"), std::string::npos)
       << summary.message;
+}
+
+// Simulated graphs with small noise (simulation.h): CB-MCB from the
+// measurements and VB (Ceres, Levenberg-Marquardt from the odometry) reach
+// the same objective.
+template <typename Graph>
+void CheckAgreesWithVertexBased(int dimension, int num_poses,
+                                double cycle_ratio, uint64_t seed) {
+  SimulationOptions simulation;
+  simulation.dimension = dimension;
+  simulation.num_poses = num_poses;
+  simulation.cycle_ratio = cycle_ratio;
+  simulation.translation_noise = 0.02;
+  simulation.rotation_noise = 0.005;
+  simulation.seed = seed;
+  Graph graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+
+  SolverOptions options;
+  options.step_tolerance = 1e-9;
+  options.constraint_tolerance = 1e-9;
+  options.max_num_iterations = 100;
+  decltype(graph.ground_truth) cb_poses;
+  std::vector<typename decltype(graph.ground_truth)::mapped_type> relative;
+  const SolverSummary cb =
+      RunCycleBased(options, graph.constraints, true, &cb_poses, &relative);
+  EXPECT_EQ(cb.termination_type, TerminationType::CONVERGENCE) << cb.message;
+
+  const SpanningTree tree = BuildSpanningTree(graph.constraints);
+  decltype(graph.ground_truth) vb_poses;
+  ComposeAlongTree(tree, Measurements(graph.constraints),
+                   typename decltype(graph.ground_truth)::mapped_type(),
+                   &vb_poses);
+  SolverOptions vb_options = options;
+  vb_options.method = Method::kVertexBased;
+  SolverSummary vb;
+  ASSERT_TRUE(SolveVertexBased(vb_options, graph.constraints, tree.root_id,
+                               &vb_poses, &vb))
+      << vb.message;
+  const double f_vb = Objective(vb_poses, graph.constraints);
+  std::printf("simulated %dD, %d poses, nu %d: CB-MCB f %.12g (%d it), VB f "
+              "%.12g (%d it)\n",
+              dimension, num_poses, cb.nu, cb.final_cost, cb.iterations, f_vb,
+              vb.iterations);
+  EXPECT_NEAR(cb.final_cost, f_vb, 1e-6 * f_vb);
+  EXPECT_LT(MaxRotationError(cb_poses, vb_poses), 1e-4);
+}
+
+TEST(CycleBasedSolver, AgreesWithVertexBasedOnSimulatedGraphs2d) {
+  CheckAgreesWithVertexBased<SimulatedGraph2d>(2, 400, 0.2, 1);
+  CheckAgreesWithVertexBased<SimulatedGraph2d>(2, 300, 0.05, 2);
+}
+
+TEST(CycleBasedSolver, AgreesWithVertexBasedOnSimulatedGraphs3d) {
+  CheckAgreesWithVertexBased<SimulatedGraph3d>(3, 300, 0.2, 3);
+  CheckAgreesWithVertexBased<SimulatedGraph3d>(3, 200, 0.05, 4);
 }
 
 // ---------------------------------------------------------------------------
