@@ -7,6 +7,7 @@
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/ceres_adapter/vertex_based_solver.h"
+#include "cbpgo/chordal_initialization.h"
 #include "cbpgo/geometry/conversions.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
@@ -370,7 +371,7 @@ struct Dataset {
 class CycleBasedDatasetTest : public ::testing::TestWithParam<Dataset> {};
 
 template <typename Graph>
-void SolveDataset(const Dataset& dataset) {
+Graph ReadDataset(const Dataset& dataset) {
   Graph graph;
   std::string error;
   bool ok;
@@ -379,14 +380,32 @@ void SolveDataset(const Dataset& dataset) {
   } else {
     ok = ReadPoseGraph2d(testing::DatasetPath(dataset.file), &graph, &error);
   }
-  ASSERT_TRUE(ok) << error;
+  EXPECT_TRUE(ok) << error;
+  return graph;
+}
+
+// CB-MCB from the measurements, or (`chordal`) from the chordal poses with
+// T_k = T_i^-1 T_j (CB-MCB-Chord).
+template <typename Graph>
+void SolveDataset(const Dataset& dataset, bool chordal) {
+  const Graph graph = ReadDataset<Graph>(dataset);
+  ASSERT_FALSE(graph.constraints.empty());
   decltype(graph.poses) poses;
+  if (chordal) {
+    std::string error;
+    ASSERT_TRUE(ChordalInitialization(
+        graph.constraints, BuildSpanningTree(graph.constraints),
+        typename decltype(graph.poses)::mapped_type(), &poses, &error))
+        << error;
+  }
   std::vector<typename decltype(graph.poses)::mapped_type> relative;
-  const SolverSummary summary =
-      RunCycleBased(SolverOptions(), graph.constraints, true, &poses, &relative);
-  std::printf("%s: CB-MCB %d iterations, f %.10g (f* %.10g), max |beta| %.2g\n",
-              dataset.name, summary.iterations, summary.final_cost,
-              dataset.f_star, summary.max_constraint_residual);
+  const SolverSummary summary = RunCycleBased(
+      SolverOptions(), graph.constraints, !chordal, &poses, &relative);
+  std::printf("%s: CB-MCB%s %d iterations, f %.10g (f* %.10g), max |beta| "
+              "%.2g\n",
+              dataset.name, chordal ? "-Chord" : "", summary.iterations,
+              summary.final_cost, dataset.f_star,
+              summary.max_constraint_residual);
   EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
       << summary.message;
   EXPECT_LE(summary.iterations, 50);
@@ -399,10 +418,24 @@ TEST_P(CycleBasedDatasetTest, MinimumBasisFromMeasurementsReachesFStar) {
   const Dataset& dataset = GetParam();
   CBPGO_REQUIRE_DATASET(dataset.file);
   if (dataset.dimension == 2) {
-    SolveDataset<PoseGraph2d>(dataset);
+    SolveDataset<PoseGraph2d>(dataset, false);
   } else {
-    SolveDataset<PoseGraph3d>(dataset);
+    SolveDataset<PoseGraph3d>(dataset, false);
   }
+}
+
+// CB-MCB-Chord on the two smallest files of each dimension (the larger ones
+// cost mostly the cycle basis, already covered above).
+TEST(CycleBasedSolverChordal, MITReachesFStar) {
+  const Dataset dataset{"MIT", "MIT.g2o", 2, 41.20694705};
+  CBPGO_REQUIRE_DATASET(dataset.file);
+  SolveDataset<PoseGraph2d>(dataset, true);
+}
+
+TEST(CycleBasedSolverChordal, SmallGrid3DReachesFStar) {
+  const Dataset dataset{"smallGrid3D", "smallGrid3D.g2o", 3, 1035.850665};
+  CBPGO_REQUIRE_DATASET(dataset.file);
+  SolveDataset<PoseGraph3d>(dataset, true);
 }
 
 INSTANTIATE_TEST_SUITE_P(
