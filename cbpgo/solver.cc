@@ -40,16 +40,6 @@ std::vector<int> KeysOf(const Poses& poses) {
   return keys;
 }
 
-template <typename Constraints>
-std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
-  std::vector<std::pair<int, int>> endpoints;
-  endpoints.reserve(constraints.size());
-  for (const auto& constraint : constraints) {
-    endpoints.emplace_back(constraint.id_begin, constraint.id_end);
-  }
-  return endpoints;
-}
-
 std::string DescribeComponents(const std::vector<int>& sizes) {
   std::ostringstream out;
   out << "the graph is disconnected: " << sizes.size()
@@ -105,7 +95,7 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   summary->initialization = initialization;
 
   const SpanningTree tree =
-      BuildSpanningTree(EndpointsOf(constraints), KeysOf(*poses));
+      BuildSpanningTree(EdgeEndpoints(constraints), KeysOf(*poses));
   summary->num_vertices = static_cast<int>(tree.vertex_ids.size());
   summary->num_edges = static_cast<int>(constraints.size());
   summary->nu = summary->num_edges - summary->num_vertices + 1;

@@ -99,6 +99,7 @@ TEST(Solver, RejectsUnsolvableInputWithoutTouchingThePoses) {
   MapOfPoses2d poses;
   poses[0] = Pose2d{1, 2, 3};
 
+  // Fails before anything else: the graph below does not contain vertex 0.
   EXPECT_FALSE(Solve(options, VectorOfConstraints2d{}, &poses, &summary));
   EXPECT_EQ(summary.termination_type, TerminationType::INVALID_INPUT);
   EXPECT_NE(summary.message.find("no constraints"), std::string::npos);
@@ -121,8 +122,11 @@ TEST(Solver, RejectsUnsolvableInputWithoutTouchingThePoses) {
   EXPECT_NE(summary.message.find("measurements"), std::string::npos);
 
   options.initialization = Initialization::kInput;
-  EXPECT_FALSE(Solve(options, Square(), &poses, &summary));
-  EXPECT_NE(summary.message.find("vertex"), std::string::npos);
+  MapOfPoses2d only_anchor;
+  only_anchor[10] = Pose2d{};
+  EXPECT_FALSE(Solve(options, Square(), &only_anchor, &summary));
+  EXPECT_NE(summary.message.find("vertex 11 has none"), std::string::npos)
+      << summary.message;
 
   VectorOfConstraints2d not_spd = Square();
   not_spd[1].information(0, 0) = -1;
@@ -130,10 +134,13 @@ TEST(Solver, RejectsUnsolvableInputWithoutTouchingThePoses) {
   for (const Method method :
        {Method::kVertexBased, Method::kCycleBasedMinimumBasis}) {
     options.method = method;
-    EXPECT_FALSE(Solve(options, not_spd, &poses, &summary))
+    EXPECT_FALSE(Solve(options, not_spd, &only_anchor, &summary))
         << MethodToString(method);
     EXPECT_EQ(summary.termination_type, TerminationType::INVALID_INPUT);
+    EXPECT_NE(summary.message.find("positive definite"), std::string::npos)
+        << summary.message;
   }
+  EXPECT_EQ(only_anchor.size(), 1u);
   ASSERT_EQ(poses.size(), 1u);
   EXPECT_DOUBLE_EQ(poses[0].x, 1);
 }

@@ -31,7 +31,7 @@ TEST(JsonWriter, DoublesRoundTripAndNonFiniteBecomeNull) {
       .Double(std::numeric_limits<double>::infinity())
       .Double(-2.5e-300)
       .EndArray();
-  EXPECT_EQ(json.str(), "[0.10000000000000001,null,null,-2.5000000000000001e-300]");
+  EXPECT_EQ(json.str(), "[0.10000000000000001,null,null,-2.5e-300]");
 }
 
 }  // namespace

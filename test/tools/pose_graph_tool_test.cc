@@ -3,7 +3,6 @@
 // (one clear line naming the file and line, non-zero exit, nothing written).
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include <string>
 
 #include "gtest/gtest.h"
+#include "test/tools/run_command.h"
 
 namespace cbpgo {
 namespace {
@@ -21,24 +21,8 @@ const std::string kTool2d =
 const std::string kTool3d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_3d";
 
-struct ToolRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-ToolRun RunCommand(const std::string& command) {
-  ToolRun run;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  size_t read = 0;
-  while ((read = fread(buffer, 1, sizeof(buffer), pipe)) > 0) {
-    run.output.append(buffer, read);
-  }
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using ::cbpgo::testing::CommandResult;
+using ::cbpgo::testing::RunCommand;
 
 class PoseGraphToolTest : public ::testing::Test {
  protected:
@@ -69,7 +53,7 @@ class PoseGraphToolTest : public ::testing::Test {
     return contents.str();
   }
 
-  ToolRun Tool(const std::string& tool, const std::string& arguments) {
+  CommandResult Tool(const std::string& tool, const std::string& arguments) {
     return RunCommand(tool + " --progress=false --output_dir='" + directory_ +
                       "' " + arguments);
   }
@@ -92,7 +76,7 @@ const char kSquare2d[] =
 TEST_F(PoseGraphToolTest, SolvesAndWritesTheCeresExampleOutputs) {
   const std::string input = Write("square.g2o", kSquare2d);
   for (const std::string method : {"cb-mcb", "cb-fcb", "vb"}) {
-    const ToolRun run = Tool(kTool2d, "--input='" + input + "' --method=" + method +
+    const CommandResult run = Tool(kTool2d, "--input='" + input + "' --method=" + method +
                                       " --summary_json='" + directory_ +
                                       "/summary.json'");
     ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -119,14 +103,14 @@ TEST_F(PoseGraphToolTest, BadInputNamesFileAndLineAndWritesNothing) {
   const std::string input =
       Write("bad.g2o",
             "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0\n");
-  const ToolRun run = Tool(kTool2d, "--input='" + input + "'");
+  const CommandResult run = Tool(kTool2d, "--input='" + input + "'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("bad.g2o:3:"), std::string::npos) << run.output;
   EXPECT_FALSE(Exists("poses_optimized.txt"));
 }
 
 TEST_F(PoseGraphToolTest, RejectsMissingFileWrongDimensionAndUnknownFlags) {
-  ToolRun run = Tool(kTool3d, "--input=/nonexistent/graph.g2o");
+  CommandResult run = Tool(kTool3d, "--input=/nonexistent/graph.g2o");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.output.find("/nonexistent/graph.g2o"), std::string::npos);
 
@@ -146,7 +130,7 @@ TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
       "two.g2o",
       "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
       "EDGE_SE2 5 6 1 0 0 1 0 0 1 0 1\n");
-  const ToolRun run = Tool(kTool2d, "--input='" + input + "'");
+  const CommandResult run = Tool(kTool2d, "--input='" + input + "'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("disconnected"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("3, 2"), std::string::npos) << run.output;
@@ -155,14 +139,14 @@ TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
 
 TEST_F(PoseGraphToolTest, NonConvergenceHasItsOwnExitStatus) {
   const std::string input = Write("square.g2o", kSquare2d);
-  const ToolRun run = Tool(kTool2d, "--input='" + input +
+  const CommandResult run = Tool(kTool2d, "--input='" + input +
                                     "' --method=vb --max_num_iterations=0");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_TRUE(Exists("poses_optimized.txt"));
 }
 
 TEST_F(PoseGraphToolTest, RunsTheBuiltInExampleWithoutArguments) {
-  const ToolRun run = RunCommand("cd '" + directory_ + "' && " + kTool3d +
+  const CommandResult run = RunCommand("cd '" + directory_ + "' && " + kTool3d +
                              " --progress=false");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("built-in example"), std::string::npos);
