@@ -17,12 +17,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# Installed tools and libcbpgo find the libraries installed beside them
+# (libcbpgo needs libcbpgo_mcb) without LD_LIBRARY_PATH.
+if(CBPGO_IS_TOP_LEVEL AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)   # also defines SuiteSparse::CHOLMOD, glog::glog, gflags
 find_package(Threads REQUIRED)
 
-include(GNUInstallDirs)
 add_subdirectory(cbpgo)
 
 if(CBPGO_BUILD_EXAMPLES)

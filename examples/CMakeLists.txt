@@ -1,6 +1,8 @@
-# Command-line tools (gflags) and example programs. Each folder is one tool.
-foreach(dir pose_graph mcb simulate objective benchmark)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Command-line tools (gflags) and example programs, one folder each.
+# (examples/consumer is a separate project built against the installed
+# package; see test/install_consumer_test.cmake.)
+add_subdirectory(pose_graph)   # cbpgo_pose_graph_2d / _3d
+add_subdirectory(mcb)          # cbpgo_mcb
+add_subdirectory(simulate)     # cbpgo_simulate
+add_subdirectory(objective)    # cbpgo_objective
+add_subdirectory(benchmark)    # benchmarks (print numbers; not tests)

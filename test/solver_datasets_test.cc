@@ -34,6 +34,9 @@ const Dataset kDatasets[] = {
     {"torus3D.g2o", 3, 5000, 9048, 24235.27376, true},
 };
 
+// Names the dataset in test output instead of dumping its bytes.
+void PrintTo(const Dataset& dataset, std::ostream* out) { *out << dataset.file; }
+
 class SolverDatasetTest
     : public ::testing::TestWithParam<std::tuple<Dataset, Method>> {};
 
