@@ -83,15 +83,34 @@ bool ComputeIsometricCycles(const Graph& graph,
     return false;
   }
 
-  // Optional cache of every tree's first/last path edges (8 |V|^2 bytes).
-  const int64_t cache_bytes = int64_t{n} * n * 2 * sizeof(int);
-  const bool cached = options.max_tree_cache_bytes > 0 &&
+  // Optional cache of every tree's first/last path edges, 2 bytes per pair:
+  // an edge is stored as its position in the incidence list of the vertex it
+  // is incident to (first edge at the source, last edge at v), so vertices of
+  // degree > 255 disable the cache.
+  int max_degree = 0;
+  for (int x = 0; x < n; ++x) max_degree = std::max(max_degree, graph.Degree(x));
+  const int64_t cache_bytes = int64_t{n} * n * 2;
+  const bool cached = options.max_tree_cache_bytes > 0 && max_degree <= 255 &&
                       cache_bytes <= options.max_tree_cache_bytes &&
                       base_bytes + cache_bytes <= options.max_memory_bytes;
   statistics->trees_cached = cached;
-  std::vector<int> cached_first;  // [x * n + v] = BranchEdge(v) in tree x
-  std::vector<int> cached_last;   // [x * n + v] = ParentEdge(v) in tree x
+  // position[e] = (index of e in Incident(u(e)), in Incident(v(e))).
+  std::vector<std::pair<uint8_t, uint8_t>> position;
+  auto position_at = [&](int e, int x) -> uint8_t {
+    return graph.edge(e).u == x ? position[e].first : position[e].second;
+  };
+  std::vector<uint8_t> cached_first;  // [x * n + v]: BranchEdge(v), tree x
+  std::vector<uint8_t> cached_last;   // [x * n + v]: ParentEdge(v), tree x
   if (cached) {
+    position.resize(graph.NumEdges());
+    for (int x = 0; x < n; ++x) {
+      const std::vector<Incidence>& incident = graph.Incident(x);
+      for (size_t k = 0; k < incident.size(); ++k) {
+        auto& slot = position[incident[k].edge];
+        (graph.edge(incident[k].edge).u == x ? slot.first : slot.second) =
+            static_cast<uint8_t>(k);
+      }
+    }
     cached_first.resize(static_cast<size_t>(n) * n);
     cached_last.resize(static_cast<size_t>(n) * n);
   }
@@ -113,11 +132,12 @@ bool ComputeIsometricCycles(const Graph& graph,
     LexDijkstra& tree = *trees[thread];
     tree.Run(x);
     if (cached) {
-      int* first = cached_first.data() + static_cast<size_t>(x) * n;
-      int* last = cached_last.data() + static_cast<size_t>(x) * n;
-      for (int v = 0; v < n; ++v) {
-        first[v] = tree.BranchEdge(v);
-        last[v] = tree.ParentEdge(v);
+      uint8_t* first = cached_first.data() + static_cast<size_t>(x) * n;
+      uint8_t* last = cached_last.data() + static_cast<size_t>(x) * n;
+      for (const int v : tree.SettledOrder()) {
+        if (v == x) continue;
+        first[v] = position_at(tree.BranchEdge(v), x);
+        last[v] = position_at(tree.ParentEdge(v), v);
       }
     }
     AppendHortonCandidates(graph, tree, &per_source[x]);
@@ -221,8 +241,11 @@ bool ComputeIsometricCycles(const Graph& graph,
   trees.clear();
   auto answer = [&](int64_t slot, int x_prime, int v) {
     if (!cached) return answers[slot];
+    // Queried pairs are distinct vertices of one component (non-degenerate
+    // candidates), so the entry was written in pass 1.
     const size_t at = static_cast<size_t>(x_prime) * n + v;
-    return Answer{cached_first[at], cached_last[at]};
+    return Answer{graph.Incident(x_prime)[cached_first[at]].edge,
+                  graph.Incident(v)[cached_last[at]].edge};
   };
 
   // Lemma 2 links.
@@ -248,8 +271,8 @@ bool ComputeIsometricCycles(const Graph& graph,
     }
   }
   std::vector<Answer>().swap(answers);
-  std::vector<int>().swap(cached_first);
-  std::vector<int>().swap(cached_last);
+  std::vector<uint8_t>().swap(cached_first);
+  std::vector<uint8_t>().swap(cached_last);
 
   // Theorem 1: walk each double-linked cycle of representations.
   std::vector<char> visited(num_candidates, 0);

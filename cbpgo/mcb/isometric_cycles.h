@@ -74,7 +74,7 @@ struct IsometricCycle {
 struct IsometricCyclesOptions {
   int num_threads = 1;  // >= 1
   int64_t max_memory_bytes = int64_t{16} << 30;
-  // If 8 |V|^2 bytes (first and last edge of every tree path) fit in this
+  // If 2 |V|^2 bytes (first and last edge of every tree path) fit in this
   // budget, pass 1 keeps the trees and pass 2 is a lookup; otherwise the
   // two-pass scheme runs. 0 forces the two-pass scheme.
   int64_t max_tree_cache_bytes = int64_t{1} << 30;

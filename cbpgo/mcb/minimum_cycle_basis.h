@@ -41,7 +41,7 @@ struct MinimumCycleBasisOptions {
   // Refuse (fail with a message) before any allocation whose estimate would
   // bring the working set above this many bytes.
   int64_t max_memory_bytes = int64_t{16} << 30;
-  // Speed/memory trade-off: when 8 |V̄|^2 bytes (|V̄| = reduced vertices) fit
+  // Speed/memory trade-off: when 2 |V̄|^2 bytes (|V̄| = reduced vertices) fit
   // here, the shortest-path trees of pass 1 are kept and pass 2 becomes a
   // lookup; above it (or with 0) memory stays O(candidates + threads |V̄|).
   int64_t max_tree_cache_bytes = int64_t{1} << 30;

@@ -33,6 +33,8 @@ DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
 DEFINE_int32(synthetic_poses, 0, "also benchmark a generated graph of N poses");
 DEFINE_double(synthetic_cycle_ratio, 0.25, "nu/|E| of the generated graph");
 DEFINE_int32(seed, 1, "seed of the generated graph");
+DEFINE_int64(max_tree_cache_mb, 1024,
+             "keep shortest-path trees if 2|V|^2 bytes fit; 0 = two-pass");
 
 namespace {
 
@@ -103,9 +105,10 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
   for (int i = 0; i < poses; ++i) {
     if (i > 0) graph.AddEdge(i - 1, i);
     std::vector<int>& here = visits[y * side + x];
-    // Closures so far vs. the target: nu = closures for a connected graph.
-    const double edges = (i > 0 ? i : 1) + closures;
-    if (!here.empty() && closures < ratio * edges / (1.0 - ratio) &&
+    // For a connected graph nu = closures, |E| = i + closures so far: add a
+    // closure while (closures + 1) / (|E| + 1) stays within the ratio.
+    const double edges = i + closures;
+    if (!here.empty() && closures + 1 <= ratio * (edges + 1) &&
         here.back() < i - 1) {
       graph.AddEdge(here[std::uniform_int_distribution<int>(
                         0, static_cast<int>(here.size()) - 1)(rng)],
@@ -130,6 +133,7 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
 void Benchmark(const std::string& name, const Graph& graph, int threads) {
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = threads;
+  options.max_tree_cache_bytes = FLAGS_max_tree_cache_mb << 20;
   std::vector<double> simplify, apsp, isometric, independence, total, dijkstra,
       lex;
   cbpgo::mcb::MinimumCycleBasisSummary summary;

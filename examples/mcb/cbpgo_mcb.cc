@@ -31,6 +31,8 @@ DEFINE_string(cycles_out, "", "write the cycles here, one per line");
 DEFINE_string(json, "", "write the summary as JSON here");
 DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
 DEFINE_int64(max_memory_mb, 16384, "fail cleanly above this working set");
+DEFINE_int64(max_tree_cache_mb, 1024,
+             "keep shortest-path trees if 2|V|^2 bytes fit; 0 = two-pass");
 
 namespace {
 
@@ -98,9 +100,11 @@ int main(int argc, char** argv) {
                  FLAGS_basis.c_str());
     return 2;
   }
-  if (FLAGS_threads < 0 || FLAGS_max_memory_mb <= 0) {
+  if (FLAGS_threads < 0 || FLAGS_max_memory_mb <= 0 ||
+      FLAGS_max_tree_cache_mb < 0) {
     std::fprintf(stderr,
-                 "cbpgo_mcb: --threads must be >= 0, --max_memory_mb > 0\n");
+                 "cbpgo_mcb: need --threads >= 0, --max_memory_mb > 0, "
+                 "--max_tree_cache_mb >= 0\n");
     return 2;
   }
 
@@ -128,6 +132,7 @@ int main(int argc, char** argv) {
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = FLAGS_threads;
   options.max_memory_bytes = FLAGS_max_memory_mb << 20;
+  options.max_tree_cache_bytes = FLAGS_max_tree_cache_mb << 20;
   cbpgo::mcb::MinimumCycleBasisSummary summary;
   const std::vector<cbpgo::mcb::Cycle> cycles =
       FLAGS_basis == "mcb"
