@@ -23,6 +23,7 @@ struct Reference {
   int64_t mcb_weight;
   int reduced_vertices;
   int reduced_edges;
+  int64_t fcb_weight;  // BFS from vertex 0, REFERENCE.md
 };
 
 class DatasetTest : public ::testing::TestWithParam<Reference> {};
@@ -53,6 +54,25 @@ TEST_P(DatasetTest, MinimumCycleBasisMatchesReference) {
   std::cout << summary.FullReport();
 }
 
+// Breadth-first FCB: a basis, and the weight REFERENCE.md lists (same BFS
+// order: vertex ids ascending, edges in file order).
+TEST_P(DatasetTest, FundamentalCycleBasisMatchesReference) {
+  const Reference& reference = GetParam();
+  CBPGO_REQUIRE_DATASET(reference.file);
+  const Graph graph =
+      testing::LoadTopology(cbpgo::testing::DatasetPath(reference.file));
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis =
+      FundamentalCycleBasis(graph, MinimumCycleBasisOptions(), &summary);
+  ASSERT_TRUE(summary.success);
+  EXPECT_EQ(static_cast<int>(basis.size()), reference.nu);
+  EXPECT_EQ(summary.total_weight, reference.fcb_weight);
+  for (const Cycle& cycle : basis) {
+    std::string why;
+    ASSERT_TRUE(graph.IsCycle(cycle, &why)) << why;
+  }
+}
+
 // The two-pass scheme (no tree cache) on the mid-size files: same weight.
 class TwoPassDatasetTest : public ::testing::TestWithParam<Reference> {};
 
@@ -72,15 +92,15 @@ TEST_P(TwoPassDatasetTest, TwoPassSchemeGivesTheSameWeight) {
 }
 
 const Reference kReferences[] = {
-    Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56},
-    Reference{"intel.g2o", 1728, 2512, 785, 4412, 1060, 1844},
-    Reference{"kitti_00.g2o", 4541, 4677, 137, 6391, 266, 402},
-    Reference{"manhattan.g2o", 3500, 5453, 1954, 11845, 2397, 4350},
-    Reference{"city10000.g2o", 10000, 20687, 10688, 49424, 8841, 19528},
-    Reference{"tinyGrid3D.g2o", 9, 11, 3, 12, 4, 6},
-    Reference{"smallGrid3D.g2o", 125, 297, 173, 692, 124, 296},
-    Reference{"sphere2500.g2o", 2500, 4949, 2450, 9847, 2498, 4947},
-    Reference{"torus3D.g2o", 5000, 9048, 4049, 18231, 4820, 8868}};
+    Reference{"MIT.g2o", 808, 827, 20, 1059, 37, 56, 1356},
+    Reference{"intel.g2o", 1728, 2512, 785, 4412, 1060, 1844, 11822},
+    Reference{"kitti_00.g2o", 4541, 4677, 137, 6391, 266, 402, 8113},
+    Reference{"manhattan.g2o", 3500, 5453, 1954, 11845, 2397, 4350, 37598},
+    Reference{"city10000.g2o", 10000, 20687, 10688, 49424, 8841, 19528, 188903},
+    Reference{"tinyGrid3D.g2o", 9, 11, 3, 12, 4, 6, 12},
+    Reference{"smallGrid3D.g2o", 125, 297, 173, 692, 124, 296, 1518},
+    Reference{"sphere2500.g2o", 2500, 4949, 2450, 9847, 2498, 4947, 129752},
+    Reference{"torus3D.g2o", 5000, 9048, 4049, 18231, 4820, 8868, 85096}};
 
 std::string Name(const ::testing::TestParamInfo<Reference>& info) {
   std::string name = info.param.file;
