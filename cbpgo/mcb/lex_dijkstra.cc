@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "cbpgo/mcb/check.h"
+#include "cbpgo/mcb/parallel_for.h"
 
 namespace cbpgo {
 namespace mcb {
@@ -209,6 +211,33 @@ void Dijkstra::Run(int source) {
       }
     }
   }
+}
+
+void ForEachLexDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, const LexDijkstra& tree)>& visit) {
+  const int threads = std::max(
+      1, std::min(ResolveNumThreads(num_threads), graph.NumVertices()));
+  std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
+  for (auto& tree : trees) tree.reset(new LexDijkstra(graph));
+  ParallelFor(0, graph.NumVertices(), threads, [&](int thread, int source) {
+    trees[thread]->Run(source);
+    visit(thread, *trees[thread]);
+  });
+}
+
+void ForEachDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, int source, const Dijkstra& tree)>&
+        visit) {
+  const int threads = std::max(
+      1, std::min(ResolveNumThreads(num_threads), graph.NumVertices()));
+  std::vector<std::unique_ptr<Dijkstra>> trees(threads);
+  for (auto& tree : trees) tree.reset(new Dijkstra(graph));
+  ParallelFor(0, graph.NumVertices(), threads, [&](int thread, int source) {
+    trees[thread]->Run(source);
+    visit(thread, source, *trees[thread]);
+  });
 }
 
 }  // namespace mcb

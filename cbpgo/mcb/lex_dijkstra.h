@@ -20,6 +20,7 @@
 #define CBPGO_MCB_LEX_DIJKSTRA_H_
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "cbpgo/mcb/graph.h"
@@ -124,6 +125,19 @@ class Dijkstra {
   std::vector<char> settled_;
   MonotoneQueue queue_;
 };
+
+// All-pairs runs: a tree from every source 0..|V|-1 on `num_threads`
+// std::threads (0 = all cores), one LexDijkstra / Dijkstra per thread;
+// visit(thread, tree) is called right after tree.Run(tree.source()). Each tree
+// is the same whatever the thread count; visit must write only to per-source
+// or per-thread state for the overall result to be deterministic.
+void ForEachLexDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, const LexDijkstra& tree)>& visit);
+void ForEachDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, int source, const Dijkstra& tree)>&
+        visit);
 
 }  // namespace mcb
 }  // namespace cbpgo

@@ -152,20 +152,19 @@ void Benchmark(const std::string& name, const Graph& graph, int threads) {
   // APSP on the reduced graph: plain Dijkstra vs LexDijkstra, full trees.
   const cbpgo::mcb::SimplifiedGraph reduced = cbpgo::mcb::SimplifyGraph(graph);
   const Graph& g = reduced.graph;
+  std::vector<int64_t> checksum(threads, 0);  // keeps the runs observable
   for (int r = 0; r < FLAGS_repetitions; ++r) {
-    std::vector<std::unique_ptr<cbpgo::mcb::Dijkstra>> plain(threads);
-    std::vector<std::unique_ptr<cbpgo::mcb::LexDijkstra>> lexi(threads);
-    for (int t = 0; t < threads; ++t) {
-      plain[t].reset(new cbpgo::mcb::Dijkstra(g));
-      lexi[t].reset(new cbpgo::mcb::LexDijkstra(g));
-    }
     auto start = std::chrono::steady_clock::now();
-    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
-                            [&](int t, int s) { plain[t]->Run(s); });
+    cbpgo::mcb::ForEachDijkstraTree(
+        g, threads, [&](int t, int, const cbpgo::mcb::Dijkstra& tree) {
+          checksum[t] += tree.Distance(0);
+        });
     dijkstra.push_back(Seconds(start));
     start = std::chrono::steady_clock::now();
-    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
-                            [&](int t, int s) { lexi[t]->Run(s); });
+    cbpgo::mcb::ForEachLexDijkstraTree(
+        g, threads, [&](int t, const cbpgo::mcb::LexDijkstra& tree) {
+          checksum[t] += tree.Distance(0);
+        });
     lex.push_back(Seconds(start));
   }
   const double d = Median(dijkstra), l = Median(lex);

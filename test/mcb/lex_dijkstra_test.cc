@@ -205,6 +205,35 @@ TEST(LexDijkstra, RunUntilSettledAgreesOnTheTargets) {
   }
 }
 
+TEST(ForEachLexDijkstraTree, SameTreesForEveryThreadCount) {
+  std::mt19937 rng(6);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 60;
+  options.max_edges = 120;
+  const Graph graph = testing::RandomGraph(options, &rng);
+  const int n = graph.NumVertices();
+  std::vector<std::vector<int>> reference;
+  for (const int threads : {1, 2, 5}) {
+    std::vector<std::vector<int>> parents(n);
+    std::vector<int> visits(n, 0);
+    ForEachLexDijkstraTree(graph, threads, [&](int, const LexDijkstra& tree) {
+      ++visits[tree.source()];
+      for (int v = 0; v < n; ++v) {
+        parents[tree.source()].push_back(tree.ParentEdge(v));
+      }
+    });
+    EXPECT_EQ(visits, std::vector<int>(n, 1));
+    if (reference.empty()) reference = parents;
+    EXPECT_EQ(parents, reference) << threads << " threads";
+  }
+  std::vector<int> dijkstra_visits(n, 0);
+  ForEachDijkstraTree(graph, 2, [&](int, int source, const Dijkstra& tree) {
+    ++dijkstra_visits[source];
+    EXPECT_TRUE(tree.Reached(source));
+  });
+  EXPECT_EQ(dijkstra_visits, std::vector<int>(n, 1));
+}
+
 TEST(Dijkstra, DistancesEqualLexDijkstraIncludingLargeWeights) {
   std::mt19937 rng(4);
   testing::RandomGraphOptions options;
@@ -221,7 +250,9 @@ TEST(Dijkstra, DistancesEqualLexDijkstraIncludingLargeWeights) {
       lex.Run(s);
       for (int v = 0; v < graph.NumVertices(); ++v) {
         ASSERT_EQ(plain.Reached(v), lex.Reached(v));
-        if (plain.Reached(v)) EXPECT_EQ(plain.Distance(v), lex.Distance(v));
+        if (plain.Reached(v)) {
+          EXPECT_EQ(plain.Distance(v), lex.Distance(v));
+        }
       }
     }
   }
