@@ -98,7 +98,9 @@ TEST(MinimumCycleBasis, MatchesBruteForceOnRandomMultigraphs) {
   int weighted_differs_from_length = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     testing::RandomGraphOptions options;
-    options.max_weight = trial % 3 == 0 ? 1 : (trial % 3 == 1 ? 3 : 9);
+    // Unit, small (bucket queue) and huge (binary heap) weights.
+    const int64_t kMaxWeights[] = {1, 3, 9, int64_t{1} << 40};
+    options.max_weight = kMaxWeights[trial % 4];
     const Graph graph = testing::RandomGraph(options, &rng);
     MinimumCycleBasisSummary summary;
     const std::vector<Cycle> basis =
