@@ -13,10 +13,15 @@
 //   4. Greedy independence test by support vectors (VI-C, Amaldi et al.).
 //   5. Map the reduced cycles back to the original edges.
 //
-// Memory: the shortest-path trees are never stored together. Step 2-3 run
-// LexDijkstra twice per source (pass 1 emits candidates, pass 2 answers the
-// Lemma-2 queries addressed to that source, stopping as soon as they are
-// settled), so memory is O(candidates + threads * |V|), not O(|V|^2).
+// Memory: the paper keeps all shortest-path trees as a dense |V̄| x |V̄|
+// matrix. Here they are never needed together: pass 1 runs LexDijkstra from
+// every source and emits its non-degenerate Horton candidates; pass 2 runs
+// LexDijkstra again from every source that a Lemma-2 query is addressed to,
+// stopping once the queried vertices are settled. Memory is then
+// O(candidates + threads * (|V̄| + |Ē|)). Only when 2 |V̄|^2 bytes fit under
+// max_tree_cache_bytes (a speed option) are the trees' first/last path edges
+// kept from pass 1 instead, and pass 2 is skipped. Every large allocation is
+// estimated first and refused above max_memory_bytes.
 //
 // Both functions return cycles on the edges of the input graph (Cycle: closed
 // walk, walk order, no repeated edge). On failure (memory cap) they return an
