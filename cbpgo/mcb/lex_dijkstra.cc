@@ -71,10 +71,19 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   int a = u;
   int b = p;
   while (a != b) {
-    mine = std::min(mine, node_[a].parent_edge);
-    theirs = std::min(theirs, node_[b].parent_edge);
-    a = node_[a].parent;
-    b = node_[b].parent;
+    const Node& na = node_[a];
+    const Node& nb = node_[b];
+    if (na.jump != nb.jump) {  // equal depths -> jumps to equal depths
+      mine = std::min(mine, na.jump_min);
+      theirs = std::min(theirs, nb.jump_min);
+      a = na.jump;
+      b = nb.jump;
+    } else {
+      mine = std::min(mine, na.parent_edge);
+      theirs = std::min(theirs, nb.parent_edge);
+      a = na.parent;
+      b = nb.parent;
+    }
   }
   return mine < theirs;
 }
@@ -95,13 +104,31 @@ int LexDijkstra::SettleNext() {
     // the distance as key; the edge count is compared on relaxation.)
     if (u != source_) {
       const int p = settled.parent;
+      const Node& parent = node_[p];
       if (p == source_) {
         settled.branch_edge = settled.parent_edge;
         settled.min_edge = settled.parent_edge;
       } else {
-        settled.branch_edge = node_[p].branch_edge;
-        settled.min_edge = std::min(settled.parent_edge, node_[p].min_edge);
+        settled.branch_edge = parent.branch_edge;
+        settled.min_edge = std::min(settled.parent_edge, parent.min_edge);
       }
+      // Myers' skew-binary rule: jump two equal-length jumps at once.
+      const Node& up = node_[parent.jump];
+      const int depth_p = parent.num_edges;
+      const int depth_j = up.num_edges;
+      if (p != source_ &&
+          depth_p - depth_j == depth_j - node_[up.jump].num_edges &&
+          parent.jump != source_) {
+        settled.jump = up.jump;
+        settled.jump_min = std::min(settled.parent_edge,
+                                    std::min(parent.jump_min, up.jump_min));
+      } else {
+        settled.jump = p;
+        settled.jump_min = settled.parent_edge;
+      }
+    } else {
+      settled.jump = u;
+      settled.jump_min = std::numeric_limits<int>::max();
     }
     const int64_t base = settled.distance;
     const int edges = settled.num_edges + 1;

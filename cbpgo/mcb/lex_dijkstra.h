@@ -7,7 +7,8 @@
 //   3. smaller minimum edge index in the symmetric difference of the paths.
 // Case 3 walks both candidate paths back only to their nearest common vertex
 // (Theorem 2); since both have the same number of edges and are tree paths,
-// that vertex is reached by stepping both sides up in lockstep.
+// that vertex is reached by stepping both sides up in lockstep, using
+// skew-binary jump pointers with segment minima (O(log depth) steps).
 // Lexicographic shortest paths are unique and consistent (Lemma 4,
 // Definition 1): every subpath of a chosen path is the chosen path, and
 // P_ab = P_ba. Weights must be positive. Self-loops never lie on a path.
@@ -93,6 +94,11 @@ class LexDijkstra {
     // Smallest edge index on the chosen source-v path (-1 at the source):
     // lets most case-3 comparisons finish without walking.
     int min_edge = -1;
+    // Skew-binary jump pointer (Myers): an ancestor whose depth depends on
+    // the depth only, and the smallest edge index between it and v. Lets the
+    // Theorem-2 walk to the nearest common vertex take O(log depth) steps.
+    int jump = -1;
+    int jump_min = -1;
     State state = kUnreached;
   };
 
