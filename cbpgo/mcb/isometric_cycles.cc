@@ -70,8 +70,12 @@ bool ComputeIsometricCycles(const Graph& graph,
   *statistics = IsometricCyclesStatistics();
   cycles->clear();
   const int n = graph.NumVertices();
-  const int threads =
-      std::max(1, std::min(options.num_threads, std::max(1, n)));
+  // Threads only pay off beyond ~10^6 arc relaxations in total: on tiny
+  // reduced graphs (MIT: 37 vertices) starting them costs more than the work.
+  const int64_t work = int64_t{n} * (graph.NumEdges() + 1);
+  const int threads = static_cast<int>(std::max<int64_t>(
+      1, std::min<int64_t>(options.num_threads, work / 1000000 + 1)));
+  statistics->num_threads = threads;
 
   // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
   const int64_t per_thread_bytes =
@@ -88,7 +92,8 @@ bool ComputeIsometricCycles(const Graph& graph,
   // is incident to (first edge at the source, last edge at v), so vertices of
   // degree > 255 disable the cache.
   int max_degree = 0;
-  for (int x = 0; x < n; ++x) max_degree = std::max(max_degree, graph.Degree(x));
+  for (int x = 0; x < n; ++x)
+    max_degree = std::max(max_degree, graph.Degree(x));
   const int64_t cache_bytes = int64_t{n} * n * 2;
   const bool cached = options.max_tree_cache_bytes > 0 && max_degree <= 255 &&
                       cache_bytes <= options.max_tree_cache_bytes &&

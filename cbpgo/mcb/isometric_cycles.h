@@ -85,6 +85,7 @@ struct IsometricCyclesStatistics {
   int64_t num_queries = 0;
   int64_t peak_memory_estimate_bytes = 0;
   bool trees_cached = false;
+  int num_threads = 1;         // threads used (fewer than asked on tiny graphs)
   double pass1_seconds = 0.0;  // LexDijkstra from every source + candidates
   double pass2_seconds = 0.0;  // queries, links, component traversal
 };

@@ -115,6 +115,7 @@ std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
   summary->num_isometric_cycles = static_cast<int64_t>(isometric.size());
   summary->peak_memory_estimate_bytes = statistics.peak_memory_estimate_bytes;
   summary->trees_cached = statistics.trees_cached;
+  summary->num_threads = statistics.num_threads;
   if (!ok) {
     summary->message = error;
     summary->total_seconds = SecondsSince(start);

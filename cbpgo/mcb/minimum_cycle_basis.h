@@ -75,7 +75,7 @@ struct MinimumCycleBasisSummary {
   int64_t num_isometric_cycles = 0;
 
   int64_t total_weight = 0;  // of the returned basis
-  int num_threads = 0;       // threads actually used
+  int num_threads = 0;       // threads actually used (1 on tiny reduced graphs)
   // Largest estimate of the algorithm's working set, in bytes.
   int64_t peak_memory_estimate_bytes = 0;
   // Whether the shortest-path trees were cached (see the options).

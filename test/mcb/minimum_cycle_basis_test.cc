@@ -121,25 +121,45 @@ TEST(MinimumCycleBasis, MatchesBruteForceOnRandomMultigraphs) {
   EXPECT_GT(weighted_differs_from_length, 1000);
 }
 
+// A k x k grid with random weights 1-2, random diagonals and a few parallel
+// edges: big enough (> 2e6 relaxations) for the thread cap to allow 3.
+Graph RandomGrid(int k, std::mt19937* rng) {
+  std::uniform_int_distribution<int> weight(1, 2);
+  std::uniform_int_distribution<int> percent(0, 99);
+  Graph graph(k * k);
+  for (int r = 0; r < k; ++r) {
+    for (int c = 0; c < k; ++c) {
+      const int x = r * k + c;
+      if (c + 1 < k) graph.AddEdge(x, x + 1, weight(*rng));
+      if (r + 1 < k) graph.AddEdge(x, x + k, weight(*rng));
+      if (r + 1 < k && c + 1 < k && percent(*rng) < 10) {
+        graph.AddEdge(x, x + k + 1, weight(*rng));
+      }
+      if (c + 1 < k && percent(*rng) < 3) graph.AddEdge(x + 1, x, weight(*rng));
+    }
+  }
+  return graph;
+}
+
 TEST(MinimumCycleBasis, ResultDoesNotDependOnThreadCount) {
   std::mt19937 rng(5);
-  testing::RandomGraphOptions options;
-  options.max_vertices = 40;
-  options.max_edges = 90;
-  options.max_weight = 2;
-  for (int trial = 0; trial < 20; ++trial) {
-    const Graph graph = testing::RandomGraph(options, &rng);
+  for (int trial = 0; trial < 2; ++trial) {
+    const Graph graph = RandomGrid(33 + trial, &rng);
     MinimumCycleBasisSummary one, three, two_pass;
     const std::vector<Cycle> a = Mcb(graph, 1, &one);
     const std::vector<Cycle> b = Mcb(graph, 3, &three);
     const std::vector<Cycle> c = Mcb(graph, 2, &two_pass, false);
+    ASSERT_TRUE(one.success && three.success && two_pass.success);
+    EXPECT_EQ(one.num_threads, 1);
+    EXPECT_EQ(three.num_threads, 3);
+    EXPECT_EQ(two_pass.num_threads, 2);
     ASSERT_EQ(a.size(), b.size());
     ASSERT_EQ(a.size(), c.size());
     for (size_t i = 0; i < a.size(); ++i) {
       EXPECT_EQ(a[i], b[i]);
       EXPECT_EQ(a[i], c[i]);
     }
-    testing::ExpectCycleBasis(graph, a);
+    EXPECT_EQ(testing::ExpectCycleBasis(graph, a), one.total_weight);
   }
 }
 
