@@ -37,6 +37,11 @@ target_sources(cbpgo PRIVATE
 add_subdirectory(io)
 add_subdirectory(ceres_adapter)
 
+# H1: pose-graph topology for the cycle-basis tools.
+target_sources(cbpgo PRIVATE
+  pose_graph_topology.cc
+)
+
 if(CBPGO_INSTALL)
   install(TARGETS cbpgo EXPORT cbpgoTargets
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -15,6 +15,7 @@ target_sources(cbpgo_mcb PRIVATE
   minimum_cycle_basis.cc
   monotone_queue.cc
   parallel_for.cc
+  peak_memory.cc
   simplify_graph.cc
   support_vectors.cc
 )

@@ -1,10 +1,6 @@
 #include "cbpgo/mcb/fundamental_cycle_basis.h"
 
-#include <algorithm>
-#include <chrono>
 #include <vector>
-
-#include "cbpgo/mcb/minimum_cycle_basis.h"
 
 namespace cbpgo {
 namespace mcb {
@@ -68,29 +64,6 @@ std::vector<Cycle> FundamentalCycles(const Graph& graph,
     cycle.insert(cycle.end(), down.rbegin(), down.rend());
     cycles.push_back(std::move(cycle));
   }
-  return cycles;
-}
-
-std::vector<Cycle> FundamentalCycleBasis(
-    const Graph& graph, const MinimumCycleBasisOptions& options,
-    MinimumCycleBasisSummary* summary) {
-  (void)options;  // single-threaded, allocation O(|V| + |E| + basis)
-  const auto start = std::chrono::steady_clock::now();
-  *summary = MinimumCycleBasisSummary();
-  summary->num_vertices = graph.NumVertices();
-  summary->num_edges = graph.NumEdges();
-  summary->num_components = graph.ConnectedComponents(nullptr);
-  summary->nu =
-      summary->num_edges - summary->num_vertices + summary->num_components;
-  summary->num_threads = 1;
-  std::vector<Cycle> cycles =
-      FundamentalCycles(graph, BuildBreadthFirstForest(graph));
-  for (const Cycle& cycle : cycles)
-    summary->total_weight += graph.Weight(cycle);
-  summary->total_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-          .count();
-  summary->success = true;
   return cycles;
 }
 

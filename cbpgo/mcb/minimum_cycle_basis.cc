@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cbpgo/mcb/fundamental_cycle_basis.h"
 #include "cbpgo/mcb/isometric_cycles.h"
 #include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/mcb/simplify_graph.h"
@@ -73,18 +74,39 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-}  // namespace
-
-std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
-                                     const MinimumCycleBasisOptions& options,
-                                     MinimumCycleBasisSummary* summary) {
-  const auto start = std::chrono::steady_clock::now();
+// Resets *summary and fills the input-graph fields.
+void StartSummary(const Graph& graph, MinimumCycleBasisSummary* summary) {
   *summary = MinimumCycleBasisSummary();
   summary->num_vertices = graph.NumVertices();
   summary->num_edges = graph.NumEdges();
   summary->num_components = graph.ConnectedComponents(nullptr);
   summary->nu =
       summary->num_edges - summary->num_vertices + summary->num_components;
+}
+
+}  // namespace
+
+std::vector<Cycle> FundamentalCycleBasis(
+    const Graph& graph, const MinimumCycleBasisOptions& options,
+    MinimumCycleBasisSummary* summary) {
+  (void)options;  // single-threaded, O(|V| + |E| + basis) memory
+  const auto start = std::chrono::steady_clock::now();
+  StartSummary(graph, summary);
+  summary->num_threads = 1;
+  std::vector<Cycle> cycles =
+      FundamentalCycles(graph, BuildBreadthFirstForest(graph));
+  for (const Cycle& cycle : cycles)
+    summary->total_weight += graph.Weight(cycle);
+  summary->total_seconds = SecondsSince(start);
+  summary->success = true;
+  return cycles;
+}
+
+std::vector<Cycle> MinimumCycleBasis(const Graph& graph,
+                                     const MinimumCycleBasisOptions& options,
+                                     MinimumCycleBasisSummary* summary) {
+  const auto start = std::chrono::steady_clock::now();
+  StartSummary(graph, summary);
   summary->num_threads = ResolveNumThreads(options.num_threads);
   std::string error;
   if (!options.IsValid(&error)) {

@@ -24,7 +24,9 @@
 #include "cbpgo/mcb/lex_dijkstra.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/mcb/parallel_for.h"
+#include "cbpgo/mcb/peak_memory.h"
 #include "cbpgo/mcb/simplify_graph.h"
+#include "cbpgo/pose_graph_topology.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -61,30 +63,10 @@ std::string CpuModel() {
   return "unknown";
 }
 
-double PeakRssMb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1.0;
-}
-
 bool LoadTopology(const std::string& path, Graph* graph, std::string* error) {
   cbpgo::PoseGraphFile file;
   if (!cbpgo::ReadPoseGraphFile(path, &file, error)) return false;
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> ids;
-  if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
-  } else {
-    for (const auto& c : file.graph3d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
-  }
-  *graph = cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  *graph = cbpgo::PoseGraphTopology(file, nullptr);
   return true;
 }
 
@@ -212,6 +194,7 @@ int main(int argc, char** argv) {
     Benchmark("synthetic" + std::to_string(FLAGS_synthetic_poses), graph,
               threads);
   }
-  std::printf("# peak RSS: %.1f MB\n", PeakRssMb());
+  std::printf("# peak RSS: %.1f MB\n",
+              cbpgo::mcb::PeakResidentSetBytes() / 1048576.0);
   return status;
 }

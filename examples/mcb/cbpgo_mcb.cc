@@ -11,7 +11,6 @@
 // order. --json writes the summary numbers. Prints the full report.
 
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -21,6 +20,8 @@
 #include "cbpgo/io/json_writer.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/mcb/peak_memory.h"
+#include "cbpgo/pose_graph_topology.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -35,15 +36,6 @@ DEFINE_int64(max_tree_cache_mb, 1024,
              "keep shortest-path trees if 2|V|^2 bytes fit; 0 = two-pass");
 
 namespace {
-
-double PeakRssMb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1.0;
-}
 
 std::string CyclesText(const std::vector<cbpgo::mcb::Cycle>& cycles) {
   std::ostringstream out;
@@ -70,7 +62,8 @@ std::string SummaryJson(const cbpgo::mcb::MinimumCycleBasisSummary& s) {
   json.Key("candidates").Int(s.num_candidates);
   json.Key("total_weight").Int(s.total_weight);
   json.Key("threads").Int(s.num_threads);
-  json.Key("peak_rss_mb").Double(PeakRssMb());
+  json.Key("peak_rss_mb")
+      .Double(cbpgo::mcb::PeakResidentSetBytes() / 1048576.0);
   json.Key("seconds").BeginObject();
   json.Key("simplify").Double(s.simplify_seconds);
   json.Key("apsp").Double(s.apsp_seconds);
@@ -115,19 +108,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   // Topology only: edge k = k-th edge line, oriented id_begin -> id_end.
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> ids;
-  if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
-  } else {
-    for (const auto& c : file.graph3d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
-  }
-  const cbpgo::mcb::Graph graph =
-      cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  const cbpgo::mcb::Graph graph = cbpgo::PoseGraphTopology(file, nullptr);
 
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = FLAGS_threads;

@@ -9,6 +9,7 @@
 
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/graph.h"
+#include "cbpgo/pose_graph_topology.h"
 #include "gtest/gtest.h"
 
 namespace cbpgo {
@@ -20,20 +21,7 @@ inline Graph LoadTopology(const std::string& path) {
   PoseGraphFile file;
   std::string error;
   EXPECT_TRUE(ReadPoseGraphFile(path, &file, &error)) << error;
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> ids;
-  if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints) {
-      pairs.emplace_back(c.id_begin, c.id_end);
-    }
-    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
-  } else {
-    for (const auto& c : file.graph3d.constraints) {
-      pairs.emplace_back(c.id_begin, c.id_end);
-    }
-    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
-  }
-  return GraphFromIdPairs(pairs, ids, nullptr);
+  return PoseGraphTopology(file, nullptr);
 }
 
 }  // namespace testing
