@@ -163,6 +163,31 @@ TEST(MinimumCycleBasis, ResultDoesNotDependOnThreadCount) {
   }
 }
 
+TEST(MinimumCycleBasisSummary, ReportsNameTheNumbers) {
+  Graph graph(3);
+  graph.AddEdge(0, 1);
+  graph.AddEdge(1, 2);
+  graph.AddEdge(2, 0);
+  graph.AddEdge(2, 0);
+  MinimumCycleBasisSummary summary;
+  Mcb(graph, 1, &summary);
+  ASSERT_TRUE(summary.success);
+  EXPECT_NE(summary.BriefReport().find("SUCCESS"), std::string::npos);
+  EXPECT_NE(summary.BriefReport().find("nu=2"), std::string::npos);
+  EXPECT_NE(summary.BriefReport().find("total_weight=5"), std::string::npos);
+  const std::string full = summary.FullReport();
+  for (const char* field : {"reduced vertices", "candidates", "isometric",
+                            "independence", "reconstruct", "total weight"}) {
+    EXPECT_NE(full.find(field), std::string::npos) << field;
+  }
+  MinimumCycleBasisOptions bad;
+  bad.num_threads = -1;
+  EXPECT_TRUE(MinimumCycleBasis(graph, bad, &summary).empty());
+  EXPECT_FALSE(summary.success);
+  EXPECT_NE(summary.BriefReport().find("FAILURE"), std::string::npos);
+  EXPECT_NE(summary.message.find("num_threads"), std::string::npos);
+}
+
 TEST(MinimumCycleBasis, FailsCleanlyUnderTheMemoryCap) {
   Graph graph(50);
   for (int i = 0; i < 50; ++i) {
