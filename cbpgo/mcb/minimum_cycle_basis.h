@@ -13,10 +13,15 @@
 //   4. Greedy independence test by support vectors (VI-C, Amaldi et al.).
 //   5. Map the reduced cycles back to the original edges.
 //
-// Memory: the shortest-path trees are never stored together. Step 2-3 run
-// LexDijkstra twice per source (pass 1 emits candidates, pass 2 answers the
-// Lemma-2 queries addressed to that source, stopping as soon as they are
-// settled), so memory is O(candidates + threads * |V|), not O(|V|^2).
+// Memory: the paper keeps all shortest-path trees as a dense |V̄| x |V̄|
+// matrix. Here they are never needed together: pass 1 runs LexDijkstra from
+// every source and emits its non-degenerate Horton candidates; pass 2 runs
+// LexDijkstra again from every source that a Lemma-2 query is addressed to,
+// stopping once the queried vertices are settled. Memory is then
+// O(candidates + threads * (|V̄| + |Ē|)). Only when 2 |V̄|^2 bytes fit under
+// max_tree_cache_bytes (a speed option) are the trees' first/last path edges
+// kept from pass 1 instead, and pass 2 is skipped. Every large allocation is
+// estimated first and refused above max_memory_bytes.
 //
 // Both functions return cycles on the edges of the input graph (Cycle: closed
 // walk, walk order, no repeated edge). On failure (memory cap) they return an
@@ -41,7 +46,7 @@ struct MinimumCycleBasisOptions {
   // Refuse (fail with a message) before any allocation whose estimate would
   // bring the working set above this many bytes.
   int64_t max_memory_bytes = int64_t{16} << 30;
-  // Speed/memory trade-off: when 8 |V̄|^2 bytes (|V̄| = reduced vertices) fit
+  // Speed/memory trade-off: when 2 |V̄|^2 bytes (|V̄| = reduced vertices) fit
   // here, the shortest-path trees of pass 1 are kept and pass 2 becomes a
   // lookup; above it (or with 0) memory stays O(candidates + threads |V̄|).
   int64_t max_tree_cache_bytes = int64_t{1} << 30;
@@ -70,7 +75,7 @@ struct MinimumCycleBasisSummary {
   int64_t num_isometric_cycles = 0;
 
   int64_t total_weight = 0;  // of the returned basis
-  int num_threads = 0;       // threads actually used
+  int num_threads = 0;       // threads actually used (1 on tiny reduced graphs)
   // Largest estimate of the algorithm's working set, in bytes.
   int64_t peak_memory_estimate_bytes = 0;
   // Whether the shortest-path trees were cached (see the options).

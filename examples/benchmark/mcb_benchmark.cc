@@ -24,7 +24,9 @@
 #include "cbpgo/mcb/lex_dijkstra.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/mcb/parallel_for.h"
+#include "cbpgo/mcb/peak_memory.h"
 #include "cbpgo/mcb/simplify_graph.h"
+#include "cbpgo/pose_graph_topology.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -33,6 +35,8 @@ DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
 DEFINE_int32(synthetic_poses, 0, "also benchmark a generated graph of N poses");
 DEFINE_double(synthetic_cycle_ratio, 0.25, "nu/|E| of the generated graph");
 DEFINE_int32(seed, 1, "seed of the generated graph");
+DEFINE_int64(max_tree_cache_mb, 1024,
+             "keep shortest-path trees if 2|V|^2 bytes fit; 0 = two-pass");
 
 namespace {
 
@@ -59,30 +63,10 @@ std::string CpuModel() {
   return "unknown";
 }
 
-double PeakRssMb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1.0;
-}
-
 bool LoadTopology(const std::string& path, Graph* graph, std::string* error) {
   cbpgo::PoseGraphFile file;
   if (!cbpgo::ReadPoseGraphFile(path, &file, error)) return false;
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> ids;
-  if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
-  } else {
-    for (const auto& c : file.graph3d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
-  }
-  *graph = cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  *graph = cbpgo::PoseGraphTopology(file, nullptr);
   return true;
 }
 
@@ -103,9 +87,10 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
   for (int i = 0; i < poses; ++i) {
     if (i > 0) graph.AddEdge(i - 1, i);
     std::vector<int>& here = visits[y * side + x];
-    // Closures so far vs. the target: nu = closures for a connected graph.
-    const double edges = (i > 0 ? i : 1) + closures;
-    if (!here.empty() && closures < ratio * edges / (1.0 - ratio) &&
+    // For a connected graph nu = closures, |E| = i + closures so far: add a
+    // closure while (closures + 1) / (|E| + 1) stays within the ratio.
+    const double edges = i + closures;
+    if (!here.empty() && closures + 1 <= ratio * (edges + 1) &&
         here.back() < i - 1) {
       graph.AddEdge(here[std::uniform_int_distribution<int>(
                         0, static_cast<int>(here.size()) - 1)(rng)],
@@ -130,6 +115,7 @@ Graph SyntheticGraph(int poses, double ratio, int seed) {
 void Benchmark(const std::string& name, const Graph& graph, int threads) {
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = threads;
+  options.max_tree_cache_bytes = FLAGS_max_tree_cache_mb << 20;
   std::vector<double> simplify, apsp, isometric, independence, total, dijkstra,
       lex;
   cbpgo::mcb::MinimumCycleBasisSummary summary;
@@ -148,20 +134,19 @@ void Benchmark(const std::string& name, const Graph& graph, int threads) {
   // APSP on the reduced graph: plain Dijkstra vs LexDijkstra, full trees.
   const cbpgo::mcb::SimplifiedGraph reduced = cbpgo::mcb::SimplifyGraph(graph);
   const Graph& g = reduced.graph;
+  std::vector<int64_t> checksum(threads, 0);  // keeps the runs observable
   for (int r = 0; r < FLAGS_repetitions; ++r) {
-    std::vector<std::unique_ptr<cbpgo::mcb::Dijkstra>> plain(threads);
-    std::vector<std::unique_ptr<cbpgo::mcb::LexDijkstra>> lexi(threads);
-    for (int t = 0; t < threads; ++t) {
-      plain[t].reset(new cbpgo::mcb::Dijkstra(g));
-      lexi[t].reset(new cbpgo::mcb::LexDijkstra(g));
-    }
     auto start = std::chrono::steady_clock::now();
-    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
-                            [&](int t, int s) { plain[t]->Run(s); });
+    cbpgo::mcb::ForEachDijkstraTree(
+        g, threads, [&](int t, int, const cbpgo::mcb::Dijkstra& tree) {
+          checksum[t] += tree.Distance(0);
+        });
     dijkstra.push_back(Seconds(start));
     start = std::chrono::steady_clock::now();
-    cbpgo::mcb::ParallelFor(0, g.NumVertices(), threads,
-                            [&](int t, int s) { lexi[t]->Run(s); });
+    cbpgo::mcb::ForEachLexDijkstraTree(
+        g, threads, [&](int t, const cbpgo::mcb::LexDijkstra& tree) {
+          checksum[t] += tree.Distance(0);
+        });
     lex.push_back(Seconds(start));
   }
   const double d = Median(dijkstra), l = Median(lex);
@@ -209,6 +194,7 @@ int main(int argc, char** argv) {
     Benchmark("synthetic" + std::to_string(FLAGS_synthetic_poses), graph,
               threads);
   }
-  std::printf("# peak RSS: %.1f MB\n", PeakRssMb());
+  std::printf("# peak RSS: %.1f MB\n",
+              cbpgo::mcb::PeakResidentSetBytes() / 1048576.0);
   return status;
 }
