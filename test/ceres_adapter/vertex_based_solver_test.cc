@@ -352,5 +352,42 @@ TEST(VertexBasedSolverInputTest, SelfLoopsContributeTheirConstant) {
   EXPECT_LT(MaxPoseError<Dim2>(poses, graph.truth), 1e-8);
 }
 
+
+TEST(VertexBasedSolverInputTest,
+     NonFiniteInitialPosesAreAFailureWithCeresMessage) {
+  const Graph<Dim3> graph = RandomGraph<Dim3>(6, 3, 0.0, 17);
+  MapOfPoses poses = graph.truth;
+  poses[4].p.x() = std::nan("");
+  SolverSummary summary;
+  ASSERT_TRUE(SolveVertexBased(SolverOptions(), graph.constraints, 0, &poses,
+                               &summary));
+  EXPECT_EQ(summary.termination_type, TerminationType::FAILURE);
+  EXPECT_FALSE(summary.IsSolutionUsable());
+  EXPECT_NE(summary.message.find("Ceres: "), std::string::npos)
+      << summary.message;
+}
+
+TEST(VertexBasedSolverInputTest, ReportsThreadsAndStages) {
+  const Graph<Dim2> graph = RandomGraph<Dim2>(10, 5, 0.01, 18);
+  MapOfPoses2d poses = Perturbed<Dim2>(graph.truth, 0.05, 19);
+  SolverOptions options;
+  options.num_threads = 0;  // all cores
+  SolverSummary summary;
+  ASSERT_TRUE(
+      SolveVertexBased(options, graph.constraints, 0, &poses, &summary));
+  EXPECT_GE(summary.num_threads, 1);
+  std::vector<std::string> stages;
+  for (const auto& [name, seconds] : summary.stage_seconds) {
+    stages.push_back(name);
+    EXPECT_GE(seconds, 0.0);
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"linearization", "factorization",
+                                              "optimization"}));
+  for (size_t i = 1; i < summary.iterations_log.size(); ++i) {
+    EXPECT_GE(summary.iterations_log[i].seconds,
+              summary.iterations_log[i - 1].seconds);
+  }
+}
+
 }  // namespace
 }  // namespace cbpgo
