@@ -7,6 +7,8 @@
 // (SqrtInformation), so that Ceres' cost 1/2 sum |S r|^2 is exactly half of
 // the objective f = sum r^T Omega r of cbpgo/objective.h.
 //
+// Each is a class template on the group (SE3<double> / SE2<double>) with 3D
+// and 2D aliases:
 //  - PoseGraph3dErrorTerm / 2d: vertex-based edge, params (T_a, T_b):
 //        S Log(Z^-1 T_a^-1 T_b)                               (Eq. (2))
 //  - RelativePose3dErrorTerm / 2d: cycle-based edge, param T_k:
@@ -65,192 +67,161 @@ bool SqrtInformation(const Eigen::Matrix<double, N, N>& information,
   return true;
 }
 
-// ---------------------------------------------------------------------------
-// Vertex-based edge terms.
+// What the 2D and 3D terms differ in: the group (SE2<T> / SE3<T>), its
+// manifold and the pose type of cbpgo/types.h.
+template <typename Group>
+struct PoseGraphTraits;
 
-class PoseGraph3dErrorTerm {
+template <>
+struct PoseGraphTraits<SE3<double>> {
+  using Manifold = SE3Manifold;
+  using Pose = Pose3d;
+  static SE3<double> FromPose(const Pose3d& pose) { return ToSE3(pose); }
+};
+
+template <>
+struct PoseGraphTraits<SE2<double>> {
+  using Manifold = SE2Manifold;
+  using Pose = Pose2d;
+  static SE2<double> FromPose(const Pose2d& pose) { return ToSE2(pose); }
+};
+
+template <typename Group>
+using SqrtInformationMatrix =
+    Eigen::Matrix<double, PoseGraphTraits<Group>::Manifold::kTangentSize,
+                  PoseGraphTraits<Group>::Manifold::kTangentSize>;
+
+// ---------------------------------------------------------------------------
+// Vertex-based edge term: S Log(Z^-1 T_a^-1 T_b), params (T_a, T_b).
+
+template <typename Group>
+class PoseGraphErrorTerm {
  public:
-  PoseGraph3dErrorTerm(const Pose3d& t_ab,
-                       const Eigen::Matrix<double, 6, 6>& sqrt_information)
-      : t_ab_inverse_(ToSE3(t_ab).Inverse()),
+  using Traits = PoseGraphTraits<Group>;
+  using Manifold = typename Traits::Manifold;
+  using Weight = SqrtInformationMatrix<Group>;
+  static constexpr int kAmbient = Manifold::kAmbientSize;
+  static constexpr int kTangent = Manifold::kTangentSize;
+
+  PoseGraphErrorTerm(const typename Traits::Pose& t_ab,
+                     const Weight& sqrt_information)
+      : t_ab_inverse_(Traits::FromPose(t_ab).Inverse()),
         sqrt_information_(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* pose_a, const T* pose_b, T* residuals) const {
-    const SE3<T> error = t_ab_inverse_.cast<T>() *
-                         SE3Manifold::ToGroup(pose_a).Inverse() *
-                         SE3Manifold::ToGroup(pose_b);
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residuals);
-    r = sqrt_information_.cast<T>() * error.Log();
+    const auto error = t_ab_inverse_.template cast<T>() *
+                       Manifold::ToGroup(pose_a).Inverse() *
+                       Manifold::ToGroup(pose_b);
+    Eigen::Map<Eigen::Matrix<T, kTangent, 1>> r(residuals);
+    r = sqrt_information_.template cast<T>() * error.Log();
     return true;
   }
 
-  static ceres::CostFunction* Create(
-      const Pose3d& t_ab, const Eigen::Matrix<double, 6, 6>& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<PoseGraph3dErrorTerm, 6, 7, 7>(
-        new PoseGraph3dErrorTerm(t_ab, sqrt_information));
+  static ceres::CostFunction* Create(const typename Traits::Pose& t_ab,
+                                     const Weight& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<PoseGraphErrorTerm, kTangent,
+                                           kAmbient, kAmbient>(
+        new PoseGraphErrorTerm(t_ab, sqrt_information));
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
-  const SE3<double> t_ab_inverse_;
-  const Eigen::Matrix<double, 6, 6> sqrt_information_;
+  const Group t_ab_inverse_;
+  const Weight sqrt_information_;
 };
 
-class PoseGraph2dErrorTerm {
- public:
-  PoseGraph2dErrorTerm(const Pose2d& t_ab,
-                       const Eigen::Matrix3d& sqrt_information)
-      : t_ab_inverse_(ToSE2(t_ab).Inverse()),
-        sqrt_information_(sqrt_information) {}
-
-  template <typename T>
-  bool operator()(const T* pose_a, const T* pose_b, T* residuals) const {
-    const SE2<T> error = t_ab_inverse_.cast<T>() *
-                         SE2Manifold::ToGroup(pose_a).Inverse() *
-                         SE2Manifold::ToGroup(pose_b);
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals);
-    r = sqrt_information_.cast<T>() * error.Log();
-    return true;
-  }
-
-  static ceres::CostFunction* Create(const Pose2d& t_ab,
-                                     const Eigen::Matrix3d& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<PoseGraph2dErrorTerm, 3, 3, 3>(
-        new PoseGraph2dErrorTerm(t_ab, sqrt_information));
-  }
-
- private:
-  const SE2<double> t_ab_inverse_;
-  const Eigen::Matrix3d sqrt_information_;
-};
+using PoseGraph3dErrorTerm = PoseGraphErrorTerm<SE3<double>>;
+using PoseGraph2dErrorTerm = PoseGraphErrorTerm<SE2<double>>;
 
 // ---------------------------------------------------------------------------
-// Cycle-based edge terms: one parameter, the relative pose T_k.
+// Cycle-based edge term: S Log(Z_k^-1 T_k), one param T_k.
 
-class RelativePose3dErrorTerm {
+template <typename Group>
+class RelativePoseErrorTerm {
  public:
-  RelativePose3dErrorTerm(const SE3<double>& measurement,
-                          const Eigen::Matrix<double, 6, 6>& sqrt_information)
+  using Manifold = typename PoseGraphTraits<Group>::Manifold;
+  using Weight = SqrtInformationMatrix<Group>;
+  static constexpr int kAmbient = Manifold::kAmbientSize;
+  static constexpr int kTangent = Manifold::kTangentSize;
+
+  RelativePoseErrorTerm(const Group& measurement,
+                        const Weight& sqrt_information)
       : measurement_inverse_(measurement.Inverse()),
         sqrt_information_(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* relative_pose, T* residuals) const {
-    const SE3<T> error =
-        measurement_inverse_.cast<T>() * SE3Manifold::ToGroup(relative_pose);
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residuals);
-    r = sqrt_information_.cast<T>() * error.Log();
+    const auto error = measurement_inverse_.template cast<T>() *
+                       Manifold::ToGroup(relative_pose);
+    Eigen::Map<Eigen::Matrix<T, kTangent, 1>> r(residuals);
+    r = sqrt_information_.template cast<T>() * error.Log();
     return true;
   }
 
-  static ceres::CostFunction* Create(
-      const SE3<double>& measurement,
-      const Eigen::Matrix<double, 6, 6>& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<RelativePose3dErrorTerm, 6, 7>(
-        new RelativePose3dErrorTerm(measurement, sqrt_information));
+  static ceres::CostFunction* Create(const Group& measurement,
+                                     const Weight& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<RelativePoseErrorTerm, kTangent,
+                                           kAmbient>(
+        new RelativePoseErrorTerm(measurement, sqrt_information));
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
-  const SE3<double> measurement_inverse_;
-  const Eigen::Matrix<double, 6, 6> sqrt_information_;
+  const Group measurement_inverse_;
+  const Weight sqrt_information_;
 };
 
-class RelativePose2dErrorTerm {
+using RelativePose3dErrorTerm = RelativePoseErrorTerm<SE3<double>>;
+using RelativePose2dErrorTerm = RelativePoseErrorTerm<SE2<double>>;
+
+// ---------------------------------------------------------------------------
+// One (cycle, edge) block: Log(prefix * T_k^direction * suffix), one param
+// T_k, unweighted.
+
+template <typename Group>
+class CycleEdgeTerm {
  public:
-  RelativePose2dErrorTerm(const SE2<double>& measurement,
-                          const Eigen::Matrix3d& sqrt_information)
-      : measurement_inverse_(measurement.Inverse()),
-        sqrt_information_(sqrt_information) {}
+  using Manifold = typename PoseGraphTraits<Group>::Manifold;
+  static constexpr int kAmbient = Manifold::kAmbientSize;
+  static constexpr int kTangent = Manifold::kTangentSize;
 
-  template <typename T>
-  bool operator()(const T* relative_pose, T* residuals) const {
-    const SE2<T> error =
-        measurement_inverse_.cast<T>() * SE2Manifold::ToGroup(relative_pose);
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals);
-    r = sqrt_information_.cast<T>() * error.Log();
-    return true;
-  }
-
-  static ceres::CostFunction* Create(const SE2<double>& measurement,
-                                     const Eigen::Matrix3d& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<RelativePose2dErrorTerm, 3, 3>(
-        new RelativePose2dErrorTerm(measurement, sqrt_information));
-  }
-
- private:
-  const SE2<double> measurement_inverse_;
-  const Eigen::Matrix3d sqrt_information_;
-};
-
-class CycleEdge3dTerm {
- public:
   // direction: +1 if the cycle traverses the edge from id_begin to id_end,
   // -1 otherwise.
-  CycleEdge3dTerm(const SE3<double>& prefix, const SE3<double>& suffix,
-                  int direction)
+  CycleEdgeTerm(const Group& prefix, const Group& suffix, int direction)
       : prefix_(prefix), suffix_(suffix), direction_(direction) {
     CHECK(direction == 1 || direction == -1) << direction;
   }
 
   template <typename T>
   bool operator()(const T* relative_pose, T* residuals) const {
-    const SE3<T> t = SE3Manifold::ToGroup(relative_pose);
-    const SE3<T> cycle = prefix_.cast<T>() *
-                         (direction_ == 1 ? t : t.Inverse()) *
-                         suffix_.cast<T>();
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residuals);
+    const auto t = Manifold::ToGroup(relative_pose);
+    const auto cycle = prefix_.template cast<T>() *
+                       (direction_ == 1 ? t : t.Inverse()) *
+                       suffix_.template cast<T>();
+    Eigen::Map<Eigen::Matrix<T, kTangent, 1>> r(residuals);
     r = cycle.Log();
     return true;
   }
 
-  static ceres::CostFunction* Create(const SE3<double>& prefix,
-                                     const SE3<double>& suffix, int direction) {
-    return new ceres::AutoDiffCostFunction<CycleEdge3dTerm, 6, 7>(
-        new CycleEdge3dTerm(prefix, suffix, direction));
+  static ceres::CostFunction* Create(const Group& prefix, const Group& suffix,
+                                     int direction) {
+    return new ceres::AutoDiffCostFunction<CycleEdgeTerm, kTangent, kAmbient>(
+        new CycleEdgeTerm(prefix, suffix, direction));
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
-  const SE3<double> prefix_;
-  const SE3<double> suffix_;
+  const Group prefix_;
+  const Group suffix_;
   const int direction_;
 };
 
-class CycleEdge2dTerm {
- public:
-  CycleEdge2dTerm(const SE2<double>& prefix, const SE2<double>& suffix,
-                  int direction)
-      : prefix_(prefix), suffix_(suffix), direction_(direction) {
-    CHECK(direction == 1 || direction == -1) << direction;
-  }
-
-  template <typename T>
-  bool operator()(const T* relative_pose, T* residuals) const {
-    const SE2<T> t = SE2Manifold::ToGroup(relative_pose);
-    const SE2<T> cycle = prefix_.cast<T>() *
-                         (direction_ == 1 ? t : t.Inverse()) *
-                         suffix_.cast<T>();
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals);
-    r = cycle.Log();
-    return true;
-  }
-
-  static ceres::CostFunction* Create(const SE2<double>& prefix,
-                                     const SE2<double>& suffix, int direction) {
-    return new ceres::AutoDiffCostFunction<CycleEdge2dTerm, 3, 3>(
-        new CycleEdge2dTerm(prefix, suffix, direction));
-  }
-
- private:
-  const SE2<double> prefix_;
-  const SE2<double> suffix_;
-  const int direction_;
-};
+using CycleEdge3dTerm = CycleEdgeTerm<SE3<double>>;
+using CycleEdge2dTerm = CycleEdgeTerm<SE2<double>>;
 
 // For a cost function with ONE parameter block, living on `manifold`:
 // evaluates the residuals at x and the tangent Jacobian
