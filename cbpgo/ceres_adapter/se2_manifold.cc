@@ -4,24 +4,10 @@ namespace cbpgo {
 
 using RowMajor33 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
-bool SE2Manifold::Plus(const double* x, const double* delta,
-                       double* x_plus_delta) const {
-  const Eigen::Map<const Eigen::Vector3d> d(delta);
-  FromGroup(ToGroup(x) * SE2<double>::Exp(d), x_plus_delta);
-  return true;
-}
-
 bool SE2Manifold::PlusJacobian(const double* x, double* jacobian) const {
   Eigen::Map<RowMajor33> j(jacobian);
   j.setIdentity();
   j.block<2, 2>(0, 0) = SE2<double>::RotationMatrix(x[2]);
-  return true;
-}
-
-bool SE2Manifold::Minus(const double* y, const double* x,
-                        double* y_minus_x) const {
-  Eigen::Map<Eigen::Vector3d> result(y_minus_x);
-  result = (ToGroup(x).Inverse() * ToGroup(y)).Log();
   return true;
 }
 

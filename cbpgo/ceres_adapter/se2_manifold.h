@@ -3,6 +3,7 @@
 // Storage (ambient, 3 doubles): [x, y, theta], theta in (-pi, pi].
 // Tangent (3 doubles): [rho_x, rho_y, theta] (cbpgo/geometry/se2.h).
 //
+// Plus and Minus are LieGroupManifold's (lie_group_manifold.h):
 //   Plus(x, delta) = x * Exp(delta)   (theta wrapped to (-pi, pi])
 //   Minus(y, x)    = Log(x^-1 * y)
 //
@@ -14,24 +15,17 @@
 #define CBPGO_CERES_ADAPTER_SE2_MANIFOLD_H_
 
 #include "Eigen/Core"
+#include "cbpgo/ceres_adapter/lie_group_manifold.h"
 #include "cbpgo/geometry/se2.h"
 #include "cbpgo/types.h"
-#include "ceres/manifold.h"
 
 namespace cbpgo {
 
-class SE2Manifold : public ceres::Manifold {
+class SE2Manifold
+    : public LieGroupManifold<SE2Manifold, SE2<double>, /*kAmbient=*/3,
+                              /*kTangent=*/3> {
  public:
-  static constexpr int kAmbientSize = 3;
-  static constexpr int kTangentSize = 3;
-
-  int AmbientSize() const override { return kAmbientSize; }
-  int TangentSize() const override { return kTangentSize; }
-  bool Plus(const double* x, const double* delta,
-            double* x_plus_delta) const override;
   bool PlusJacobian(const double* x, double* jacobian) const override;
-  bool Minus(const double* y, const double* x,
-             double* y_minus_x) const override;
   bool MinusJacobian(const double* x, double* jacobian) const override;
 
   // The group element stored at x[0..2] (any scalar, e.g. a Jet).

@@ -7,13 +7,6 @@ namespace cbpgo {
 using RowMajor76 = Eigen::Matrix<double, 7, 6, Eigen::RowMajor>;
 using RowMajor67 = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
 
-bool SE3Manifold::Plus(const double* x, const double* delta,
-                       double* x_plus_delta) const {
-  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> d(delta);
-  FromGroup(ToGroup(x) * SE3<double>::Exp(d), x_plus_delta);
-  return true;
-}
-
 bool SE3Manifold::PlusJacobian(const double* x, double* jacobian) const {
   // d/d delta of x * Exp(delta) at 0: q (x) [phi/2, 1] and t + R rho.
   const Eigen::Vector3d v(x[0], x[1], x[2]);
@@ -24,13 +17,6 @@ bool SE3Manifold::PlusJacobian(const double* x, double* jacobian) const {
   j.block<3, 3>(0, 3) = 0.5 * (w * Eigen::Matrix3d::Identity() + Hat(v));
   j.block<1, 3>(3, 3) = -0.5 * v.transpose();
   j.block<3, 3>(4, 0) = q.normalized().toRotationMatrix();
-  return true;
-}
-
-bool SE3Manifold::Minus(const double* y, const double* x,
-                        double* y_minus_x) const {
-  Eigen::Map<Eigen::Matrix<double, 6, 1>> result(y_minus_x);
-  result = (ToGroup(x).Inverse() * ToGroup(y)).Log();
   return true;
 }
 

@@ -4,6 +4,7 @@
 // quaternion in Eigen's coeffs() order, then the translation.
 // Tangent (6 doubles): [rho; phi], translation first (cbpgo/geometry/se3.h).
 //
+// Plus and Minus are LieGroupManifold's (lie_group_manifold.h):
 //   Plus(x, delta)  = x * Exp(delta)       (quaternion renormalized)
 //   Minus(y, x)     = Log(x^-1 * y)        (rotation angle in [0, pi])
 //
@@ -23,24 +24,17 @@
 
 #include "Eigen/Core"
 #include "Eigen/Geometry"
+#include "cbpgo/ceres_adapter/lie_group_manifold.h"
 #include "cbpgo/geometry/se3.h"
 #include "cbpgo/types.h"
-#include "ceres/manifold.h"
 
 namespace cbpgo {
 
-class SE3Manifold : public ceres::Manifold {
+class SE3Manifold
+    : public LieGroupManifold<SE3Manifold, SE3<double>, /*kAmbient=*/7,
+                              /*kTangent=*/6> {
  public:
-  static constexpr int kAmbientSize = 7;
-  static constexpr int kTangentSize = 6;
-
-  int AmbientSize() const override { return kAmbientSize; }
-  int TangentSize() const override { return kTangentSize; }
-  bool Plus(const double* x, const double* delta,
-            double* x_plus_delta) const override;
   bool PlusJacobian(const double* x, double* jacobian) const override;
-  bool Minus(const double* y, const double* x,
-             double* y_minus_x) const override;
   bool MinusJacobian(const double* x, double* jacobian) const override;
 
   // The group element stored at x[0..6] (any scalar, e.g. a Jet inside an
