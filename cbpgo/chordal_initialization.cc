@@ -254,8 +254,8 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
             .template tail<Traits::kTangent - D>();
     Block v_inverse;
     for (int col = 0; col < D; ++col) {
-      v_inverse.col(col) =
-          Traits::Log(error_rotation, Translation::Unit(col)).template head<D>();
+      v_inverse.col(col) = Traits::Log(error_rotation, Translation::Unit(col))
+                               .template head<D>();
     }
     const Block l = v_inverse * measured.transpose() * rotation[i].transpose();
     const Block omega_tt = c.information.template topLeftCorner<D, D>();
@@ -285,13 +285,13 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
 bool ChordalInitialization(const VectorOfConstraints& constraints,
                            const SpanningTree& tree, const Pose3d& anchor_pose,
                            MapOfPoses* poses, std::string* error) {
-  return Initialize<Chordal3d, VectorOfConstraints>(constraints, tree, anchor_pose, poses, error);
+  return Initialize<Chordal3d>(constraints, tree, anchor_pose, poses, error);
 }
 
 bool ChordalInitialization(const VectorOfConstraints2d& constraints,
                            const SpanningTree& tree, const Pose2d& anchor_pose,
                            MapOfPoses2d* poses, std::string* error) {
-  return Initialize<Chordal2d, VectorOfConstraints2d>(constraints, tree, anchor_pose, poses, error);
+  return Initialize<Chordal2d>(constraints, tree, anchor_pose, poses, error);
 }
 
 }  // namespace cbpgo

@@ -376,6 +376,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
 
     stage = Clock::now();
     double step_size = 1.0;
+    bool line_search_failed = false;
     RelativePoses next;
     Eigen::VectorXd next_beta;
     if (!options_.globalization) {
@@ -422,10 +423,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
         }
         alpha *= kBacktrack;
       }
-      if (!accepted) {
-        VLOG(1) << "line search failed at iteration " << iteration
-                << "; taking the shortest step";
-      }
+      line_search_failed = !accepted;
     }
     summary_->AddStageTime("line_search", SecondsSince(stage));
     if (!next_beta.allFinite()) {
@@ -455,6 +453,11 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
         MaxBlockNorm(beta) < options_.constraint_tolerance) {
       termination = TerminationType::CONVERGENCE;
       message = "step and constraint residual below their tolerances";
+    } else if (line_search_failed) {
+      // The shortest step was taken; more iterations would repeat it.
+      message = "the line search could not decrease the merit function at "
+                "iteration " + std::to_string(iteration);
+      break;
     }
   }
 

@@ -78,7 +78,9 @@ TEST(ChordalInitialization, AnchorKeepsItsPose) {
   // Noise-free: the truth moved rigidly onto the anchor.
   const SE3<double> shift = ToSE3(anchor) * ToSE3(truth.at(0)).Inverse();
   MapOfPoses moved;
-  for (const auto& [id, pose] : truth) moved[id] = ToPose3d(shift * ToSE3(pose));
+  for (const auto& [id, pose] : truth) {
+    moved[id] = ToPose3d(shift * ToSE3(pose));
+  }
   EXPECT_LT(MaxRotationError(poses, moved), 1e-9);
   EXPECT_LT(MaxTranslationError(poses, moved), 1e-6);
 }

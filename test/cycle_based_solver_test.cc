@@ -88,13 +88,16 @@ void CheckConsistent(const Constraints& constraints, const Poses& poses,
                                              tree.vertex_ids.end(), id) -
                             tree.vertex_ids.begin());
   };
-  for (const auto& c : constraints) graph.AddEdge(index(c.id_begin), index(c.id_end));
+  for (const auto& c : constraints) {
+    graph.AddEdge(index(c.id_begin), index(c.id_end));
+  }
   mcb::MinimumCycleBasisSummary summary;
   double max_closure = 0.0;
   for (const mcb::Cycle& cycle :
        mcb::FundamentalCycleBasis(graph, mcb::MinimumCycleBasisOptions(),
                                   &summary)) {
-    max_closure = std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
+    max_closure =
+        std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
   }
   EXPECT_LT(max_closure, tolerance);
 }
@@ -110,8 +113,8 @@ TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses3d) {
   std::mt19937 rng(2);
   for (auto& [id, pose] : poses) {
     if (id != 0) {
-      pose = ToPose3d(ToSE3(pose) *
-                      SE3<double>::Exp(testing::RandomVector<6>(&rng, 0.1, 0.1)));
+      const auto noise = testing::RandomVector<6>(&rng, 0.1, 0.1);
+      pose = ToPose3d(ToSE3(pose) * SE3<double>::Exp(noise));
     }
   }
   std::vector<Pose3d> relative;
@@ -135,8 +138,8 @@ TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses2d) {
   std::mt19937 rng(2);
   for (auto& [id, pose] : poses) {
     if (id != 0) {
-      pose = ToPose2d(ToSE2(pose) *
-                      SE2<double>::Exp(testing::RandomVector<3>(&rng, 0.1, 0.1)));
+      const auto noise = testing::RandomVector<3>(&rng, 0.1, 0.1);
+      pose = ToPose2d(ToSE2(pose) * SE2<double>::Exp(noise));
     }
   }
   std::vector<Pose2d> relative;

@@ -108,7 +108,8 @@ void CheckAgainstDense(int num_cycles, int num_edges, unsigned seed) {
     // The minimum-W^-1-norm solution of G xi = -beta satisfies it exactly and
     // equals the dense formula.
     const Eigen::VectorXd beta = Eigen::VectorXd::Random(g.rows());
-    const Eigen::VectorXd step = system.MultiplyWGTranspose(system.Solve(-beta));
+    const Eigen::VectorXd step =
+        system.MultiplyWGTranspose(system.Solve(-beta));
     EXPECT_LT((g * step + beta).norm(), 1e-8 * beta.norm());
   }
 }
