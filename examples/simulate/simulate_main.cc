@@ -10,7 +10,7 @@
 // measurements. --ground_truth gets the true poses in the Ceres poses format
 // (id x y yaw, or id x y z q_x q_y q_z q_w), or, if its name ends in .g2o, a
 // g2o file with the true poses as VERTEX lines and the same noisy edges (to
-// solve from the ground-truth initialization, as Sec. VI of the paper does to
+// solve from the ground-truth initialization, as Sec. IX of the paper does to
 // find the global minimum).
 //
 // Exit status: 0 written; 1 bad options or I/O error (message on stderr).
@@ -81,9 +81,9 @@ int SimulateAndWrite(const SimulationOptions& options) {
 
   const int num_edges = static_cast<int>(graph.constraints.size());
   const int nu = num_edges - options.num_poses + 1;
-  std::cout << "Simulated a " << options.dimension << "D pose graph: "
-            << options.num_poses << " poses, " << num_edges << " edges, "
-            << nu << " loop closures, cycle ratio "
+  std::cout << "Simulated a " << options.dimension
+            << "D pose graph: " << options.num_poses << " poses, " << num_edges
+            << " edges, " << nu << " loop closures, cycle ratio "
             << 100.0 * nu / num_edges << "% (requested "
             << 100.0 * options.cycle_ratio << "%), seed " << options.seed
             << ".\nWrote " << FLAGS_output;
