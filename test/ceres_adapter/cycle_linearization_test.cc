@@ -1,5 +1,6 @@
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -168,6 +169,34 @@ TEST(LinearizeCycle, ExactlyClosedCycleHasZeroResidual) {
       blocks;
   ASSERT_TRUE(LinearizeCycle<CycleTraits3d>(cycle, relative, &beta, &blocks));
   EXPECT_LT(beta.norm(), 1e-9);
+}
+
+// Hard points: edges rotating by nearly pi, and very large translations.
+TEST(LinearizeCycle, NearPiRotationsAndLargeTranslations) {
+  const double near_pi = M_PI - 1e-6;
+  for (const double translation : {1.0, 1e3}) {
+    CycleTraits3d::Tangent a, b;
+    a << translation, -2 * translation, 0.5 * translation,
+        near_pi * Eigen::Vector3d(1, 2, 3).normalized();
+    b << -translation, 0.0, 3 * translation,
+        near_pi * Eigen::Vector3d(-2, 0, 1).normalized();
+    const SE3<double> ta = SE3<double>::Exp(a);
+    const SE3<double> tb = SE3<double>::Exp(b);
+    std::mt19937 rng(17);
+    const SE3<double> noise = RandomGroup<CycleTraits3d>(&rng, 1e-3, 1e-3);
+    // C = A B (A B E)^-1 = E^-1.
+    const std::vector<SE3<double>> relative = {ta, tb, ta * tb * noise};
+    SCOPED_TRACE("translation " + std::to_string(translation));
+    CheckCycle<CycleTraits3d>({{0, 1}, {1, 1}, {2, -1}}, relative, 1e-7);
+
+    CycleTraits2d::Tangent a2(translation, -translation, near_pi);
+    CycleTraits2d::Tangent b2(2 * translation, 0.0, -near_pi);
+    const SE2<double> sa = SE2<double>::Exp(a2);
+    const SE2<double> sb = SE2<double>::Exp(b2);
+    const std::vector<SE2<double>> relative2 = {
+        sa, sb, sa * sb * RandomGroup<CycleTraits2d>(&rng, 1e-3, 1e-3)};
+    CheckCycle<CycleTraits2d>({{0, 1}, {1, 1}, {2, -1}}, relative2, 1e-7);
+  }
 }
 
 TEST(LinearizeCycle, ParallelEdgesAndSelfLoop) {
