@@ -286,6 +286,22 @@ TEST(CycleBasedSolver, RejectsIndefiniteInformation) {
   EXPECT_EQ(poses.at(5).p, truth.at(5).p);  // unchanged
 }
 
+TEST(CycleBasedSolver, NonFiniteValuesAreAFailureWithAMessage) {
+  RandomGraphOptions options;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  constraints[2].x = 1e200;  // its square overflows in the objective
+  MapOfPoses2d poses;
+  std::vector<Pose2d> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), constraints, true, &poses, &relative);
+  EXPECT_EQ(summary.termination_type, TerminationType::FAILURE);
+  EXPECT_NE(summary.message.find("non-finite"), std::string::npos)
+      << summary.message;
+  EXPECT_EQ(poses.size(), truth.size());
+}
+
 TEST(CycleBasedSolver, MemoryCapOfTheBasisIsReported) {
   RandomGraphOptions options;
   MapOfPoses2d truth;
