@@ -338,7 +338,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
   }
   double mu = 0.0;
   bool factorized = false;
-  Eigen::VectorXd r, q, rhs;
+  Eigen::VectorXd r, q;
   Blocks jacobians;
   for (int iteration = 1; termination == TerminationType::NO_CONVERGENCE &&
                           iteration <= options_.max_num_iterations;
