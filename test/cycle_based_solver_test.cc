@@ -1,5 +1,6 @@
 #include "cbpgo/cycle_based_solver.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <type_traits>

@@ -8,7 +8,12 @@
 #ifndef CBPGO_TEST_RANDOM_POSE_GRAPH_H_
 #define CBPGO_TEST_RANDOM_POSE_GRAPH_H_
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "Eigen/Core"
 #include "cbpgo/geometry/conversions.h"
