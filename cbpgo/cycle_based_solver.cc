@@ -13,6 +13,7 @@
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/cycle_space_system.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/objective.h"
 #include "glog/logging.h"
 
@@ -56,7 +57,8 @@ class CycleBasedSolver {
         constraints_(constraints),
         tree_(tree),
         summary_(summary),
-        start_(Clock::now()) {}
+        start_(Clock::now()),
+        num_threads_(mcb::ResolveNumThreads(options.num_threads)) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
@@ -104,6 +106,7 @@ class CycleBasedSolver {
   const SpanningTree& tree_;
   SolverSummary* summary_;
   const Clock::time_point start_;
+  const int num_threads_;
 
   Pose anchor_pose_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
@@ -184,37 +187,48 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
                                          Eigen::VectorXd* q,
                                          Eigen::VectorXd* beta) {
   const int num_edges = static_cast<int>(relative.size());
+  const int num_cycles = static_cast<int>(cycles_.size());
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
-  for (int k = 0; k < num_edges; ++k) {
+  beta->resize(kDim * num_cycles);
+  // Every edge and every cycle writes only its own slots, so both loops run
+  // in parallel and give the same result for any number of threads.
+  std::vector<char> edge_ok(num_edges, 0);
+  mcb::ParallelFor(0, num_edges, num_threads_, [&](int, int k) {
     Tangent residual;
     Jacobian& jacobian = (*jacobians)[k];
-    if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return false;
+    if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return;
     // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
     const Jacobian m = jacobian.inverse();
-    if (!m.allFinite() || !residual.allFinite()) return false;
+    if (!m.allFinite() || !residual.allFinite()) return;
     r->template segment<kDim>(kDim * k) = residual;
     q->template segment<kDim>(kDim * k) = m * residual;
     system_->W(k) = m * m.transpose();
-  }
-  beta->resize(kDim * cycles_.size());
-  Blocks blocks;
-  for (size_t i = 0; i < cycles_.size(); ++i) {
+    edge_ok[k] = 1;
+  });
+  std::vector<char> cycle_ok(num_cycles, 0);
+  std::vector<Blocks> thread_blocks(num_threads_);
+  mcb::ParallelFor(0, num_cycles, num_threads_, [&](int thread, int i) {
+    Blocks& blocks = thread_blocks[thread];
     Tangent cycle_residual;
     if (!LinearizeCycle<Traits>(cycles_[i], relative, &cycle_residual,
                                 &blocks) ||
         !cycle_residual.allFinite()) {
-      return false;
+      return;
     }
     beta->template segment<kDim>(kDim * i) = cycle_residual;
-    const int first = system_->entry_begin(static_cast<int>(i));
+    const int first = system_->entry_begin(i);
     for (size_t h = 0; h < blocks.size(); ++h) {
-      if (!blocks[h].allFinite()) return false;
+      if (!blocks[h].allFinite()) return;
       system_->G(first + static_cast<int>(h)) = blocks[h];
     }
-  }
-  return true;
+    cycle_ok[i] = 1;
+  });
+  return std::all_of(edge_ok.begin(), edge_ok.end(),
+                     [](char ok) { return ok != 0; }) &&
+         std::all_of(cycle_ok.begin(), cycle_ok.end(),
+                     [](char ok) { return ok != 0; });
 }
 
 template <typename Traits>
