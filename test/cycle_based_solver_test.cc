@@ -253,6 +253,32 @@ TEST(CycleBasedSolver, LineSearchShortensStepsOnHardGraphs) {
   EXPECT_LE(globalized.final_cost, pure.final_cost * (1 + 1e-9));
 }
 
+TEST(CycleBasedSolver, ResultDoesNotDependOnTheThreadCount) {
+  RandomGraphOptions graph_options;
+  graph_options.num_poses = 60;
+  graph_options.num_loop_closures = 30;
+  graph_options.translation_noise = 0.1;
+  graph_options.rotation_noise = 0.05;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(graph_options, &truth, &constraints);
+  std::vector<MapOfPoses> results;
+  for (const int threads : {1, 2, 3}) {
+    SolverOptions options;
+    options.num_threads = threads;
+    MapOfPoses poses;
+    std::vector<Pose3d> relative;
+    RunCycleBased(options, constraints, true, &poses, &relative);
+    results.push_back(poses);
+  }
+  for (size_t r = 1; r < results.size(); ++r) {
+    for (const auto& [id, pose] : results[0]) {
+      EXPECT_EQ(pose.p, results[r].at(id).p) << id;
+      EXPECT_EQ(pose.q.coeffs(), results[r].at(id).q.coeffs()) << id;
+    }
+  }
+}
+
 TEST(CycleBasedSolver, TreeGraphHasNoCycles) {
   // nu = 0: the optimum puts every relative pose on its measurement.
   RandomGraphOptions options;
