@@ -20,7 +20,11 @@
 // (F = sum_k ||S_k eta_k||^2, beta_i = Log(C_i)), mu > 2 max_i ||lambda_i||
 // from the QP multipliers and never decreased, Armijo on the directional
 // derivative; a second-order correction step is tried before backtracking
-// (the Maratos effect). Without it, full steps (the paper's pure SQP).
+// (the Maratos effect). Without it, full steps (the paper's pure SQP). On
+// the nine benchmark files the line search accepts every full step (the two
+// settings give identical iterates), so it costs only the merit evaluations;
+// on very noisy graphs (1 rad) it shortens steps and converges where pure
+// SQP can cycle (cycle_based_solver_test.cc).
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most
