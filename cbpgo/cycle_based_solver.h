@@ -23,8 +23,9 @@
 // (the Maratos effect). Without it, full steps (the paper's pure SQP). On
 // the nine benchmark files the line search accepts every full step (the two
 // settings give identical iterates), so it costs only the merit evaluations;
-// on very noisy graphs (1 rad) it shortens steps and converges where pure
-// SQP can cycle (cycle_based_solver_test.cc).
+// on very noisy random graphs (1 rad of noise, 6 seeds) it shortened some
+// steps and converged in all 6, pure SQP failed to converge within 100
+// iterations in 2 (cycle_based_solver_test.cc tests one of them).
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most
