@@ -170,7 +170,8 @@ bool CycleBasedSolver<Traits>::Setup() {
       cycle_edges[i].push_back(entry.edge);
     }
   }
-  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges);
+  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
+                                                      num_threads_);
   std::string error;
   const bool analyzed = system_->Analyze(&error);
   summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));

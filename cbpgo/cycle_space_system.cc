@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "Eigen/CholmodSupport"
+#include "cbpgo/mcb/parallel_for.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -22,8 +23,10 @@ struct CycleSpaceSystem<kDim>::Factorization {
 
 template <int kDim>
 CycleSpaceSystem<kDim>::CycleSpaceSystem(
-    const std::vector<std::vector<int>>& cycle_edges, int num_edges)
-    : edge_entries_(num_edges),
+    const std::vector<std::vector<int>>& cycle_edges, int num_edges,
+    int num_threads)
+    : num_threads_(std::max(1, num_threads)),
+      edge_entries_(num_edges),
       w_(num_edges, Block::Identity()),
       factorization_(new Factorization) {
   const int num_cycles = static_cast<int>(cycle_edges.size());
@@ -119,12 +122,16 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
     factorization_->factorized = true;
     return true;
   }
-  std::fill(matrix_.valuePtr(), matrix_.valuePtr() + matrix_.nonZeros(), 0.0);
-  std::vector<int> block_of_row(num_cycles(), -1);
-  for (int j = 0; j < num_cycles(); ++j) {
+  // Block column j owns the blocks N_ij, i >= j: columns are assembled
+  // independently, each thread with its own row -> block map.
+  std::vector<std::vector<int>> block_of_row(
+      num_threads_, std::vector<int>(num_cycles(), -1));
+  mcb::ParallelFor(0, num_cycles(), num_threads_, [&](int thread, int j) {
+    std::vector<int>& block = block_of_row[thread];
     for (int b = column_first_block_[j]; b < column_first_block_[j + 1];
          ++b) {
-      block_of_row[block_row_[b]] = b;
+      block[block_row_[b]] = b;
+      BlockAt(b).setZero();
     }
     // N_ij += G_p (W_k G_q^T) for the entries q of cycle j and p of cycle
     // i >= j on the same edge k.
@@ -134,10 +141,10 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
       for (const int p : edge_entries_[edge]) {
         const int i = entry_cycle_[p];
         if (i < j) continue;
-        BlockAt(block_of_row[i]).noalias() += g_[p] * w_gt;
+        BlockAt(block[i]).noalias() += g_[p] * w_gt;
       }
     }
-  }
+  });
   factorization_->cholmod.factorize(matrix_);
   if (factorization_->cholmod.info() != Eigen::Success) {
     *error =

@@ -40,9 +40,11 @@ class CycleSpaceSystem {
   using Block = Eigen::Matrix<double, kDim, kDim>;
 
   // cycle_edges[i] lists the edge of every entry of cycle i, in walk order;
-  // every edge index is in [0, num_edges).
+  // every edge index is in [0, num_edges). Factorize() assembles N on
+  // `num_threads` threads (block columns are independent; the values do not
+  // depend on the thread count).
   CycleSpaceSystem(const std::vector<std::vector<int>>& cycle_edges,
-                   int num_edges);
+                   int num_edges, int num_threads = 1);
   ~CycleSpaceSystem();
 
   int num_cycles() const { return static_cast<int>(entry_begin_.size()) - 1; }
@@ -78,6 +80,7 @@ class CycleSpaceSystem {
  private:
   struct Factorization;
 
+  const int num_threads_;
   std::vector<int> entry_begin_;                // per cycle, + end
   std::vector<int> entry_edge_;                 // per entry
   std::vector<int> entry_cycle_;                // per entry

@@ -122,6 +122,21 @@ TEST(CycleSpaceSystem, MatchesDenseAlgebra6) {
   for (unsigned seed = 0; seed < 5; ++seed) CheckAgainstDense<6>(10, 25, seed);
 }
 
+TEST(CycleSpaceSystem, AssemblyDoesNotDependOnTheThreadCount) {
+  std::mt19937 rng(9);
+  const std::vector<std::vector<int>> cycles = RandomCycles(30, 60, &rng);
+  CycleSpaceSystem<6> one(cycles, 60, 1);
+  CycleSpaceSystem<6> three(cycles, 60, 3);
+  std::mt19937 values(4);
+  FillRandom(&one, &values);
+  for (int e = 0; e < one.num_entries(); ++e) three.G(e) = one.G(e);
+  for (int k = 0; k < one.num_edges(); ++k) three.W(k) = one.W(k);
+  std::string error;
+  ASSERT_TRUE(one.Analyze(&error) && one.Factorize(&error)) << error;
+  ASSERT_TRUE(three.Analyze(&error) && three.Factorize(&error)) << error;
+  EXPECT_EQ(Eigen::MatrixXd(one.matrix()), Eigen::MatrixXd(three.matrix()));
+}
+
 TEST(CycleSpaceSystem, OneCycle) { CheckAgainstDense<6>(1, 3, 7); }
 
 TEST(CycleSpaceSystem, NoCycles) {
