@@ -433,7 +433,8 @@ Graph ReadDataset(const Dataset& dataset) {
 // CB-MCB from the measurements, or (`chordal`) from the chordal poses with
 // T_k = T_i^-1 T_j (CB-MCB-Chord).
 template <typename Graph>
-void SolveDataset(const Dataset& dataset, bool chordal) {
+void SolveDataset(const Dataset& dataset, bool chordal,
+                  Method method = Method::kCycleBasedMinimumBasis) {
   const Graph graph = ReadDataset<Graph>(dataset);
   ASSERT_FALSE(graph.constraints.empty());
   decltype(graph.poses) poses;
@@ -445,11 +446,14 @@ void SolveDataset(const Dataset& dataset, bool chordal) {
         << error;
   }
   std::vector<typename decltype(graph.poses)::mapped_type> relative;
-  const SolverSummary summary = RunCycleBased(
-      SolverOptions(), graph.constraints, !chordal, &poses, &relative);
-  std::printf("%s: CB-MCB%s %d iterations, f %.10g (f* %.10g), max |beta| "
+  SolverOptions options;
+  options.method = method;
+  const SolverSummary summary = RunCycleBased(options, graph.constraints,
+                                              !chordal, &poses, &relative);
+  std::printf("%s: %s%s %d iterations, f %.10g (f* %.10g), max |beta| "
               "%.2g\n",
-              dataset.name, chordal ? "-Chord" : "", summary.iterations,
+              dataset.name, MethodToString(method), chordal ? "-chord" : "",
+              summary.iterations,
               summary.final_cost, dataset.f_star,
               summary.max_constraint_residual);
   EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
@@ -476,6 +480,25 @@ TEST(CycleBasedSolverChordal, MITReachesFStar) {
   const Dataset dataset{"MIT", "MIT.g2o", 2, 41.20694705};
   CBPGO_REQUIRE_DATASET(dataset.file);
   SolveDataset<PoseGraph2d>(dataset, true);
+}
+
+// CB-FCB (the fundamental basis of a BFS tree) on three small files; on the
+// larger ones it is slow by design (Sec. IX) and is benchmarked, not tested.
+TEST(CycleBasedSolverFundamental, IntelKittiSmallGridReachFStar) {
+  for (const Dataset& dataset :
+       {Dataset{"intel", "intel.g2o", 2, 45.00423309},
+        Dataset{"kitti_00", "kitti_00.g2o", 2, 98.32213823},
+        Dataset{"smallGrid3D", "smallGrid3D.g2o", 3, 1035.850665}}) {
+    CBPGO_REQUIRE_DATASET(dataset.file);
+    SCOPED_TRACE(dataset.name);
+    if (dataset.dimension == 2) {
+      SolveDataset<PoseGraph2d>(dataset, false,
+                                Method::kCycleBasedFundamentalBasis);
+    } else {
+      SolveDataset<PoseGraph3d>(dataset, false,
+                                Method::kCycleBasedFundamentalBasis);
+    }
+  }
 }
 
 TEST(CycleBasedSolverChordal, SmallGrid3DReachesFStar) {
