@@ -74,7 +74,7 @@ struct IsometricCycle {
 struct IsometricCyclesOptions {
   int num_threads = 1;  // >= 1
   int64_t max_memory_bytes = int64_t{16} << 30;
-  // If 8 |V|^2 bytes (first and last edge of every tree path) fit in this
+  // If 2 |V|^2 bytes (first and last edge of every tree path) fit in this
   // budget, pass 1 keeps the trees and pass 2 is a lookup; otherwise the
   // two-pass scheme runs. 0 forces the two-pass scheme.
   int64_t max_tree_cache_bytes = int64_t{1} << 30;
@@ -85,6 +85,7 @@ struct IsometricCyclesStatistics {
   int64_t num_queries = 0;
   int64_t peak_memory_estimate_bytes = 0;
   bool trees_cached = false;
+  int num_threads = 1;         // threads used (fewer than asked on tiny graphs)
   double pass1_seconds = 0.0;  // LexDijkstra from every source + candidates
   double pass2_seconds = 0.0;  // queries, links, component traversal
 };

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "cbpgo/mcb/check.h"
+#include "cbpgo/mcb/parallel_for.h"
 
 namespace cbpgo {
 namespace mcb {
@@ -69,10 +71,19 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   int a = u;
   int b = p;
   while (a != b) {
-    mine = std::min(mine, node_[a].parent_edge);
-    theirs = std::min(theirs, node_[b].parent_edge);
-    a = node_[a].parent;
-    b = node_[b].parent;
+    const Node& na = node_[a];
+    const Node& nb = node_[b];
+    if (na.jump != nb.jump) {  // equal depths -> jumps to equal depths
+      mine = std::min(mine, na.jump_min);
+      theirs = std::min(theirs, nb.jump_min);
+      a = na.jump;
+      b = nb.jump;
+    } else {
+      mine = std::min(mine, na.parent_edge);
+      theirs = std::min(theirs, nb.parent_edge);
+      a = na.parent;
+      b = nb.parent;
+    }
   }
   return mine < theirs;
 }
@@ -93,13 +104,31 @@ int LexDijkstra::SettleNext() {
     // the distance as key; the edge count is compared on relaxation.)
     if (u != source_) {
       const int p = settled.parent;
+      const Node& parent = node_[p];
       if (p == source_) {
         settled.branch_edge = settled.parent_edge;
         settled.min_edge = settled.parent_edge;
       } else {
-        settled.branch_edge = node_[p].branch_edge;
-        settled.min_edge = std::min(settled.parent_edge, node_[p].min_edge);
+        settled.branch_edge = parent.branch_edge;
+        settled.min_edge = std::min(settled.parent_edge, parent.min_edge);
       }
+      // Myers' skew-binary rule: jump two equal-length jumps at once.
+      const Node& up = node_[parent.jump];
+      const int depth_p = parent.num_edges;
+      const int depth_j = up.num_edges;
+      if (p != source_ &&
+          depth_p - depth_j == depth_j - node_[up.jump].num_edges &&
+          parent.jump != source_) {
+        settled.jump = up.jump;
+        settled.jump_min = std::min(settled.parent_edge,
+                                    std::min(parent.jump_min, up.jump_min));
+      } else {
+        settled.jump = p;
+        settled.jump_min = settled.parent_edge;
+      }
+    } else {
+      settled.jump = u;
+      settled.jump_min = std::numeric_limits<int>::max();
     }
     const int64_t base = settled.distance;
     const int edges = settled.num_edges + 1;
@@ -209,6 +238,33 @@ void Dijkstra::Run(int source) {
       }
     }
   }
+}
+
+void ForEachLexDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, const LexDijkstra& tree)>& visit) {
+  const int threads = std::max(
+      1, std::min(ResolveNumThreads(num_threads), graph.NumVertices()));
+  std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
+  for (auto& tree : trees) tree.reset(new LexDijkstra(graph));
+  ParallelFor(0, graph.NumVertices(), threads, [&](int thread, int source) {
+    trees[thread]->Run(source);
+    visit(thread, *trees[thread]);
+  });
+}
+
+void ForEachDijkstraTree(
+    const Graph& graph, int num_threads,
+    const std::function<void(int thread, int source, const Dijkstra& tree)>&
+        visit) {
+  const int threads = std::max(
+      1, std::min(ResolveNumThreads(num_threads), graph.NumVertices()));
+  std::vector<std::unique_ptr<Dijkstra>> trees(threads);
+  for (auto& tree : trees) tree.reset(new Dijkstra(graph));
+  ParallelFor(0, graph.NumVertices(), threads, [&](int thread, int source) {
+    trees[thread]->Run(source);
+    visit(thread, source, *trees[thread]);
+  });
 }
 
 }  // namespace mcb
