@@ -15,12 +15,15 @@
 // Storage: G is kept per *entry* — the h-th oriented edge of cycle i, entry
 // index entry_begin(i) + h — so that a cycle that uses an edge twice is
 // handled too (its blocks add up). W is kept per edge. The sparsity of N is
-// fixed by the basis: the pattern, a scatter map from every pair of entries
-// that share an edge to the storage of its block, and CHOLMOD's fill-reducing
-// ordering and symbolic factorization are computed once, in the constructor
-// and Analyze(); every Factorize() only assembles values and refactorizes.
-// The diagonal blocks are stored whole; CHOLMOD reads the lower triangle.
-// Assembly costs O(sum_k m_k^2) block products (m_k = entries on edge k).
+// fixed by the basis: the block pattern (lower triangle, column-major, its
+// scalar CSC structure) and CHOLMOD's fill-reducing ordering and symbolic
+// factorization are computed once, in the constructor and Analyze(); every
+// Factorize() only assembles values and refactorizes. The scatter from a pair
+// of entries sharing an edge to its block goes through a row -> block map of
+// the current block column (O(blocks) to fill), so no O(sum_k m_k^2) table of
+// pairs is stored. The diagonal blocks are stored whole; CHOLMOD reads the
+// lower triangle. Assembly costs O(sum_k m_k^2) block products (m_k = entries
+// on edge k).
 
 #ifndef CBPGO_CYCLE_SPACE_SYSTEM_H_
 #define CBPGO_CYCLE_SPACE_SYSTEM_H_
