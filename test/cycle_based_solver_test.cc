@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -413,6 +414,9 @@ struct Dataset {
   int dimension;
   double f_star;
 };
+
+// Names the parameter in test listings (else gtest prints its bytes).
+void PrintTo(const Dataset& dataset, std::ostream* os) { *os << dataset.file; }
 
 class CycleBasedDatasetTest : public ::testing::TestWithParam<Dataset> {};
 
