@@ -1,3 +1,25 @@
 add_executable(mcb_benchmark mcb_benchmark.cc)
 target_compile_options(mcb_benchmark PRIVATE -Wall -Wextra)
 target_link_libraries(mcb_benchmark PRIVATE cbpgo::cbpgo gflags glog::glog)
+
+# --- H5: end-to-end benchmark harness (run_benchmarks.sh, README.md) ---
+# cbpgo_monte_carlo: Fig. 5 (success rate vs rotation noise), in-process.
+add_executable(cbpgo_monte_carlo monte_carlo.cc)
+target_compile_options(cbpgo_monte_carlo PRIVATE -Wall -Wextra)
+target_link_libraries(cbpgo_monte_carlo PRIVATE cbpgo::cbpgo gflags glog::glog)
+
+# Smoke test of the harness (seconds; no network, no apt, no stock Ceres):
+# run_benchmarks.sh --quick, then checks of its output. Skips (77) without
+# the datasets.
+if(CBPGO_BUILD_TESTS)
+  find_program(CBPGO_PYTHON3 python3 HINTS /usr/bin)
+  if(CBPGO_PYTHON3)
+    add_test(NAME benchmark_run_benchmarks_smoke
+             COMMAND ${CBPGO_PYTHON3}
+                     ${PROJECT_SOURCE_DIR}/test/benchmark/run_benchmarks_smoke_test.py
+                     --build ${PROJECT_BINARY_DIR}
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_results)
+    set_tests_properties(benchmark_run_benchmarks_smoke PROPERTIES
+                         SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
+endif()
