@@ -18,6 +18,20 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+# --- Hardening (docs/hardening.md): sanitizers for the whole build, and the
+# libFuzzer targets of fuzz/ (clang only).
+option(CBPGO_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
+option(CBPGO_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(CBPGO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CBPGO_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CBPGO_FUZZ=ON needs clang (CXX=clang++)")
+endif()
+# --- end hardening
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)   # also defines SuiteSparse::CHOLMOD, glog::glog, gflags
 find_package(Threads REQUIRED)
@@ -27,6 +41,10 @@ add_subdirectory(cbpgo)
 
 if(CBPGO_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+if(CBPGO_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(CBPGO_BUILD_TESTS)

@@ -476,6 +476,22 @@ bool ReadContents(const std::string& filename, std::string* contents,
 namespace {
 
 template <typename Poses>
+bool ParsePosesString(const std::string& contents, const std::string& name,
+                      Poses* poses, std::string* error) {
+  CHECK(poses != nullptr);
+  CHECK(error != nullptr);
+  poses->clear();
+  Poses parsed;
+  Parser parser(name);
+  if (!parser.ParsePoses(contents, &parsed)) {
+    *error = parser.error();
+    return false;
+  }
+  *poses = std::move(parsed);
+  return true;
+}
+
+template <typename Poses>
 bool ReadPosesFile(const std::string& filename, Poses* poses,
                    std::string* error) {
   CHECK(poses != nullptr);
@@ -483,14 +499,7 @@ bool ReadPosesFile(const std::string& filename, Poses* poses,
   poses->clear();
   std::string contents;
   if (!ReadContents(filename, &contents, error)) return false;
-  Poses parsed;
-  Parser parser(filename);
-  if (!parser.ParsePoses(contents, &parsed)) {
-    *error = parser.error();
-    return false;
-  }
-  *poses = std::move(parsed);
-  return true;
+  return ParsePosesString(contents, filename, poses, error);
 }
 
 }  // namespace
@@ -503,6 +512,16 @@ bool ReadPoses(const std::string& filename, MapOfPoses* poses,
 bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
                std::string* error) {
   return ReadPosesFile(filename, poses, error);
+}
+
+bool ReadPosesFromString(const std::string& contents, const std::string& name,
+                         MapOfPoses* poses, std::string* error) {
+  return ParsePosesString(contents, name, poses, error);
+}
+
+bool ReadPosesFromString(const std::string& contents, const std::string& name,
+                         MapOfPoses2d* poses, std::string* error) {
+  return ParsePosesString(contents, name, poses, error);
 }
 
 std::vector<std::pair<int, int>> EdgeEndpoints(const PoseGraphFile& file) {
@@ -526,8 +545,17 @@ bool ReadPoseGraphFile(const std::string& filename, PoseGraphFile* file,
   *file = PoseGraphFile();
   std::string contents;
   if (!ReadContents(filename, &contents, error)) return false;
+  return ReadPoseGraphFromString(contents, filename, file, error);
+}
+
+bool ReadPoseGraphFromString(const std::string& contents,
+                             const std::string& name, PoseGraphFile* file,
+                             std::string* error) {
+  CHECK(file != nullptr);
+  CHECK(error != nullptr);
+  *file = PoseGraphFile();
   PoseGraphFile parsed;
-  Parser parser(filename);
+  Parser parser(name);
   if (!parser.Parse(contents, &parsed)) {
     *error = parser.error();
     return false;

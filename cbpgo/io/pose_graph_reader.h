@@ -82,6 +82,15 @@ struct PoseGraphFile {
 bool ReadPoseGraphFile(const std::string& filename, PoseGraphFile* file,
                        std::string* error);
 
+// As ReadPoseGraphFile, from the bytes of a file already in memory; `name`
+// stands for the file in messages ("NAME:LINE: reason"). ReadPoseGraphFile
+// reads the file and calls this, so both accept exactly the same inputs (the
+// fuzz targets of fuzz/ call it directly). Any bytes are valid input: the
+// result is a graph or an error, never a crash.
+bool ReadPoseGraphFromString(const std::string& contents,
+                             const std::string& name, PoseGraphFile* file,
+                             std::string* error);
+
 // As ReadPoseGraphFile, but a file of the other dimension is an error.
 bool ReadPoseGraph2d(const std::string& filename, PoseGraph2d* graph,
                      std::string* error);
@@ -98,6 +107,12 @@ bool ReadPoses(const std::string& filename, MapOfPoses* poses,
                std::string* error);
 bool ReadPoses(const std::string& filename, MapOfPoses2d* poses,
                std::string* error);
+// As ReadPoses, from the bytes of a file already in memory (see
+// ReadPoseGraphFromString).
+bool ReadPosesFromString(const std::string& contents, const std::string& name,
+                         MapOfPoses* poses, std::string* error);
+bool ReadPosesFromString(const std::string& contents, const std::string& name,
+                         MapOfPoses2d* poses, std::string* error);
 
 // (id_begin, id_end) of each constraint of the file's graph, in file order
 // (the edge indices of the MCB tools); empty for an empty file.
