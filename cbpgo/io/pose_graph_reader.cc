@@ -224,12 +224,17 @@ bool Parser::ParseQuaternion(int first, Eigen::Quaterniond* q) {
   double v[4];  // x y z w
   if (!ParseDoubles(first, 4, v)) return false;
   *q = Eigen::Quaterniond(v[3], v[0], v[1], v[2]);
-  const double norm = q->norm();
+  // Scale by the largest component first: the squares of finite components
+  // can overflow (1e308 gives norm inf and a NaN quaternion; found by
+  // fuzz/pose_graph_fuzzer). The norm itself may then be inf, which is fine.
+  const double largest = q->coeffs().cwiseAbs().maxCoeff();
+  const double scaled_norm = largest > 0.0 ? (q->coeffs() / largest).norm() : 0;
+  const double norm = largest * scaled_norm;
   if (!(norm >= 1e-6)) {
     return Fail("quaternion cannot be normalized (norm " +
                 std::to_string(norm) + ")");
   }
-  q->normalize();
+  q->coeffs() = (q->coeffs() / largest) / scaled_norm;
   return true;
 }
 

@@ -705,5 +705,74 @@ TEST(PoseGraphReaderDataset, Kitti00ReversedLoopClosures) {
   EXPECT_EQ(reversed, 137);
 }
 
+// The in-memory entry points accept exactly what the file readers accept,
+// with the given name in messages.
+TEST(PoseGraphReaderFromString, SameResultAsTheFileReader) {
+  const std::string contents = std::string(kSixGoodLines3d) +
+                               "EDGE_SE3:QUAT 1 2 1 0 0 0 0 0 2 " + kIdentity6 +
+                               "\n";
+  PoseGraphFile from_file, from_string;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(WriteTemp("same.g2o", contents), &from_file,
+                                &error))
+      << error;
+  ASSERT_TRUE(
+      ReadPoseGraphFromString(contents, "memory", &from_string, &error))
+      << error;
+  ASSERT_EQ(from_string.dimension, 3);
+  ASSERT_EQ(from_string.graph3d.constraints.size(),
+            from_file.graph3d.constraints.size());
+  EXPECT_EQ(from_string.graph3d.constraint_lines,
+            from_file.graph3d.constraint_lines);
+  EXPECT_EQ(from_string.graph3d.poses.size(), 3u);
+  EXPECT_FALSE(ReadPoseGraphFromString(contents + "EDGE_SE3:QUAT 0 1\n",
+                                       "memory", &from_string, &error));
+  EXPECT_EQ(error.rfind("memory:8: ", 0), 0u) << error;
+  EXPECT_EQ(from_string.dimension, 0);
+
+  MapOfPoses2d poses;
+  ASSERT_TRUE(ReadPosesFromString("3 1 2 0.5\n", "p", &poses, &error))
+      << error;
+  EXPECT_EQ(poses.at(3).y, 2.0);
+  EXPECT_FALSE(ReadPosesFromString("3 1 2\n", "p", &poses, &error));
+  EXPECT_EQ(error.rfind("p:1: ", 0), 0u) << error;
+  EXPECT_TRUE(poses.empty());
+}
+
+// Fuzzer finding (fuzz/pose_graph_fuzzer, fuzz/poses_fuzzer): a quaternion
+// component of 1e308 is finite, but its square overflows, so the norm was inf
+// and "normalizing" gave a NaN quaternion that the reader accepted. Huge
+// components now normalize correctly.
+TEST(PoseGraphReaderFuzzRegression, HugeQuaternionComponentsNormalize) {
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFromString(
+      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\n"
+      "VERTEX_SE3:QUAT 1 1 0 0 0.391e308 -0.18 -0.89 0.04\n"
+      "EDGE_SE3:QUAT 0 1 1 0 0 1e308 1e308 -1e308 1e308 " +
+          std::string(kIdentity6) + "\n",
+      "huge", &file, &error))
+      << error;
+  const Eigen::Quaterniond& q = file.graph3d.poses.at(1).q;
+  EXPECT_TRUE(q.coeffs().allFinite());
+  EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(q.x(), 1.0, 1e-15);  // the other components vanish beside 1e307
+  const Eigen::Quaterniond& z = file.graph3d.constraints[0].t_be.q;
+  EXPECT_NEAR(z.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(z.w(), 0.5, 1e-15);
+  EXPECT_NEAR(z.z(), -0.5, 1e-15);
+
+  MapOfPoses poses;
+  ASSERT_TRUE(ReadPosesFromString("0 0 0 0 0 0 01e308 0\n", "poses", &poses,
+                                  &error))
+      << error;
+  EXPECT_NEAR(poses.at(0).q.z(), 1.0, 1e-15);
+  EXPECT_NEAR(poses.at(0).q.norm(), 1.0, 1e-15);
+  // Still rejected: a quaternion that is (nearly) zero.
+  EXPECT_FALSE(ReadPosesFromString("0 0 0 0 1e-300 0 0 0\n", "poses",
+                                   &poses, &error));
+  EXPECT_THAT(error, HasSubstr("poses:1: quaternion cannot be normalized"));
+}
+
 }  // namespace
 }  // namespace cbpgo
