@@ -101,7 +101,8 @@ struct SolverOptions {
   double constraint_tolerance = 1e-3;  // CB: max_i ||Log(C_i)||
 
   // VB: Levenberg-Marquardt (Ceres' trust region) when true; Gauss-Newton
-  // otherwise, realised as Ceres' line search over Gauss-Newton steps.
+  // otherwise, realised as the same trust region with a huge fixed radius
+  // (negligible damping) — see ceres_adapter/vertex_based_solver.h.
   bool levenberg_marquardt = true;
 
   // CB: backtracking line search on an l1 merit function of cost and

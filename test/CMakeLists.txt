@@ -24,6 +24,14 @@ foreach(source ${CBPGO_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# Tests that run the command-line tools need them built first.
+if(CBPGO_BUILD_EXAMPLES)
+  add_dependencies(tools_pose_graph_tool_test
+                   cbpgo_pose_graph_2d cbpgo_pose_graph_3d cbpgo_objective)
+  add_dependencies(tools_simulate_tool_test cbpgo_simulate)
+  add_dependencies(mcb_cbpgo_mcb_tool_test cbpgo_mcb_tool)
+endif()
+
 # The installed CMake package works for another project.
 if(CBPGO_INSTALL)
   add_test(NAME install_consumer
