@@ -35,6 +35,11 @@ case "$mode" in
     exec "$build/examples/pose_graph/cbpgo_pose_graph_2d"
     ;;
   test)
+    data="${CBPGO_DATA_DIR:-$root/../shared/datasets}"
+    if [ ! -d "$data" ]; then
+      echo "*** No datasets at $data: the dataset tests will be SKIPPED, not run."
+      echo "*** Set CBPGO_DATA_DIR to the folder with MIT.g2o, sphere2500.g2o, ... to run them."
+    fi
     cd "$build"
     exec ctest --output-on-failure -j "$jobs"
     ;;
