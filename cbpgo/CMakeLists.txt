@@ -36,6 +36,12 @@ target_sources(cbpgo PRIVATE
   cycle_space_system.cc
 )
 
+# Hardening (H6): cycle-consistency report.
+target_sources(cbpgo PRIVATE
+  chi_square.cc
+  cycle_consistency.cc
+)
+
 add_subdirectory(io)
 add_subdirectory(ceres_adapter)
 

@@ -44,6 +44,20 @@ bool AppendPose(int id, const Pose2d& pose, std::string* out) {
   return AppendNumbers({pose.x, pose.y, pose.yaw_radians}, out);
 }
 
+// The TUM line of a pose: the 3D pose with the id as timestamp; a 2D pose is
+// lifted to the plane z = 0 (rotation about z by yaw).
+bool AppendTumPose(int id, const Pose3d& pose, std::string* out) {
+  return AppendPose(id, pose, out);
+}
+
+bool AppendTumPose(int id, const Pose2d& pose, std::string* out) {
+  out->append(std::to_string(id));
+  const double half_yaw = 0.5 * pose.yaw_radians;
+  return AppendNumbers({pose.x, pose.y, 0.0, 0.0, 0.0, std::sin(half_yaw),
+                        std::cos(half_yaw)},
+                       out);
+}
+
 bool AppendConstraint(const Constraint3d& c, std::string* out) {
   out->append(std::to_string(c.id_begin) + " " + std::to_string(c.id_end));
   return AppendNumbers({c.t_be.p.x(), c.t_be.p.y(), c.t_be.p.z(), c.t_be.q.x(),
@@ -58,12 +72,18 @@ bool AppendConstraint(const Constraint2d& c, std::string* out) {
          AppendUpperTriangle<3>(c.information, out);
 }
 
+enum class PoseFormat { kCeres, kTum };
+
 template <typename Poses>
 bool FormatPoses(const std::string& filename, const Poses& poses,
-                 const char* tag, std::string* out, std::string* error) {
+                 const char* tag, std::string* out, std::string* error,
+                 PoseFormat format = PoseFormat::kCeres) {
   for (const auto& [id, pose] : poses) {
     out->append(tag);
-    if (!AppendPose(id, pose, out)) {
+    const bool finite = format == PoseFormat::kTum
+                            ? AppendTumPose(id, pose, out)
+                            : AppendPose(id, pose, out);
+    if (!finite) {
       *error = filename + ": refusing to write pose " + std::to_string(id) +
                ": it has a non-finite value";
       return false;
@@ -106,6 +126,15 @@ bool WritePosesFile(const std::string& filename, const Poses& poses,
          WriteFileAtomically(filename, out, error);
 }
 
+template <typename Poses>
+bool WriteTumFile(const std::string& filename, const Poses& poses,
+                  std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  return FormatPoses(filename, poses, "", &out, error, PoseFormat::kTum) &&
+         WriteFileAtomically(filename, out, error);
+}
+
 template <typename Poses, typename Constraints>
 bool WriteG2oFile(const std::string& filename, const Poses& poses,
                   const Constraints& constraints, std::string* error) {
@@ -127,6 +156,16 @@ bool WritePoses(const std::string& filename, const MapOfPoses& poses,
 bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
                 std::string* error) {
   return WritePosesFile(filename, poses, error);
+}
+
+bool WriteTum(const std::string& filename, const MapOfPoses& poses,
+              std::string* error) {
+  return WriteTumFile(filename, poses, error);
+}
+
+bool WriteTum(const std::string& filename, const MapOfPoses2d& poses,
+              std::string* error) {
+  return WriteTumFile(filename, poses, error);
 }
 
 bool WriteG2o(const std::string& filename, const MapOfPoses& poses,

@@ -23,6 +23,17 @@ bool WritePoses(const std::string& filename, const MapOfPoses& poses,
 bool WritePoses(const std::string& filename, const MapOfPoses2d& poses,
                 std::string* error);
 
+// TUM RGB-D trajectory format (the evaluation tools' input), one pose per line
+// in id order:
+//   timestamp tx ty tz qx qy qz qw
+// The timestamp is the vertex id (pose graphs carry no time). A 2D pose is
+// written as the 3D pose (x, y, 0) rotated by yaw about z:
+// q = (0, 0, sin(yaw/2), cos(yaw/2)).
+bool WriteTum(const std::string& filename, const MapOfPoses& poses,
+              std::string* error);
+bool WriteTum(const std::string& filename, const MapOfPoses2d& poses,
+              std::string* error);
+
 // g2o: a VERTEX line per pose (id order), then an EDGE line per constraint
 // (input order) with the upper triangle of its information matrix, row-major
 // (pose_graph_reader.h reads it back; the matrix is taken as symmetric, its

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <string>
 
+#include "cbpgo/cycle_consistency.h"
 #include "cbpgo/io/atomic_file.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/io/pose_graph_writer.h"
@@ -51,6 +52,15 @@ DEFINE_string(output_dir, ".",
 DEFINE_string(summary_json, "", "Write the solver summary as JSON here.");
 DEFINE_string(output_g2o, "", "Also write the optimized graph as g2o here.");
 DEFINE_bool(progress, true, "Print one line per iteration.");
+DEFINE_string(report_cycles, "",
+              "Check that the measurements close every cycle of a minimum "
+              "cycle basis within their noise and write the report (CSV: "
+              "chi-square per cycle, suspect edges) here.");
+DEFINE_double(report_confidence, 0.99,
+              "--report_cycles: flag a cycle above this chi-square quantile.");
+DEFINE_string(tum_out, "",
+              "Also write the optimized poses here in the TUM trajectory "
+              "format (timestamp = vertex id; 2D poses at z = 0).");
 
 namespace cbpgo {
 namespace {
@@ -154,6 +164,22 @@ int Run() {
                     "fixed, as the Ceres examples do";
   }
 
+  if (!FLAGS_report_cycles.empty()) {
+    CycleConsistencyOptions report_options;
+    report_options.confidence = FLAGS_report_confidence;
+    report_options.num_threads = FLAGS_threads;
+    CycleConsistencyReport report;
+    if (!CheckCycleConsistency(report_options, graph.constraints, &report,
+                               &error)) {
+      return Fail((FLAGS_input.empty() ? "built-in example" : FLAGS_input) +
+                  ": --report_cycles: " + error);
+    }
+    if (!WriteFileAtomically(FLAGS_report_cycles, report.ToCsv(), &error)) {
+      return Fail(error);
+    }
+    std::cout << report.BriefReport() << std::endl;
+  }
+
   Poses poses = graph.poses;
   Poses initial;
   SolverSummary summary;
@@ -180,6 +206,9 @@ int Run() {
   }
   if (!FLAGS_output_g2o.empty() &&
       !WriteG2o(FLAGS_output_g2o, poses, graph.constraints, &error)) {
+    return Fail(error);
+  }
+  if (!FLAGS_tum_out.empty() && !WriteTum(FLAGS_tum_out, poses, &error)) {
     return Fail(error);
   }
   if (!summary.converged()) {

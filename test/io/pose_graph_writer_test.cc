@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "cbpgo/io/pose_graph_reader.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -111,6 +112,67 @@ TEST(PoseGraphWriter, RefusesNonFiniteValuesAndLeavesTheFile) {
   poses3d[0].q.w() = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(WritePoses(path, poses3d, &error));
   EXPECT_THAT(error, HasSubstr("pose 0"));
+  EXPECT_EQ(ReadAll(path), "previous contents\n");
+}
+
+// TUM: "timestamp tx ty tz qx qy qz qw" with the id as timestamp. Read back
+// with the 3D poses reader (the same column layout).
+TEST(PoseGraphWriter, WritesTum3dAsCeresColumns) {
+  MapOfPoses poses;
+  poses[9].p = Eigen::Vector3d(1e6, -2.5, 0.125);
+  poses[9].q = Eigen::Quaterniond(Eigen::AngleAxisd(
+      M_PI - 1e-9, Eigen::Vector3d(1, 2, 3).normalized()));
+  poses[4] = Pose3d();
+  const std::string path = TempPath("trajectory3d.tum");
+  std::string error;
+  ASSERT_TRUE(WriteTum(path, poses, &error)) << error;
+  const std::string text = ReadAll(path);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "4 0 0 0 0 0 0 1");
+  MapOfPoses read;
+  ASSERT_TRUE(ReadPoses(path, &read, &error)) << error;
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read[9].p, poses[9].p);
+  EXPECT_NEAR(read[9].q.angularDistance(poses[9].q), 0.0, 1e-15);
+}
+
+TEST(PoseGraphWriter, WritesTum2dInThePlaneWithYawQuaternion) {
+  MapOfPoses2d poses;
+  const double yaws[] = {0.0, 1e-8, -M_PI / 2, M_PI, -M_PI + 1e-9, 2.5};
+  for (int k = 0; k < 6; ++k) poses[10 * k] = {1.0 * k, -2.0 * k, yaws[k]};
+  const std::string path = TempPath("trajectory2d.tum");
+  std::string error;
+  ASSERT_TRUE(WriteTum(path, poses, &error)) << error;
+  MapOfPoses read;
+  ASSERT_TRUE(ReadPoses(path, &read, &error)) << error;
+  ASSERT_EQ(read.size(), poses.size());
+  for (const auto& [id, pose] : poses) {
+    ASSERT_EQ(read.count(id), 1u) << id;
+    const Pose3d& lifted = read[id];
+    EXPECT_EQ(lifted.p, Eigen::Vector3d(pose.x, pose.y, 0.0)) << id;
+    // The rotation about z by yaw: x axis -> (cos yaw, sin yaw, 0), z fixed.
+    const Eigen::Matrix3d expected =
+        Eigen::AngleAxisd(pose.yaw_radians, Eigen::Vector3d::UnitZ())
+            .toRotationMatrix();
+    EXPECT_LT((lifted.q.toRotationMatrix() - expected).norm(), 1e-15) << id;
+  }
+}
+
+TEST(PoseGraphWriter, RefusesNonFiniteTumPoses) {
+  const std::string path = TempPath("refused.tum");
+  {
+    std::ofstream previous(path);
+    previous << "previous contents\n";
+  }
+  std::string error;
+  MapOfPoses2d poses;
+  poses[0] = Pose2d();
+  poses[5].yaw_radians = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(WriteTum(path, poses, &error));
+  EXPECT_THAT(error, HasSubstr(path + ": refusing to write pose 5"));
+  MapOfPoses poses3d;
+  poses3d[2].p.z() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(WriteTum(path, poses3d, &error));
+  EXPECT_THAT(error, HasSubstr("pose 2"));
   EXPECT_EQ(ReadAll(path), "previous contents\n");
 }
 
