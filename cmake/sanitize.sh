@@ -14,7 +14,10 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_stri
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 start=$(date +%s)
+# -O1 -g1 without NDEBUG: fast enough to build and run, with line numbers in
+# the reports, and with Eigen's and glog's debug assertions on.
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
       -DCBPGO_SANITIZE=ON -DCBPGO_INSTALL=OFF
 cmake --build "$build" -j "$jobs"
 built=$(date +%s)

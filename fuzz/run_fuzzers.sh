@@ -21,9 +21,16 @@ if [ -z "$cxx" ]; then
     if command -v "$candidate" >/dev/null; then cxx="$candidate"; break; fi
   done
 fi
-if [ -z "$cxx" ]; then
-  echo "run_fuzzers.sh: needs clang++ and libFuzzer (apt-get install clang libclang-rt-14-dev)" >&2
-  exit 1
+if [ -z "$cxx" ] || ! dpkg-query -W -f='${Status}' libclang-rt-14-dev 2>/dev/null \
+    | grep -q "install ok installed"; then
+  # As cmake/bootstrap.sh does for the build dependencies: Debian's packages.
+  echo "== installing clang and libFuzzer (clang libclang-rt-14-dev)"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq \
+    --no-install-recommends clang libclang-rt-14-dev
+  [ -n "$cxx" ] || cxx=clang++
 fi
 
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
