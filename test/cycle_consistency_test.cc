@@ -248,7 +248,10 @@ std::set<int> CorruptLoopClosures(double fraction, unsigned seed,
   for (int n = 0; n < count; ++n) {
     Constraint3d& c = (*constraints)[loop_closures[n]];
     c.t_be.p = Eigen::Vector3d(position(rng), position(rng), position(rng));
-    c.t_be.q = Eigen::Quaterniond::UnitRandom();
+    std::normal_distribution<double> normal;  // uniform on the 3-sphere
+    c.t_be.q = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng),
+                                  normal(rng))
+                   .normalized();
     corrupted.insert(loop_closures[n]);
   }
   return corrupted;
@@ -318,20 +321,52 @@ TEST(CycleConsistency, FlagsWrongLoopClosuresInSimulated3d) {
   }
 }
 
-TEST(CycleConsistency, FlagsWrongLoopClosuresInSphere2500) {
-  CBPGO_REQUIRE_DATASET("sphere2500.g2o");
-  PoseGraph3d graph;
+// Datasets with 5% of their loop closures replaced by random poses. The
+// bounds are below the measured values (printed); manhattan and torus3D hold
+// inconsistent cycles of their own (25 and 37 flagged before corruption), which
+// lower the precision.
+struct DatasetDetection {
+  const char* name;
+  double min_precision;
+  double min_recall;
+};
+
+class CycleConsistencyDataset
+    : public ::testing::TestWithParam<DatasetDetection> {};
+
+TEST_P(CycleConsistencyDataset, FlagsWrongLoopClosures) {
+  const DatasetDetection& param = GetParam();
+  CBPGO_REQUIRE_DATASET(param.name);
+  PoseGraphFile file;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraph3d(testing::DatasetPath("sphere2500.g2o"), &graph,
-                              &error))
+  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(param.name), &file,
+                                &error))
       << error;
-  const std::set<int> corrupted =
-      CorruptLoopClosures(0.05, 7, &graph.constraints);
-  const Detection detection =
-      Detect("sphere2500", graph.constraints, corrupted);
-  EXPECT_GE(detection.recall, 0.8);
-  EXPECT_GE(detection.precision, 0.6);
+  Detection detection;
+  if (file.dimension == 3) {
+    const std::set<int> corrupted =
+        CorruptLoopClosures(0.05, 7, &file.graph3d.constraints);
+    detection = Detect(param.name, file.graph3d.constraints, corrupted);
+  } else {
+    const std::set<int> corrupted =
+        CorruptLoopClosures(0.05, 7, &file.graph2d.constraints);
+    detection = Detect(param.name, file.graph2d.constraints, corrupted);
+  }
+  EXPECT_GE(detection.precision, param.min_precision);
+  EXPECT_GE(detection.recall, param.min_recall);
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Datasets, CycleConsistencyDataset,
+    ::testing::Values(DatasetDetection{"sphere2500.g2o", 0.95, 0.95},
+                      DatasetDetection{"intel.g2o", 0.95, 0.95},
+                      DatasetDetection{"manhattan.g2o", 0.7, 0.9},
+                      DatasetDetection{"torus3D.g2o", 0.75, 0.9},
+                      DatasetDetection{"kitti_00.g2o", 0.8, 0.8}),
+    [](const ::testing::TestParamInfo<DatasetDetection>& info) {
+      const std::string name = info.param.name;
+      return name.substr(0, name.find('.'));
+    });
 
 TEST(CycleConsistency, RejectsBadOptionsAndInformation) {
   VectorOfConstraints2d constraints(2);
