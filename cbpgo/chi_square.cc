@@ -71,9 +71,9 @@ double ChiSquareQuantile(double p, int dof) {
   CHECK(p > 0.0 && p < 1.0) << p;
   const double k = dof;
   const double h = 2.0 / (9.0 * k);
-  double x = k * std::pow(std::fmax(1.0 - h + NormalQuantile(p) * std::sqrt(h),
-                                    1e-3),
-                          3.0);
+  double x =
+      k * std::pow(std::fmax(1.0 - h + NormalQuantile(p) * std::sqrt(h), 1e-3),
+                   3.0);
   // Bracket [low, high] with F(low) < p <= F(high), then Newton steps that
   // fall back to bisection when they leave the bracket.
   double low = 0.0;

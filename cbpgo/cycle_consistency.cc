@@ -16,20 +16,24 @@
 
 namespace cbpgo {
 
+namespace {
+
+mcb::MinimumCycleBasisOptions BasisOptions(
+    const CycleConsistencyOptions& options) {
+  mcb::MinimumCycleBasisOptions basis;
+  basis.num_threads = options.num_threads;
+  basis.max_memory_bytes = options.max_memory_bytes;
+  return basis;
+}
+
+}  // namespace
+
 bool CycleConsistencyOptions::IsValid(std::string* error) const {
   if (!(confidence > 0.0 && confidence < 1.0)) {
     *error = "confidence must be in (0, 1), got " + std::to_string(confidence);
     return false;
   }
-  if (num_threads < 0) {
-    *error = "num_threads must be >= 0";
-    return false;
-  }
-  if (max_memory_bytes <= 0) {
-    *error = "max_memory_bytes must be > 0";
-    return false;
-  }
-  return true;
+  return BasisOptions(*this).IsValid(error);
 }
 
 namespace {
@@ -125,12 +129,9 @@ bool Check(const CycleConsistencyOptions& options,
     measurements[k] = Traits::Measurement(constraints[k]);
   }
 
-  const std::vector<std::pair<int, int>> endpoints =
-      EdgeEndpoints(constraints);
+  const std::vector<std::pair<int, int>> endpoints = EdgeEndpoints(constraints);
   const mcb::Graph graph = mcb::GraphFromIdPairs(endpoints, {}, nullptr);
-  mcb::MinimumCycleBasisOptions basis_options;
-  basis_options.num_threads = options.num_threads;
-  basis_options.max_memory_bytes = options.max_memory_bytes;
+  const mcb::MinimumCycleBasisOptions basis_options = BasisOptions(options);
   mcb::MinimumCycleBasisSummary basis_summary;
   std::vector<mcb::Cycle> basis =
       options.minimum_cycle_basis
@@ -159,8 +160,8 @@ bool Check(const CycleConsistencyOptions& options,
     // of the measurement noise along the cycle).
     Jacobian sigma = Jacobian::Zero();
     for (size_t h = 0; h < check.cycle.size(); ++h) {
-      sigma += blocks[h] * covariances[check.cycle[h].edge] *
-               blocks[h].transpose();
+      sigma +=
+          blocks[h] * covariances[check.cycle[h].edge] * blocks[h].transpose();
     }
     Eigen::LDLT<Jacobian> ldlt(sigma);
     check.error = beta;
@@ -220,9 +221,9 @@ std::string CycleConsistencyReport::ToCsv() const {
     const SuspectEdge& s = suspects[r];
     out += "suspect," + std::to_string(r + 1) + "," +
            std::to_string(s.constraint) + "," + std::to_string(s.id_begin) +
-           "," + std::to_string(s.id_end) + "," +
-           std::to_string(s.num_cycles) + "," + std::to_string(s.num_flagged) +
-           "," + std::to_string(s.num_explained) + "\n";
+           "," + std::to_string(s.id_end) + "," + std::to_string(s.num_cycles) +
+           "," + std::to_string(s.num_flagged) + "," +
+           std::to_string(s.num_explained) + "\n";
   }
   return out;
 }

@@ -11,7 +11,8 @@
 //     beta_i ≈ sum_k G_ik n_k,   Sigma_beta_i = sum_k G_ik Omega_k^-1 G_ik^T,
 // with G_ik = d Log(C_i) / d xi_k the cycle Jacobian blocks of
 // cycle_linearization.h evaluated at the measurements. Hence
-//     chi2_i = beta_i^T Sigma_beta_i^-1 beta_i ~ chi2(d),  d = 3 (2D) or 6 (3D),
+//     chi2_i = beta_i^T Sigma_beta_i^-1 beta_i ~ chi2(d),  d = 3 (2D) or 6
+//     (3D),
 // and cycle i is flagged when chi2_i exceeds the `confidence` quantile of
 // chi2(d) (chi_square.h): a consistent cycle is flagged with probability
 // 1 - confidence.

@@ -59,7 +59,9 @@ void CheckConstraint(const Constraint2d& constraint) {
           "2D measurement is finite");
 }
 
-void CheckConstraint(const Constraint3d& constraint) { CheckPose(constraint.t_be); }
+void CheckConstraint(const Constraint3d& constraint) {
+  CheckPose(constraint.t_be);
+}
 
 }  // namespace
 }  // namespace fuzz

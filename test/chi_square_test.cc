@@ -14,10 +14,10 @@ TEST(ChiSquare, CdfMatchesClosedForms) {
     const double y = 0.5 * x;
     EXPECT_NEAR(ChiSquareCdf(x, 1), std::erf(std::sqrt(y)), 1e-13) << x;
     EXPECT_NEAR(ChiSquareCdf(x, 2), 1.0 - std::exp(-y), 1e-13) << x;
-    EXPECT_NEAR(ChiSquareCdf(x, 3),
-                std::erf(std::sqrt(y)) -
-                    2.0 * std::sqrt(y / M_PI) * std::exp(-y),
-                1e-13)
+    EXPECT_NEAR(
+        ChiSquareCdf(x, 3),
+        std::erf(std::sqrt(y)) - 2.0 * std::sqrt(y / M_PI) * std::exp(-y),
+        1e-13)
         << x;
     EXPECT_NEAR(ChiSquareCdf(x, 6),
                 1.0 - std::exp(-y) * (1.0 + y + 0.5 * y * y), 1e-13)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "Eigen/Cholesky"
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/chi_square.h"
 #include "cbpgo/geometry/conversions.h"
 #include "cbpgo/io/pose_graph_reader.h"
@@ -67,12 +68,13 @@ void ExpectWellFormed(const Constraints& constraints,
 // The chi2 of a cycle from scratch: the cycle Jacobian by central differences
 // of Log(prod Z_k^s) with Z_k -> Z_k Exp(xi_k), the covariance propagated
 // with it.
-template <typename Group, typename Constraint, int kDim>
-double NumericChiSquare(const mcb::Cycle& cycle,
-                        const std::vector<Constraint>& constraints_in,
-                        const std::vector<Group>& measurements) {
-  using Matrix = Eigen::Matrix<double, kDim, kDim>;
-  using Vector = Eigen::Matrix<double, kDim, 1>;
+template <typename Traits>
+double NumericChiSquare(
+    const mcb::Cycle& cycle, const typename Traits::Constraints& constraints,
+    const std::vector<typename Traits::Group>& measurements) {
+  using Group = typename Traits::Group;
+  using Matrix = typename Traits::Jacobian;
+  using Vector = typename Traits::Tangent;
   auto product = [&](int perturbed, const Vector& xi) {
     Group c;
     for (const auto& entry : cycle) {
@@ -86,15 +88,40 @@ double NumericChiSquare(const mcb::Cycle& cycle,
   Matrix sigma = Matrix::Zero();
   for (const auto& entry : cycle) {
     Matrix g;
-    for (int r = 0; r < kDim; ++r) {
+    for (int r = 0; r < Traits::kTangentSize; ++r) {
       const double h = 1e-6;
       const Vector e = Vector::Unit(r) * h;
       g.col(r) = (product(entry.edge, e) - product(entry.edge, -e)) / (2 * h);
     }
-    const Matrix information = constraints_in[entry.edge].information;
+    const Matrix information = constraints[entry.edge].information;
     sigma += g * information.inverse() * g.transpose();
   }
   return beta.dot(sigma.ldlt().solve(beta));
+}
+
+template <typename Traits>
+void ExpectMatchesNumericPropagation(
+    const testing::RandomGraphOptions& graph_options,
+    bool minimum_cycle_basis) {
+  typename Traits::Poses truth;
+  typename Traits::Constraints constraints;
+  testing::RandomPoseGraph(graph_options, &truth, &constraints);
+  CycleConsistencyOptions options;
+  options.minimum_cycle_basis = minimum_cycle_basis;
+  CycleConsistencyReport report;
+  std::string error;
+  ASSERT_TRUE(CheckCycleConsistency(options, constraints, &report, &error))
+      << error;
+  ExpectWellFormed(constraints, report);
+  std::vector<typename Traits::Group> measurements;
+  for (const auto& c : constraints) {
+    measurements.push_back(Traits::Measurement(c));
+  }
+  for (const CycleCheck& check : report.cycles) {
+    const double expected =
+        NumericChiSquare<Traits>(check.cycle, constraints, measurements);
+    EXPECT_NEAR(check.chi_square, expected, 1e-5 * (1.0 + expected));
+  }
 }
 
 TEST(CycleConsistency, ChiSquareMatchesNumericPropagation3d) {
@@ -103,50 +130,17 @@ TEST(CycleConsistency, ChiSquareMatchesNumericPropagation3d) {
   graph_options.num_loop_closures = 6;
   graph_options.translation_noise = 0.05;
   graph_options.rotation_noise = 0.05;
-  MapOfPoses truth;
-  VectorOfConstraints constraints;
-  testing::RandomPoseGraph(graph_options, &truth, &constraints);
-  CycleConsistencyReport report;
-  std::string error;
-  ASSERT_TRUE(CheckCycleConsistency(CycleConsistencyOptions(), constraints,
-                                    &report, &error))
-      << error;
-  ExpectWellFormed(constraints, report);
-  std::vector<SE3<double>> measurements;
-  for (const auto& c : constraints) measurements.push_back(MeasurementSE3(c));
-  std::vector<Constraint3d> list(constraints.begin(), constraints.end());
-  for (const CycleCheck& check : report.cycles) {
-    const double expected = NumericChiSquare<SE3<double>, Constraint3d, 6>(
-        check.cycle, list, measurements);
-    EXPECT_NEAR(check.chi_square, expected, 1e-5 * (1.0 + expected));
-  }
+  ExpectMatchesNumericPropagation<CycleTraits3d>(graph_options, true);
 }
 
-TEST(CycleConsistency, ChiSquareMatchesNumericPropagation2d) {
+TEST(CycleConsistency, ChiSquareMatchesNumericPropagation2dFundamentalBasis) {
   testing::RandomGraphOptions graph_options;
   graph_options.num_poses = 15;
   graph_options.num_loop_closures = 8;
   graph_options.translation_noise = 0.1;
   graph_options.rotation_noise = 0.1;
-  graph_options.turn = 1.5;  // large rotations along the cycles
-  MapOfPoses2d truth;
-  VectorOfConstraints2d constraints;
-  testing::RandomPoseGraph(graph_options, &truth, &constraints);
-  CycleConsistencyOptions options;
-  options.minimum_cycle_basis = false;  // long cycles
-  CycleConsistencyReport report;
-  std::string error;
-  ASSERT_TRUE(CheckCycleConsistency(options, constraints, &report, &error))
-      << error;
-  ExpectWellFormed(constraints, report);
-  std::vector<SE2<double>> measurements;
-  for (const auto& c : constraints) measurements.push_back(MeasurementSE2(c));
-  std::vector<Constraint2d> list(constraints.begin(), constraints.end());
-  for (const CycleCheck& check : report.cycles) {
-    const double expected = NumericChiSquare<SE2<double>, Constraint2d, 3>(
-        check.cycle, list, measurements);
-    EXPECT_NEAR(check.chi_square, expected, 1e-5 * (1.0 + expected));
-  }
+  graph_options.turn = 1.5;  // large rotations along the (long) cycles
+  ExpectMatchesNumericPropagation<CycleTraits2d>(graph_options, false);
 }
 
 TEST(CycleConsistency, ExactMeasurementsCloseEveryCycle) {
@@ -208,33 +202,29 @@ TEST(CycleConsistency, ChiSquareIsCalibratedOnSimulated3d) {
   ExpectCalibrated<SimulatedGraph3d>(3);
 }
 
-// Replaces `fraction` of the loop closures (|i - j| != 1) by random relative
-// poses; returns their indices.
-std::set<int> CorruptLoopClosures(double fraction, unsigned seed,
-                                  VectorOfConstraints2d* constraints) {
-  std::mt19937 rng(seed);
-  std::vector<int> loop_closures;
-  for (size_t k = 0; k < constraints->size(); ++k) {
-    const auto& c = (*constraints)[k];
-    if (std::abs(c.id_end - c.id_begin) != 1) loop_closures.push_back(k);
-  }
-  std::shuffle(loop_closures.begin(), loop_closures.end(), rng);
-  const int count = std::max(1, static_cast<int>(fraction * loop_closures.size()));
+// A random relative pose far from the identity, to replace a measurement.
+void RandomizeMeasurement(std::mt19937* rng, Constraint2d* c) {
   std::uniform_real_distribution<double> position(-10.0, 10.0);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
-  std::set<int> corrupted;
-  for (int n = 0; n < count; ++n) {
-    Constraint2d& c = (*constraints)[loop_closures[n]];
-    c.x = position(rng);
-    c.y = position(rng);
-    c.yaw_radians = angle(rng);
-    corrupted.insert(loop_closures[n]);
-  }
-  return corrupted;
+  c->x = position(*rng);
+  c->y = position(*rng);
+  c->yaw_radians = angle(*rng);
 }
 
+void RandomizeMeasurement(std::mt19937* rng, Constraint3d* c) {
+  std::uniform_real_distribution<double> position(-10.0, 10.0);
+  std::normal_distribution<double> normal;  // uniform on the 3-sphere
+  c->t_be.p = Eigen::Vector3d(position(*rng), position(*rng), position(*rng));
+  c->t_be.q =
+      Eigen::Quaterniond(normal(*rng), normal(*rng), normal(*rng), normal(*rng))
+          .normalized();
+}
+
+// Replaces `fraction` (at least one) of the loop closures (|i - j| != 1) by
+// random relative poses; returns their indices.
+template <typename Constraints>
 std::set<int> CorruptLoopClosures(double fraction, unsigned seed,
-                                  VectorOfConstraints* constraints) {
+                                  Constraints* constraints) {
   std::mt19937 rng(seed);
   std::vector<int> loop_closures;
   for (size_t k = 0; k < constraints->size(); ++k) {
@@ -242,16 +232,11 @@ std::set<int> CorruptLoopClosures(double fraction, unsigned seed,
     if (std::abs(c.id_end - c.id_begin) != 1) loop_closures.push_back(k);
   }
   std::shuffle(loop_closures.begin(), loop_closures.end(), rng);
-  const int count = std::max(1, static_cast<int>(fraction * loop_closures.size()));
-  std::uniform_real_distribution<double> position(-10.0, 10.0);
+  const int count =
+      std::max(1, static_cast<int>(fraction * loop_closures.size()));
   std::set<int> corrupted;
   for (int n = 0; n < count; ++n) {
-    Constraint3d& c = (*constraints)[loop_closures[n]];
-    c.t_be.p = Eigen::Vector3d(position(rng), position(rng), position(rng));
-    std::normal_distribution<double> normal;  // uniform on the 3-sphere
-    c.t_be.q = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng),
-                                  normal(rng))
-                   .normalized();
+    RandomizeMeasurement(&rng, &(*constraints)[loop_closures[n]]);
     corrupted.insert(loop_closures[n]);
   }
   return corrupted;
@@ -301,10 +286,9 @@ void ExpectDetectsWrongLoopClosures(int dimension, unsigned seed) {
   ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
   const std::set<int> corrupted =
       CorruptLoopClosures(0.05, seed, &graph.constraints);
-  const Detection detection =
-      Detect("simulated " + std::to_string(dimension) + "D seed " +
-                 std::to_string(seed),
-             graph.constraints, corrupted);
+  const Detection detection = Detect("simulated " + std::to_string(dimension) +
+                                         "D seed " + std::to_string(seed),
+                                     graph.constraints, corrupted);
   EXPECT_GE(detection.recall, 0.8);
   EXPECT_GE(detection.precision, 0.6);
 }
@@ -339,8 +323,8 @@ TEST_P(CycleConsistencyDataset, FlagsWrongLoopClosures) {
   CBPGO_REQUIRE_DATASET(param.name);
   PoseGraphFile file;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(param.name), &file,
-                                &error))
+  ASSERT_TRUE(
+      ReadPoseGraphFile(testing::DatasetPath(param.name), &file, &error))
       << error;
   Detection detection;
   if (file.dimension == 3) {
@@ -390,7 +374,8 @@ TEST(CycleConsistency, CsvListsEveryCycleAndSuspect) {
   // Two parallel edges that disagree by 1 m: one cycle of length 2, flagged;
   // a consistent triangle beside it.
   VectorOfConstraints2d constraints(5);
-  for (auto& c : constraints) c.information = 100.0 * Eigen::Matrix3d::Identity();
+  for (auto& c : constraints)
+    c.information = 100.0 * Eigen::Matrix3d::Identity();
   constraints[0].id_begin = 0, constraints[0].id_end = 1, constraints[0].x = 1;
   constraints[1].id_begin = 0, constraints[1].id_end = 1, constraints[1].x = 2;
   constraints[2].id_begin = 1, constraints[2].id_end = 2, constraints[2].x = 1;

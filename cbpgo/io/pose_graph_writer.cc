@@ -53,9 +53,9 @@ bool AppendTumPose(int id, const Pose3d& pose, std::string* out) {
 bool AppendTumPose(int id, const Pose2d& pose, std::string* out) {
   out->append(std::to_string(id));
   const double half_yaw = 0.5 * pose.yaw_radians;
-  return AppendNumbers({pose.x, pose.y, 0.0, 0.0, 0.0, std::sin(half_yaw),
-                        std::cos(half_yaw)},
-                       out);
+  return AppendNumbers(
+      {pose.x, pose.y, 0.0, 0.0, 0.0, std::sin(half_yaw), std::cos(half_yaw)},
+      out);
 }
 
 bool AppendConstraint(const Constraint3d& c, std::string* out) {

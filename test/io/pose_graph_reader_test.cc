@@ -713,11 +713,10 @@ TEST(PoseGraphReaderFromString, SameResultAsTheFileReader) {
                                "\n";
   PoseGraphFile from_file, from_string;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraphFile(WriteTemp("same.g2o", contents), &from_file,
-                                &error))
-      << error;
   ASSERT_TRUE(
-      ReadPoseGraphFromString(contents, "memory", &from_string, &error))
+      ReadPoseGraphFile(WriteTemp("same.g2o", contents), &from_file, &error))
+      << error;
+  ASSERT_TRUE(ReadPoseGraphFromString(contents, "memory", &from_string, &error))
       << error;
   ASSERT_EQ(from_string.dimension, 3);
   ASSERT_EQ(from_string.graph3d.constraints.size(),
@@ -731,8 +730,7 @@ TEST(PoseGraphReaderFromString, SameResultAsTheFileReader) {
   EXPECT_EQ(from_string.dimension, 0);
 
   MapOfPoses2d poses;
-  ASSERT_TRUE(ReadPosesFromString("3 1 2 0.5\n", "p", &poses, &error))
-      << error;
+  ASSERT_TRUE(ReadPosesFromString("3 1 2 0.5\n", "p", &poses, &error)) << error;
   EXPECT_EQ(poses.at(3).y, 2.0);
   EXPECT_FALSE(ReadPosesFromString("3 1 2\n", "p", &poses, &error));
   EXPECT_EQ(error.rfind("p:1: ", 0), 0u) << error;
@@ -763,14 +761,14 @@ TEST(PoseGraphReaderFuzzRegression, HugeQuaternionComponentsNormalize) {
   EXPECT_NEAR(z.z(), -0.5, 1e-15);
 
   MapOfPoses poses;
-  ASSERT_TRUE(ReadPosesFromString("0 0 0 0 0 0 01e308 0\n", "poses", &poses,
-                                  &error))
+  ASSERT_TRUE(
+      ReadPosesFromString("0 0 0 0 0 0 01e308 0\n", "poses", &poses, &error))
       << error;
   EXPECT_NEAR(poses.at(0).q.z(), 1.0, 1e-15);
   EXPECT_NEAR(poses.at(0).q.norm(), 1.0, 1e-15);
   // Still rejected: a quaternion that is (nearly) zero.
-  EXPECT_FALSE(ReadPosesFromString("0 0 0 0 1e-300 0 0 0\n", "poses",
-                                   &poses, &error));
+  EXPECT_FALSE(
+      ReadPosesFromString("0 0 0 0 1e-300 0 0 0\n", "poses", &poses, &error));
   EXPECT_THAT(error, HasSubstr("poses:1: quaternion cannot be normalized"));
 }
 

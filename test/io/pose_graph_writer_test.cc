@@ -120,8 +120,8 @@ TEST(PoseGraphWriter, RefusesNonFiniteValuesAndLeavesTheFile) {
 TEST(PoseGraphWriter, WritesTum3dAsCeresColumns) {
   MapOfPoses poses;
   poses[9].p = Eigen::Vector3d(1e6, -2.5, 0.125);
-  poses[9].q = Eigen::Quaterniond(Eigen::AngleAxisd(
-      M_PI - 1e-9, Eigen::Vector3d(1, 2, 3).normalized()));
+  poses[9].q = Eigen::Quaterniond(
+      Eigen::AngleAxisd(M_PI - 1e-9, Eigen::Vector3d(1, 2, 3).normalized()));
   poses[4] = Pose3d();
   const std::string path = TempPath("trajectory3d.tum");
   std::string error;

@@ -42,7 +42,8 @@ const std::string kTool2d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_2d";
 const std::string kTool3d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_3d";
-const std::string kSimulate = CBPGO_BINARY_DIR "/examples/simulate/cbpgo_simulate";
+const std::string kSimulate =
+    CBPGO_BINARY_DIR "/examples/simulate/cbpgo_simulate";
 
 class PoseGraphToolOutputsTest : public ::testing::Test {
  protected:
@@ -83,9 +84,9 @@ class PoseGraphToolOutputsTest : public ::testing::Test {
     for (const std::string& name : List()) {
       struct stat info;
       if (stat(Path(name).c_str(), &info) != 0) continue;
-      files[name] = {info.st_ino, info.st_size,
-                     int64_t{info.st_mtim.tv_sec} * 1000000000 +
-                         info.st_mtim.tv_nsec};
+      files[name] = {
+          info.st_ino, info.st_size,
+          int64_t{info.st_mtim.tv_sec} * 1000000000 + info.st_mtim.tv_nsec};
     }
     return files;
   }
@@ -102,7 +103,8 @@ class PoseGraphToolOutputsTest : public ::testing::Test {
 // Starts `argv` with stdout and stderr to /dev/null; returns its pid.
 pid_t Spawn(const std::vector<std::string>& argv) {
   std::vector<char*> args;
-  for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
+  for (const std::string& arg : argv)
+    args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -134,8 +136,11 @@ TEST_F(PoseGraphToolOutputsTest, SigkillNeverLeavesAPartialOutput) {
   ASSERT_TRUE(WritePoses(Path("poses_optimized.txt"), previous_poses, &error))
       << error;
   const std::vector<std::string> argv = {
-      kTool3d, "--input=" + Path("graph.g2o"), "--output_dir=" + directory_,
-      "--output_g2o=" + Path("optimized.g2o"), "--max_num_iterations=3",
+      kTool3d,
+      "--input=" + Path("graph.g2o"),
+      "--output_dir=" + directory_,
+      "--output_g2o=" + Path("optimized.g2o"),
+      "--max_num_iterations=3",
       "--progress=false"};
 
   // A complete run: how long one takes (the range of the kill moments).
@@ -160,7 +165,8 @@ TEST_F(PoseGraphToolOutputsTest, SigkillNeverLeavesAPartialOutput) {
       temporaries = 0;
   for (int run = 0; run < 12; ++run) {
     // Start from the identity poses again so that "intact" is recognizable.
-    ASSERT_TRUE(WritePoses(Path("poses_optimized.txt"), previous_poses, &error));
+    ASSERT_TRUE(
+        WritePoses(Path("poses_optimized.txt"), previous_poses, &error));
     const std::string before = Read("poses_optimized.txt");
     const bool during_write = run % 2 == 1;
     const auto files_before = Snapshot();
@@ -170,8 +176,8 @@ TEST_F(PoseGraphToolOutputsTest, SigkillNeverLeavesAPartialOutput) {
     if (during_write) {
       // Poll until the tool starts writing (any file of the directory
       // appears or changes), then kill within ~3 ms.
-      const auto deadline = Clock::now() + std::chrono::duration<double>(
-                                               5.0 * seconds + 5.0);
+      const auto deadline =
+          Clock::now() + std::chrono::duration<double>(5.0 * seconds + 5.0);
       bool seen = false;
       while (!seen && !reaped && Clock::now() < deadline) {
         reaped = waitpid(pid, &status, WNOHANG) == pid;
@@ -222,9 +228,9 @@ TEST_F(PoseGraphToolOutputsTest, SigkillNeverLeavesAPartialOutput) {
         std::remove(Path(name).c_str());
         continue;
       }
-      EXPECT_THAT(name, ::testing::AnyOf("graph.g2o", "poses_original.txt",
-                                         "poses_optimized.txt",
-                                         "optimized.g2o"));
+      EXPECT_THAT(name,
+                  ::testing::AnyOf("graph.g2o", "poses_original.txt",
+                                   "poses_optimized.txt", "optimized.g2o"));
     }
   }
   std::printf(
@@ -247,14 +253,14 @@ TEST_F(PoseGraphToolOutputsTest, NonFiniteValuesNeverReachAnOutputFile) {
            "EDGE_SE2 2 0 1 0 0 1 0 0 1 0 1\n";
   }
   for (const std::string method : {"cb-mcb", "vb"}) {
-    const CommandResult run = RunCommand(
-        kTool2d + " --progress=false --method=" + method + " --input='" +
-        Path("overflow.g2o") + "' --output_dir='" + directory_ +
-        "' --tum_out='" + Path("t.tum") + "' --output_g2o='" + Path("o.g2o") +
-        "'");
+    const CommandResult run =
+        RunCommand(kTool2d + " --progress=false --method=" + method +
+                   " --input='" + Path("overflow.g2o") + "' --output_dir='" +
+                   directory_ + "' --tum_out='" + Path("t.tum") +
+                   "' --output_g2o='" + Path("o.g2o") + "'");
     EXPECT_NE(run.exit_code, 0) << method << "\n" << run.output;
-    for (const std::string name : {"poses_original.txt",
-                                   "poses_optimized.txt", "t.tum", "o.g2o"}) {
+    for (const std::string name :
+         {"poses_original.txt", "poses_optimized.txt", "t.tum", "o.g2o"}) {
       EXPECT_FALSE(Exists(name)) << method << ": " << name << "\n"
                                  << Read(name);
     }
@@ -310,15 +316,14 @@ TEST_F(PoseGraphToolOutputsTest, ReportsInconsistentCycles) {
   // flagged, the other one is not. Of the two edges on the flagged triangle
   // only (2 -> 3 and 3 -> 0), the loop closure is the suspect.
   std::string contents = kSquare2d;
-  contents.replace(contents.find("EDGE_SE2 3 0 1 0"), 16,
-                   "EDGE_SE2 3 0 2 0");
+  contents.replace(contents.find("EDGE_SE2 3 0 1 0"), 16, "EDGE_SE2 3 0 2 0");
   {
     std::ofstream(Path("wrong.g2o")) << contents;
   }
-  const CommandResult run = RunCommand(
-      kTool2d + " --progress=false --input='" + Path("wrong.g2o") +
-      "' --output_dir='" + directory_ + "' --report_cycles='" +
-      Path("cycles.csv") + "'");
+  const CommandResult run =
+      RunCommand(kTool2d + " --progress=false --input='" + Path("wrong.g2o") +
+                 "' --output_dir='" + directory_ + "' --report_cycles='" +
+                 Path("cycles.csv") + "'");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("2 cycles, 1 flagged"));
   const std::string csv = Read("cycles.csv");
