@@ -7,6 +7,8 @@
 # Seeds: fuzz/seeds/ plus small pieces cut from the datasets at run time
 # ($CBPGO_DATA_DIR, default ../shared/datasets beside the checkout; the
 # datasets themselves are never copied into the repository).
+# CBPGO_FUZZ_SEED (default 1) fixes libFuzzer's seed so CI runs repeat; pass
+# another value for a different exploration.
 set -euo pipefail
 
 total="${1:-60}"
@@ -56,8 +58,9 @@ if [ -d "$data" ]; then
          NR <= 12 && $1 == "EDGE_SE2" {
            print "EDGE2", $2, $3, $4, $5, $6, $7, $8, $10, $12, $9, $11 }' \
       "$dataset" > "$seeds/pose_graph_fuzzer/$name.toro.graph"
-    awk 'NR <= 200 && $1 ~ /^VERTEX/ { $1 = ""; sub(/^ /, ""); print }' \
-      "$dataset" | head -n 8 > "$seeds/poses_fuzzer/$name.poses.txt"
+    # (awk counts itself: `| head` would SIGPIPE awk, fatal under pipefail.)
+    awk 'NR <= 200 && $1 ~ /^VERTEX/ && ++n <= 8 { $1 = ""; sub(/^ /, ""); print }' \
+      "$dataset" > "$seeds/poses_fuzzer/$name.poses.txt"
   done
   find "$seeds" -empty -delete
 else
@@ -77,6 +80,7 @@ for target in "${targets[@]}"; do
   if ! "$build/fuzz/$target" "$corpus" "$seeds/$target" \
       -dict="$root/fuzz/pose_graph.dict" -max_total_time="$per_target" \
       -timeout=10 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
+      -seed="${CBPGO_FUZZ_SEED:-1}" \
       -artifact_prefix="$build/artifacts/$target-" \
       > "$build/$target.log" 2>&1; then
     echo "== $target FAILED; see $build/$target.log and $build/artifacts/" >&2
