@@ -10,16 +10,21 @@ target_link_libraries(cbpgo_monte_carlo PRIVATE cbpgo::cbpgo gflags glog::glog)
 
 # Smoke test of the harness (seconds; no network, no apt, no stock Ceres):
 # run_benchmarks.sh --quick, then checks of its output. Skips (77) without
-# the datasets.
+# the datasets. The top level enables testing only after adding examples/, so
+# an add_test() here would be dropped; the test goes into a ctest file that
+# the top-level directory includes instead.
 if(CBPGO_BUILD_TESTS)
   find_program(CBPGO_PYTHON3 python3 HINTS /usr/bin)
   if(CBPGO_PYTHON3)
-    add_test(NAME benchmark_run_benchmarks_smoke
-             COMMAND ${CBPGO_PYTHON3}
-                     ${PROJECT_SOURCE_DIR}/test/benchmark/run_benchmarks_smoke_test.py
-                     --build ${PROJECT_BINARY_DIR}
-                     --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_results)
-    set_tests_properties(benchmark_run_benchmarks_smoke PROPERTIES
-                         SKIP_RETURN_CODE 77 TIMEOUT 600)
+    set(smoke_file ${CMAKE_CURRENT_BINARY_DIR}/benchmark_smoke_test.cmake)
+    file(WRITE ${smoke_file}
+         "add_test(benchmark_run_benchmarks_smoke [==[${CBPGO_PYTHON3}]==]\n"
+         "  [==[${PROJECT_SOURCE_DIR}/test/benchmark/run_benchmarks_smoke_test.py]==]\n"
+         "  --build [==[${PROJECT_BINARY_DIR}]==]\n"
+         "  --out [==[${CMAKE_CURRENT_BINARY_DIR}/smoke_results]==])\n"
+         "set_tests_properties(benchmark_run_benchmarks_smoke PROPERTIES\n"
+         "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n")
+    set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY
+                 TEST_INCLUDE_FILES ${smoke_file})
   endif()
 endif()

@@ -489,38 +489,67 @@ class Bench:
 
     # ---- Fig. 5 ------------------------------------------------------------
     def fig5(self, plt):
-        results = {}
-        rows = []
-        for name in self.args.mc_datasets:
+        """Both datasets run at once, one process each with one thread: the
+        success rates do not depend on timing, and two cores are used."""
+        results, procs = {}, []
+        a = self.args
+        for name in a.mc_datasets:
             path = os.path.join(self.raw, f"monte_carlo_{name}.json")
-            log(f"  Monte Carlo {name}: {self.args.monte_carlo} graphs/level")
-            _, out = run([self.tool("benchmark", "cbpgo_monte_carlo"),
-                          f"--input={self.dataset(name)}",
-                          f"--graphs={self.args.monte_carlo}",
-                          f"--threads={self.args.threads}",
-                          f"--methods={','.join(self.args.mc_methods)}",
-                          f"--json={path}"])
+            methods = [m for m in a.mc_methods
+                       if not (m == "cb-fcb" and name in a.mc_no_fcb)]
+            if a.reuse and os.path.exists(path):
+                with open(path) as f:
+                    old = json.load(f)
+                if old["graphs"] == a.monte_carlo and old["methods"] == methods:
+                    log(f"  Monte Carlo {name}: reusing {path}")
+                    results[name] = old
+                    continue
+            log(f"  Monte Carlo {name}: {a.monte_carlo} graphs/level, "
+                f"{','.join(methods)}")
+            cmd = [self.tool("benchmark", "cbpgo_monte_carlo"),
+                   f"--input={self.dataset(name)}", f"--graphs={a.monte_carlo}",
+                   "--threads=1", f"--methods={','.join(methods)}",
+                   f"--json={path}"]
+            procs.append((name, path, subprocess.Popen(
+                cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                text=True)))
+        for name, path, proc in procs:
+            out, err = proc.communicate()
+            if proc.returncode != 0:
+                log(f"  Monte Carlo {name} FAILED: {err[-1500:]}")
+                continue
             with open(path) as f:
                 results[name] = json.load(f)
-            r = results[name]
+        methods = [m for m in a.mc_methods
+                   if any(m in r["methods"] for r in results.values())]
+        rows = []
+        for name, r in results.items():
             for level in r["levels"]:
-                mean_t = []
-                for k in range(len(r["methods"])):
-                    mean_t.append(statistics.mean(
-                        run_["results"][k]["seconds"] for run_ in level["runs"]))
-                rows.append([name, level["rotation_noise"]] +
-                            [f"{s:.2f} ({fmt(t, 3)} s)" for s, t in
-                             zip(level["success_rate"], mean_t)])
-        methods = self.args.mc_methods
+                row = [name, level["rotation_noise"]]
+                for m in methods:
+                    if m not in r["methods"]:
+                        row.append("not run")
+                        continue
+                    k = r["methods"].index(m)
+                    t = statistics.mean(run_["results"][k]["seconds"]
+                                        for run_ in level["runs"])
+                    row.append(f"{level['success_rate'][k]:.2f} "
+                               f"({fmt(t, 3)} s)")
+                rows.append(row)
+        no_fcb = [n for n in a.mc_no_fcb if n in results]
         self.md.append(
             "## Fig. 5 — Monte Carlo success rate\n\n" + self.header() +
-            f"; {self.args.monte_carlo} graphs per level, translation noise "
-            "0.1 m; ground truth = the dataset's CB-MCB optimum; success = "
+            f" (Monte Carlo: 1 thread per dataset, datasets in parallel); "
+            f"{a.monte_carlo} graphs per level, translation noise 0.1 m; "
+            "ground truth = the dataset's CB-MCB optimum; success = "
             "|f/f*−1| < 0.01 with f* the lower of VB from the truth and the "
-            "best method. Cells: success rate (mean solve time).\n\n" +
+            "best method. Cells: success rate (mean solve time, 1 thread)." +
+            (f" CB-FCB not run on {', '.join(no_fcb)} (--mc_no_fcb: one "
+             "CB-FCB solve there costs ~10x CB-MCB)." if no_fcb else "") +
+            "\n\n" +
             table(["dataset", "rotation noise [rad]"] +
                   [LABELS[m] for m in methods], rows))
-        if plt is None:
+        if plt is None or not results:
             return
         fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results),
                                                           3.8), squeeze=False)
@@ -533,7 +562,7 @@ class Bench:
             ax.set_xlabel("rotation noise [rad]")
             ax.set_ylabel("success rate")
             ax.set_ylim(-0.05, 1.05)
-        axes.flat[0].legend(fontsize=7)
+            ax.legend(fontsize=7)
         fig.suptitle("Fig. 5 — " + self.header(), fontsize=9)
         fig.tight_layout()
         self.save(fig, plt, "fig5_monte_carlo.png", "Fig. 5: success rate")
@@ -659,6 +688,10 @@ def main():
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
                    "cb-fcb")
+    p.add_argument("--mc_no_fcb", default="sphere2500",
+                   help="datasets whose Monte Carlo leaves CB-FCB out")
+    p.add_argument("--reuse", action="store_true",
+                   help="reuse Monte Carlo results in OUT/raw of the same size")
     p.add_argument("--sim", choices=["default", "full", "none"],
                    default="default", help="Fig. 7 grid; full = 1k/4k/10k/30k "
                    "poses, 1..25%% cycle ratio, 5 graphs per case")
@@ -684,6 +717,7 @@ def main():
     args.methods = [m for m in args.methods.split(",") if m]
     args.mc_datasets = [d for d in args.mc_datasets.split(",") if d]
     args.mc_methods = [m for m in args.mc_methods.split(",") if m]
+    args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
     for m in args.methods + args.mc_methods:
         if m not in METHODS:

@@ -93,7 +93,7 @@ def main():
                         "--method=vb", "--init=odometry",
                         "--max_num_iterations=1", f"--output_dir={tmp}",
                         f"--summary_json={summary}", "--progress=false"],
-                       check=True, capture_output=True)
+                       capture_output=True)  # exit 2: not converged
         with open(summary) as f:
             f0 = json.load(f)["initial_cost"]
         vertex_poses = os.path.join(tmp, "vertex_poses.txt")
