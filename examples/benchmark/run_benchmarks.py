@@ -219,6 +219,8 @@ class Bench:
         iters = re.search(r"Minimizer iterations\s+(\d+)", out)
         total = re.search(r"^Total\s+([0-9.eE+-]+)", out, re.M)
         term = re.search(r"Termination:\s+(\w+)", out)
+        # Ceres' cost is 1/2 sum |r|^2 of the example's own residuals.
+        final = re.search(r"^Final\s+([0-9.eE+-]+)", out, re.M)
         original = self.dataset(name)
         f = self.objective(original, os.path.join(work, "poses_optimized.txt"))
         f0 = self.objective(original, os.path.join(work, "poses_original.txt"))
@@ -227,6 +229,7 @@ class Bench:
                 "iterations": int(iters.group(1)) if iters else None,
                 "f": f, "f0": f0,
                 "converged": bool(term and term.group(1) == "CONVERGENCE"),
+                "own_f": 2.0 * float(final.group(1)) if final else None,
                 "init_note": init_note}
 
     def end_to_end(self):
@@ -263,7 +266,7 @@ class Bench:
             for method in methods:
                 runs = res.get(method)
                 if not runs:
-                    rows.append([name, LABELS[method], "FAILED"] + [""] * 7)
+                    rows.append([name, LABELS[method], "FAILED"] + [""] * 8)
                     continue
                 t = median([r["wall"] for r in runs])
                 st = median([r["solver_seconds"] for r in runs
@@ -276,7 +279,9 @@ class Bench:
                     fmt(f / f_star - 1.0, 3) if f_star else "–",
                     "yes" if runs[0]["converged"] else "no",
                     fmt(t / ref_t, 3) if ref_t else "–",
-                    fmt(f / ref_f, 4) if ref_f else "–"])
+                    fmt(f / ref_f, 4) if ref_f else "–",
+                    f"{runs[0]['own_f']:.10g}" if runs[0].get("own_f")
+                    else "–"])
                 if note:
                     rows[-1][1] += f" ({note})"
         self.md.append("## End to end\n\n" + self.header() +
@@ -287,10 +292,14 @@ class Bench:
                        "minimizes its own residual, with L instead of Lᵀ for "
                        "Ω = LLᵀ and a quaternion error in 3D). f* from "
                        "REFERENCE.md. Ratios are to the stock Ceres "
-                       "example.\n\n" +
+                       "example. The last column is the function the stock "
+                       "example itself minimized (2× its Ceres final cost): "
+                       "where it differs from its f, the stock example "
+                       "optimized another objective.\n\n" +
                        table(["dataset", "method", "wall [s]", "solver [s]",
                               "iterations", "final f", "f/f*−1",
-                              "converged", "time / stock", "f / stock"], rows))
+                              "converged", "time / stock", "f / stock",
+                              "stock's own cost (2× Ceres final)"], rows))
 
     # ---- Table III and Fig. 6 (from the end-to-end runs) -------------------
     def table3(self):
