@@ -13,11 +13,13 @@
 // A run succeeds when |f / f* - 1| < --success_tolerance (0.01).
 //
 // Everything runs in-process (no files per graph). Prints one table row per
-// level; --json receives every f and time for plotting.
+// level; --json receives every f and time for plotting, rewritten after
+// every round (one graph per level), so a stopped run leaves usable results.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -103,6 +105,71 @@ Run SolveOnce(const cbpgo::SolverOptions& options,
   return run;
 }
 
+// One Monte Carlo graph: its seed, f from the truth, f*, and each method's run.
+struct Graph {
+  uint64_t seed = 0;
+  double f_truth_init = 0.0;
+  double f_star = 0.0;
+  std::vector<Run> runs;  // one per method
+  std::vector<bool> success;
+};
+
+bool WriteJson(const std::vector<MethodSpec>& methods,
+               const std::vector<double>& levels,
+               const std::vector<std::vector<Graph>>& graphs,
+               const cbpgo::SolverSummary& truth_summary) {
+  cbpgo::JsonWriter json;
+  json.BeginObject();
+  json.Key("input").String(FLAGS_input);
+  json.Key("graphs").Int(static_cast<int64_t>(graphs[0].size()));
+  json.Key("translation_noise").Double(FLAGS_translation_noise);
+  json.Key("success_tolerance").Double(FLAGS_success_tolerance);
+  json.Key("threads").Int(truth_summary.num_threads);
+  json.Key("truth_cost").Double(truth_summary.final_cost);
+  json.Key("methods").BeginArray();
+  for (const MethodSpec& m : methods) json.String(m.name);
+  json.EndArray();
+  json.Key("levels").BeginArray();
+  for (size_t l = 0; l < levels.size(); ++l) {
+    json.BeginObject().Key("rotation_noise").Double(levels[l]);
+    json.Key("runs").BeginArray();
+    std::vector<int> successes(methods.size(), 0);
+    for (const Graph& graph : graphs[l]) {
+      json.BeginObject().Key("seed").Int(static_cast<int64_t>(graph.seed));
+      json.Key("f_truth_init").Double(graph.f_truth_init);
+      json.Key("f_star").Double(graph.f_star);
+      json.Key("results").BeginArray();
+      for (size_t k = 0; k < methods.size(); ++k) {
+        successes[k] += graph.success[k];
+        json.BeginObject()
+            .Key("f")
+            .Double(graph.runs[k].f)
+            .Key("seconds")
+            .Double(graph.runs[k].seconds)
+            .Key("iterations")
+            .Int(graph.runs[k].iterations)
+            .Key("success")
+            .Bool(graph.success[k])
+            .EndObject();
+      }
+      json.EndArray().EndObject();
+    }
+    json.EndArray();
+    json.Key("success_rate").BeginArray();
+    for (int count : successes) {
+      json.Double(static_cast<double>(count) / graphs[l].size());
+    }
+    json.EndArray().EndObject();
+  }
+  json.EndArray().EndObject();
+  std::string error;
+  if (!cbpgo::WriteFileAtomically(FLAGS_json, json.str(), &error)) {
+    std::fprintf(stderr, "ERROR: %s\n", error.c_str());
+    return false;
+  }
+  return true;
+}
+
 template <typename Poses, typename Constraints>
 int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
   std::vector<MethodSpec> methods;
@@ -139,23 +206,12 @@ int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
   for (const MethodSpec& m : methods) std::printf(" %14s", m.name.c_str());
   std::printf("\n");
 
-  cbpgo::JsonWriter json;
-  json.BeginObject();
-  json.Key("input").String(FLAGS_input);
-  json.Key("graphs").Int(FLAGS_graphs);
-  json.Key("translation_noise").Double(FLAGS_translation_noise);
-  json.Key("success_tolerance").Double(FLAGS_success_tolerance);
-  json.Key("threads").Int(truth_summary.num_threads);
-  json.Key("truth_cost").Double(truth_summary.final_cost);
-  json.Key("methods").BeginArray();
-  for (const MethodSpec& m : methods) json.String(m.name);
-  json.EndArray();
-  json.Key("levels").BeginArray();
-  for (size_t l = 0; l < levels.size(); ++l) {
-    std::vector<int> successes(methods.size(), 0);
-    json.BeginObject().Key("rotation_noise").Double(levels[l]);
-    json.Key("runs").BeginArray();
-    for (int g = 0; g < FLAGS_graphs; ++g) {
+  // Rounds: one graph per level per round, so that a run stopped early (it
+  // rewrites --json after every round) has the same number of graphs at
+  // every level.
+  std::vector<std::vector<Graph>> graphs(levels.size());
+  for (int g = 0; g < FLAGS_graphs; ++g) {
+    for (size_t l = 0; l < levels.size(); ++l) {
       cbpgo::SimulationOptions noise;
       noise.translation_noise = FLAGS_translation_noise;
       noise.rotation_noise = levels[l];
@@ -168,55 +224,36 @@ int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
       options.max_num_iterations = FLAGS_max_num_iterations;
       options.method = cbpgo::Method::kVertexBased;
       options.initialization = cbpgo::Initialization::kInput;
-      const Run from_truth = SolveOnce(options, constraints, truth);
-      std::vector<Run> runs;
-      double f_star = from_truth.f;
+      Graph graph;
+      graph.seed = noise.seed;
+      graph.f_truth_init = SolveOnce(options, constraints, truth).f;
+      graph.f_star = graph.f_truth_init;
       for (const MethodSpec& m : methods) {
         options.method = m.method;
         options.initialization = m.initialization;
-        runs.push_back(SolveOnce(options, constraints, Poses()));
-        f_star = std::min(f_star, runs.back().f);
+        graph.runs.push_back(SolveOnce(options, constraints, Poses()));
+        graph.f_star = std::min(graph.f_star, graph.runs.back().f);
       }
-      json.BeginObject().Key("seed").Int(static_cast<int64_t>(noise.seed));
-      json.Key("f_truth_init").Double(from_truth.f);
-      json.Key("f_star").Double(f_star);
-      json.Key("results").BeginArray();
-      for (size_t k = 0; k < methods.size(); ++k) {
-        const bool success =
-            std::abs(runs[k].f / f_star - 1.0) < FLAGS_success_tolerance;
-        successes[k] += success;
-        json.BeginObject()
-            .Key("f")
-            .Double(runs[k].f)
-            .Key("seconds")
-            .Double(runs[k].seconds)
-            .Key("iterations")
-            .Int(runs[k].iterations)
-            .Key("success")
-            .Bool(success)
-            .EndObject();
+      for (const Run& run : graph.runs) {
+        graph.success.push_back(std::abs(run.f / graph.f_star - 1.0) <
+                                FLAGS_success_tolerance);
       }
-      json.EndArray().EndObject();
+      graphs[l].push_back(graph);
     }
-    json.EndArray();
-    json.Key("success_rate").BeginArray();
-    std::printf("%-8.3f", levels[l]);
-    for (size_t k = 0; k < methods.size(); ++k) {
-      const double rate = static_cast<double>(successes[k]) / FLAGS_graphs;
-      json.Double(rate);
-      std::printf(" %14.2f", rate);
-    }
-    std::printf("\n");
-    std::fflush(stdout);
-    json.EndArray().EndObject();
-  }
-  json.EndArray().EndObject();
-  if (!FLAGS_json.empty()) {
-    std::string error;
-    if (!cbpgo::WriteFileAtomically(FLAGS_json, json.str(), &error)) {
-      std::fprintf(stderr, "ERROR: %s\n", error.c_str());
+    std::fprintf(stderr, "round %d/%d done\n", g + 1, FLAGS_graphs);
+    if (!FLAGS_json.empty() &&
+        !WriteJson(methods, levels, graphs, truth_summary)) {
       return 1;
     }
+  }
+  for (size_t l = 0; l < levels.size(); ++l) {
+    std::printf("%-8.3f", levels[l]);
+    for (size_t k = 0; k < methods.size(); ++k) {
+      int successes = 0;
+      for (const Graph& graph : graphs[l]) successes += graph.success[k];
+      std::printf(" %14.2f", static_cast<double>(successes) / FLAGS_graphs);
+    }
+    std::printf("\n");
   }
   return 0;
 }

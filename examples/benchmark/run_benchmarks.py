@@ -509,7 +509,8 @@ class Bench:
             if a.reuse and os.path.exists(path):
                 with open(path) as f:
                     old = json.load(f)
-                if old["graphs"] == a.monte_carlo and old["methods"] == methods:
+                # A stopped run leaves fewer graphs; the table says how many.
+                if old["methods"] == methods and old["graphs"] > 0:
                     log(f"  Monte Carlo {name}: reusing {path}")
                     results[name] = old
                     continue
@@ -549,7 +550,9 @@ class Bench:
         self.md.append(
             "## Fig. 5 — Monte Carlo success rate\n\n" + self.header() +
             f" (Monte Carlo: 1 thread per dataset, datasets in parallel); "
-            f"{a.monte_carlo} graphs per level, translation noise 0.1 m; "
+            "graphs per level: " + ", ".join(
+                f"{n} {r['graphs']}" for n, r in results.items()) +
+            "; translation noise 0.1 m; "
             "ground truth = the dataset's CB-MCB optimum; success = "
             "|f/f*−1| < 0.01 with f* the lower of VB from the truth and the "
             "best method. Cells: success rate (mean solve time, 1 thread)." +
@@ -579,9 +582,18 @@ class Bench:
     # ---- Fig. 7 ------------------------------------------------------------
     def fig7(self, plt):
         a = self.args
-        cases = [(n, a.sim_ratio) for n in a.sim_poses] + \
-                [(a.sim_ratio_poses, c) for c in a.sim_ratios
-                 if c != a.sim_ratio or a.sim_ratio_poses not in a.sim_poses]
+        if a.sim == "full":  # every combination, one panel per pose count
+            panels = [(f"{n} poses", [(n, c) for c in a.sim_ratios],
+                       "cycle ratio") for n in a.sim_poses]
+        else:  # two slices through the grid
+            panels = [(f"cycle ratio {100 * a.sim_ratio:g}%",
+                       [(n, a.sim_ratio) for n in a.sim_poses], "poses"),
+                      (f"{a.sim_ratio_poses} poses",
+                       [(a.sim_ratio_poses, c) for c in a.sim_ratios],
+                       "cycle ratio")]
+        cases = []
+        for _, keys, _ in panels:
+            cases += [k for k in keys if k not in cases]
         methods = [m for m in a.sim_methods]
         stats = {}
         sim_dir = os.path.join(self.raw, "sim")
@@ -622,14 +634,11 @@ class Bench:
                 for r in v] for k, v in stats.items()}, f, indent=1)
         if plt is None:
             return
-        panels = [("poses", [(n, a.sim_ratio) for n in a.sim_poses],
-                   f"cycle ratio {100 * a.sim_ratio:g}%"),
-                  ("cycle ratio", [(a.sim_ratio_poses, c)
-                                   for c in a.sim_ratios],
-                   f"{a.sim_ratio_poses} poses")]
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        fig, axes = plt.subplots(1, len(panels), squeeze=False,
+                                 figsize=(6 * len(panels), 4))
+        axes = list(axes.flat)
         width = 0.8 / len(methods)
-        for ax, (xlabel, keys, title) in zip(axes, panels):
+        for ax, (title, keys, xlabel) in zip(axes, panels):
             for k, m in enumerate(methods):
                 xs, means, stds, its = [], [], [], []
                 for i, key in enumerate(keys):
@@ -643,8 +652,8 @@ class Bench:
                     its.append(statistics.mean(r["iterations"] for r in runs))
                 ax.bar(xs, means, width, yerr=stds, color=COLORS[m],
                        label=LABELS[m], capsize=2)
-                for x, y, it in zip(xs, means, its):
-                    ax.text(x, y, f"{it:.0f}", ha="center", va="bottom",
+                for x, y, sd, it in zip(xs, means, stds, its):
+                    ax.text(x, y + sd, f"{it:.0f}", ha="center", va="bottom",
                             fontsize=6)
             ax.set_xticks(range(len(keys)))
             ax.set_xticklabels([str(k[0]) if xlabel == "poses" else
@@ -739,7 +748,7 @@ def main():
     if args.quick:
         args.sim_poses, args.sim_ratios, args.sim_repetitions = [300], [0.1], 1
         args.sim_ratio_poses = 300
-    elif args.sim == "full":
+    elif args.sim == "full":  # the paper's grid (it has 100 graphs per case)
         args.sim_poses = [1000, 4000, 10000, 30000]
         args.sim_ratios = [0.01, 0.05, 0.10, 0.15, 0.20, 0.25]
         args.sim_repetitions = 5
