@@ -17,16 +17,39 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# Installed tools and libcbpgo find the libraries installed beside them
+# (libcbpgo needs libcbpgo_mcb) without LD_LIBRARY_PATH.
+if(CBPGO_IS_TOP_LEVEL AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
+
+# --- Hardening (docs/hardening.md): sanitizers for the whole build, and the
+# libFuzzer targets of fuzz/ (clang only).
+option(CBPGO_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
+option(CBPGO_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(CBPGO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CBPGO_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CBPGO_FUZZ=ON needs clang (CXX=clang++)")
+endif()
+# --- end hardening
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)   # also defines SuiteSparse::CHOLMOD, glog::glog, gflags
 find_package(Threads REQUIRED)
 
-include(GNUInstallDirs)
 add_subdirectory(cbpgo)
 
 if(CBPGO_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+if(CBPGO_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(CBPGO_BUILD_TESTS)

@@ -20,7 +20,12 @@
 // (F = sum_k ||S_k eta_k||^2, beta_i = Log(C_i)), mu > 2 max_i ||lambda_i||
 // from the QP multipliers and never decreased, Armijo on the directional
 // derivative; a second-order correction step is tried before backtracking
-// (the Maratos effect). Without it, full steps (the paper's pure SQP).
+// (the Maratos effect). Without it, full steps (the paper's pure SQP). On
+// the nine benchmark files the line search accepts every full step (the two
+// settings give identical iterates), so it costs only the merit evaluations;
+// on very noisy random graphs (1 rad of noise, 6 seeds) it shortened some
+// steps and converged in all 6, pure SQP failed to converge within 100
+// iterations in 2 (cycle_based_solver_test.cc tests one of them).
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most

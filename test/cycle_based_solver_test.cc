@@ -1,6 +1,8 @@
 #include "cbpgo/cycle_based_solver.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -88,13 +90,16 @@ void CheckConsistent(const Constraints& constraints, const Poses& poses,
                                              tree.vertex_ids.end(), id) -
                             tree.vertex_ids.begin());
   };
-  for (const auto& c : constraints) graph.AddEdge(index(c.id_begin), index(c.id_end));
+  for (const auto& c : constraints) {
+    graph.AddEdge(index(c.id_begin), index(c.id_end));
+  }
   mcb::MinimumCycleBasisSummary summary;
   double max_closure = 0.0;
   for (const mcb::Cycle& cycle :
        mcb::FundamentalCycleBasis(graph, mcb::MinimumCycleBasisOptions(),
                                   &summary)) {
-    max_closure = std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
+    max_closure =
+        std::max(max_closure, CycleProduct(cycle, groups).Log().norm());
   }
   EXPECT_LT(max_closure, tolerance);
 }
@@ -110,8 +115,8 @@ TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses3d) {
   std::mt19937 rng(2);
   for (auto& [id, pose] : poses) {
     if (id != 0) {
-      pose = ToPose3d(ToSE3(pose) *
-                      SE3<double>::Exp(testing::RandomVector<6>(&rng, 0.1, 0.1)));
+      const auto noise = testing::RandomVector<6>(&rng, 0.1, 0.1);
+      pose = ToPose3d(ToSE3(pose) * SE3<double>::Exp(noise));
     }
   }
   std::vector<Pose3d> relative;
@@ -135,8 +140,8 @@ TEST(CycleBasedSolver, NoiseFreeFromPerturbedPoses2d) {
   std::mt19937 rng(2);
   for (auto& [id, pose] : poses) {
     if (id != 0) {
-      pose = ToPose2d(ToSE2(pose) *
-                      SE2<double>::Exp(testing::RandomVector<3>(&rng, 0.1, 0.1)));
+      const auto noise = testing::RandomVector<3>(&rng, 0.1, 0.1);
+      pose = ToPose2d(ToSE2(pose) * SE2<double>::Exp(noise));
     }
   }
   std::vector<Pose2d> relative;
@@ -249,6 +254,32 @@ TEST(CycleBasedSolver, LineSearchShortensStepsOnHardGraphs) {
   EXPECT_LE(globalized.final_cost, pure.final_cost * (1 + 1e-9));
 }
 
+TEST(CycleBasedSolver, ResultDoesNotDependOnTheThreadCount) {
+  RandomGraphOptions graph_options;
+  graph_options.num_poses = 60;
+  graph_options.num_loop_closures = 30;
+  graph_options.translation_noise = 0.1;
+  graph_options.rotation_noise = 0.05;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  RandomPoseGraph(graph_options, &truth, &constraints);
+  std::vector<MapOfPoses> results;
+  for (const int threads : {1, 2, 3}) {
+    SolverOptions options;
+    options.num_threads = threads;
+    MapOfPoses poses;
+    std::vector<Pose3d> relative;
+    RunCycleBased(options, constraints, true, &poses, &relative);
+    results.push_back(poses);
+  }
+  for (size_t r = 1; r < results.size(); ++r) {
+    for (const auto& [id, pose] : results[0]) {
+      EXPECT_EQ(pose.p, results[r].at(id).p) << id;
+      EXPECT_EQ(pose.q.coeffs(), results[r].at(id).q.coeffs()) << id;
+    }
+  }
+}
+
 TEST(CycleBasedSolver, TreeGraphHasNoCycles) {
   // nu = 0: the optimum puts every relative pose on its measurement.
   RandomGraphOptions options;
@@ -281,6 +312,22 @@ TEST(CycleBasedSolver, RejectsIndefiniteInformation) {
   EXPECT_NE(summary.message.find("constraint 3"), std::string::npos)
       << summary.message;
   EXPECT_EQ(poses.at(5).p, truth.at(5).p);  // unchanged
+}
+
+TEST(CycleBasedSolver, NonFiniteValuesAreAFailureWithAMessage) {
+  RandomGraphOptions options;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  RandomPoseGraph(options, &truth, &constraints);
+  constraints[2].x = 1e200;  // its square overflows in the objective
+  MapOfPoses2d poses;
+  std::vector<Pose2d> relative;
+  const SolverSummary summary =
+      RunCycleBased(SolverOptions(), constraints, true, &poses, &relative);
+  EXPECT_EQ(summary.termination_type, TerminationType::FAILURE);
+  EXPECT_NE(summary.message.find("non-finite"), std::string::npos)
+      << summary.message;
+  EXPECT_EQ(poses.size(), truth.size());
 }
 
 TEST(CycleBasedSolver, MemoryCapOfTheBasisIsReported) {
@@ -368,6 +415,9 @@ struct Dataset {
   double f_star;
 };
 
+// Names the parameter in test listings (else gtest prints its bytes).
+void PrintTo(const Dataset& dataset, std::ostream* os) { *os << dataset.file; }
+
 class CycleBasedDatasetTest : public ::testing::TestWithParam<Dataset> {};
 
 template <typename Graph>
@@ -387,7 +437,8 @@ Graph ReadDataset(const Dataset& dataset) {
 // CB-MCB from the measurements, or (`chordal`) from the chordal poses with
 // T_k = T_i^-1 T_j (CB-MCB-Chord).
 template <typename Graph>
-void SolveDataset(const Dataset& dataset, bool chordal) {
+void SolveDataset(const Dataset& dataset, bool chordal,
+                  Method method = Method::kCycleBasedMinimumBasis) {
   const Graph graph = ReadDataset<Graph>(dataset);
   ASSERT_FALSE(graph.constraints.empty());
   decltype(graph.poses) poses;
@@ -399,11 +450,14 @@ void SolveDataset(const Dataset& dataset, bool chordal) {
         << error;
   }
   std::vector<typename decltype(graph.poses)::mapped_type> relative;
-  const SolverSummary summary = RunCycleBased(
-      SolverOptions(), graph.constraints, !chordal, &poses, &relative);
-  std::printf("%s: CB-MCB%s %d iterations, f %.10g (f* %.10g), max |beta| "
+  SolverOptions options;
+  options.method = method;
+  const SolverSummary summary = RunCycleBased(options, graph.constraints,
+                                              !chordal, &poses, &relative);
+  std::printf("%s: %s%s %d iterations, f %.10g (f* %.10g), max |beta| "
               "%.2g\n",
-              dataset.name, chordal ? "-Chord" : "", summary.iterations,
+              dataset.name, MethodToString(method), chordal ? "-chord" : "",
+              summary.iterations,
               summary.final_cost, dataset.f_star,
               summary.max_constraint_residual);
   EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
@@ -430,6 +484,25 @@ TEST(CycleBasedSolverChordal, MITReachesFStar) {
   const Dataset dataset{"MIT", "MIT.g2o", 2, 41.20694705};
   CBPGO_REQUIRE_DATASET(dataset.file);
   SolveDataset<PoseGraph2d>(dataset, true);
+}
+
+// CB-FCB (the fundamental basis of a BFS tree) on three small files; on the
+// larger ones it is slow by design (Sec. IX) and is benchmarked, not tested.
+TEST(CycleBasedSolverFundamental, IntelKittiSmallGridReachFStar) {
+  for (const Dataset& dataset :
+       {Dataset{"intel", "intel.g2o", 2, 45.00423309},
+        Dataset{"kitti_00", "kitti_00.g2o", 2, 98.32213823},
+        Dataset{"smallGrid3D", "smallGrid3D.g2o", 3, 1035.850665}}) {
+    CBPGO_REQUIRE_DATASET(dataset.file);
+    SCOPED_TRACE(dataset.name);
+    if (dataset.dimension == 2) {
+      SolveDataset<PoseGraph2d>(dataset, false,
+                                Method::kCycleBasedFundamentalBasis);
+    } else {
+      SolveDataset<PoseGraph3d>(dataset, false,
+                                Method::kCycleBasedFundamentalBasis);
+    }
+  }
 }
 
 TEST(CycleBasedSolverChordal, SmallGrid3DReachesFStar) {

@@ -11,7 +11,6 @@
 // order. --json writes the summary numbers. Prints the full report.
 
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -21,6 +20,8 @@
 #include "cbpgo/io/json_writer.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/mcb/peak_memory.h"
+#include "cbpgo/pose_graph_topology.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -31,17 +32,10 @@ DEFINE_string(cycles_out, "", "write the cycles here, one per line");
 DEFINE_string(json, "", "write the summary as JSON here");
 DEFINE_int32(threads, 0, "worker threads, 0 = all cores");
 DEFINE_int64(max_memory_mb, 16384, "fail cleanly above this working set");
+DEFINE_int64(max_tree_cache_mb, 1024,
+             "keep shortest-path trees if 2|V|^2 bytes fit; 0 = two-pass");
 
 namespace {
-
-double PeakRssMb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1.0;
-}
 
 std::string CyclesText(const std::vector<cbpgo::mcb::Cycle>& cycles) {
   std::ostringstream out;
@@ -68,7 +62,8 @@ std::string SummaryJson(const cbpgo::mcb::MinimumCycleBasisSummary& s) {
   json.Key("candidates").Int(s.num_candidates);
   json.Key("total_weight").Int(s.total_weight);
   json.Key("threads").Int(s.num_threads);
-  json.Key("peak_rss_mb").Double(PeakRssMb());
+  json.Key("peak_rss_mb")
+      .Double(cbpgo::mcb::PeakResidentSetBytes() / 1048576.0);
   json.Key("seconds").BeginObject();
   json.Key("simplify").Double(s.simplify_seconds);
   json.Key("apsp").Double(s.apsp_seconds);
@@ -98,9 +93,11 @@ int main(int argc, char** argv) {
                  FLAGS_basis.c_str());
     return 2;
   }
-  if (FLAGS_threads < 0 || FLAGS_max_memory_mb <= 0) {
+  if (FLAGS_threads < 0 || FLAGS_max_memory_mb <= 0 ||
+      FLAGS_max_tree_cache_mb < 0) {
     std::fprintf(stderr,
-                 "cbpgo_mcb: --threads must be >= 0, --max_memory_mb > 0\n");
+                 "cbpgo_mcb: need --threads >= 0, --max_memory_mb > 0, "
+                 "--max_tree_cache_mb >= 0\n");
     return 2;
   }
 
@@ -111,23 +108,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   // Topology only: edge k = k-th edge line, oriented id_begin -> id_end.
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> ids;
-  if (file.dimension == 2) {
-    for (const auto& c : file.graph2d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph2d.poses) ids.push_back(pose.first);
-  } else {
-    for (const auto& c : file.graph3d.constraints)
-      pairs.emplace_back(c.id_begin, c.id_end);
-    for (const auto& pose : file.graph3d.poses) ids.push_back(pose.first);
-  }
-  const cbpgo::mcb::Graph graph =
-      cbpgo::mcb::GraphFromIdPairs(pairs, ids, nullptr);
+  const cbpgo::mcb::Graph graph = cbpgo::PoseGraphTopology(file, nullptr);
 
   cbpgo::mcb::MinimumCycleBasisOptions options;
   options.num_threads = FLAGS_threads;
   options.max_memory_bytes = FLAGS_max_memory_mb << 20;
+  options.max_tree_cache_bytes = FLAGS_max_tree_cache_mb << 20;
   cbpgo::mcb::MinimumCycleBasisSummary summary;
   const std::vector<cbpgo::mcb::Cycle> cycles =
       FLAGS_basis == "mcb"
