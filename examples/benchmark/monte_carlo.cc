@@ -48,6 +48,9 @@ DEFINE_int32(max_num_iterations, 50, "Iterations per solve.");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
 DEFINE_uint64(seed, 1, "Base seed; graph g of level l uses seed+1000*l+g.");
 DEFINE_string(json, "", "Write every run's results here.");
+DEFINE_double(max_seconds, 0.0,
+              "If > 0, start no new round after this many seconds (the "
+              "results then hold fewer graphs, the same at every level).");
 
 namespace {
 
@@ -210,7 +213,15 @@ int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
   // rewrites --json after every round) has the same number of graphs at
   // every level.
   std::vector<std::vector<Graph>> graphs(levels.size());
+  const auto start = std::chrono::steady_clock::now();
   for (int g = 0; g < FLAGS_graphs; ++g) {
+    const double elapsed = std::chrono::duration<double>(
+                               std::chrono::steady_clock::now() - start)
+                               .count();
+    if (g > 0 && FLAGS_max_seconds > 0.0 && elapsed > FLAGS_max_seconds) {
+      std::printf("# stopped after %d graphs per level (--max_seconds)\n", g);
+      break;
+    }
     for (size_t l = 0; l < levels.size(); ++l) {
       cbpgo::SimulationOptions noise;
       noise.translation_noise = FLAGS_translation_noise;
@@ -251,7 +262,8 @@ int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
     for (size_t k = 0; k < methods.size(); ++k) {
       int successes = 0;
       for (const Graph& graph : graphs[l]) successes += graph.success[k];
-      std::printf(" %14.2f", static_cast<double>(successes) / FLAGS_graphs);
+      std::printf(" %14.2f",
+                  static_cast<double>(successes) / graphs[l].size());
     }
     std::printf("\n");
   }

@@ -50,6 +50,7 @@ LABELS = {
     "cb-mcb-chord": "CB-MCB-Chord",
     "cb-fcb": "CB-FCB",
 }
+SECTION_ORDER = ["end_to_end", "table2", "table3", "fig5", "fig7", "scaling"]
 COLORS = {"ceres": "black", "vb": "tab:blue", "vb-chord": "tab:cyan",
           "cb-mcb": "tab:red", "cb-mcb-chord": "tab:orange",
           "cb-fcb": "tab:green"}
@@ -101,7 +102,7 @@ class Bench:
         self.out = args.out
         self.raw = os.path.join(args.out, "raw")
         os.makedirs(self.raw, exist_ok=True)
-        self.md = []
+        self.md = {}  # section title -> markdown; written in SECTION_ORDER
         self.figures = []
         self.threads = args.threads if args.threads > 0 else os.cpu_count()
         self.reference = {}
@@ -284,7 +285,7 @@ class Bench:
                     else "–"])
                 if note:
                     rows[-1][1] += f" ({note})"
-        self.md.append("## End to end\n\n" + self.header() +
+        self.md["end_to_end"] = ("## End to end\n\n" + self.header() +
                        f"; wall time = median of {self.args.repetitions} "
                        "runs of the whole process (read, solve, write).\n\n"
                        "f is cbpgo's objective of each method's output poses "
@@ -341,7 +342,7 @@ class Bench:
                 fmt(chord), fmt(stage("cb-mcb", "mcb")),
                 fmt(per_iteration("cb-mcb")), fmt(per_iteration("cb-fcb")),
                 fmt(per_iteration("vb"))])
-        self.md.append(
+        self.md["table3"] = (
             "## Table III\n\n" + self.header() +
             f"; medians of {self.args.repetitions} runs, seconds. Chordal: "
             "the initialization stage of CB-MCB-Chord. Factorization per "
@@ -398,7 +399,8 @@ class Bench:
     def save(self, fig, plt, filename, title):
         fig.savefig(os.path.join(self.out, filename), dpi=90)
         plt.close(fig)
-        self.figures.append((title, filename))
+        if (title, filename) not in self.figures:
+            self.figures.append((title, filename))
 
     # ---- Table II and scaling ----------------------------------------------
     def mcb_json(self, g2o, threads):
@@ -437,7 +439,7 @@ class Bench:
                         [fmt(b.get("Dijkstra")), fmt(b.get("LexDijk")),
                          fmt(b.get("ratio"), 3), j.get("total_weight", "–"),
                          fmt(j.get("peak_rss_mb"))])
-        self.md.append(
+        self.md["table2"] = (
             "## Table II — minimum cycle basis\n\n" + self.header() +
             f"; medians of {self.args.repetitions} runs of `cbpgo_mcb --json`"
             " (stage seconds); APSP on the reduced graph with plain Dijkstra "
@@ -488,7 +490,7 @@ class Bench:
                         [fmt(times[2][k]) for k in
                          ("apsp", "independence", "total")] +
                         [fmt(times[1]["total"] / times[2]["total"], 3)])
-        self.md.append(
+        self.md["scaling"] = (
             "## Scaling — MCB time vs threads\n\n" + self.header().split(
                 ", threads")[0] + f"; medians of {self.args.repetitions} runs "
             "of `cbpgo_mcb --json --threads=T`, seconds.\n\n" +
@@ -519,6 +521,7 @@ class Bench:
             cmd = [self.tool("benchmark", "cbpgo_monte_carlo"),
                    f"--input={self.dataset(name)}", f"--graphs={a.monte_carlo}",
                    "--threads=1", f"--methods={','.join(methods)}",
+                   f"--max_seconds={60 * a.mc_max_minutes}",
                    f"--json={path}"]
             procs.append((name, path, subprocess.Popen(
                 cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -547,7 +550,7 @@ class Bench:
                                f"({fmt(t, 3)} s)")
                 rows.append(row)
         no_fcb = [n for n in a.mc_no_fcb if n in results]
-        self.md.append(
+        self.md["fig5"] = (
             "## Fig. 5 — Monte Carlo success rate\n\n" + self.header() +
             f" (Monte Carlo: 1 thread per dataset, datasets in parallel); "
             "graphs per level: " + ", ".join(
@@ -622,7 +625,7 @@ class Bench:
                          fmt(statistics.pstdev(t)),
                          fmt(statistics.mean(r["iterations"] for r in runs), 3),
                          f"{sum(r['converged'] for r in runs)}/{len(runs)}"])
-        self.md.append(
+        self.md["fig7"] = (
             "## Fig. 7 — simulated 3D graphs\n\n" + self.header() +
             f"; {a.sim_repetitions} graphs per case (cbpgo_simulate "
             "--dimension=3, noise 0.1 m / 0.01 rad); solver seconds.\n\n" +
@@ -675,9 +678,9 @@ class Bench:
                 f"{(datetime.datetime.utcnow() - started).total_seconds() / 60:.1f}"
                 f" min; command: `{self.args.command}`\n",
                 self.header() + "\n"]
-        for title, filename in self.figures:
+        for title, filename in sorted(self.figures, key=lambda f: f[1]):
             text.append(f"\n### {title}\n\n![{title}]({filename})\n")
-        text += ["\n" + s for s in self.md]
+        text += ["\n" + self.md[k] for k in SECTION_ORDER if k in self.md]
         path = os.path.join(self.out, "results.md")
         with open(path + ".tmp", "w") as f:
             f.write("\n".join(text))
@@ -706,6 +709,10 @@ def main():
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
                    "cb-fcb")
+    p.add_argument("--mc_max_minutes", type=float, default=12,
+                   help="stop each Monte Carlo after this (it then has fewer "
+                   "graphs, the same at every level; the table says how many)"
+                   "; 0 = no limit")
     p.add_argument("--mc_no_fcb", default="sphere2500",
                    help="datasets whose Monte Carlo leaves CB-FCB out")
     p.add_argument("--reuse", action="store_true",
@@ -779,9 +786,10 @@ def main():
         else:
             log("stock Ceres build failed; continuing without it:\n" +
                 proc.stderr[-1500:])
-    if "table2" not in skip:
-        log("Table II")
-        bench.table2()
+    # Cheapest and most important first; results.md is rewritten after each.
+    if "fig5" not in skip:
+        log("Fig. 5")
+        bench.fig5(plt)
         bench.write()
     if "end_to_end" not in skip:
         log("end to end")
@@ -790,17 +798,17 @@ def main():
         if plt is not None:
             bench.fig6(plt)
         bench.write()
-    if "scaling" not in skip:
-        log("scaling")
-        bench.scaling()
-        bench.write()
-    if "fig5" not in skip:
-        log("Fig. 5")
-        bench.fig5(plt)
+    if "table2" not in skip:
+        log("Table II")
+        bench.table2()
         bench.write()
     if "fig7" not in skip and args.sim != "none":
         log("Fig. 7")
         bench.fig7(plt)
+        bench.write()
+    if "scaling" not in skip:
+        log("scaling")
+        bench.scaling()
         bench.write()
     shutil.rmtree(os.path.join(bench.raw, "runs"), ignore_errors=True)
 
