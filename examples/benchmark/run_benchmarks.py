@@ -673,8 +673,12 @@ class Bench:
     # ---- driver ------------------------------------------------------------
     def write(self):
         started = self.args.started
+        here = os.path.dirname(os.path.abspath(__file__))
+        commit = subprocess.run(["git", "-C", here, "describe", "--always",
+                                 "--dirty"], capture_output=True,
+                                text=True).stdout.strip() or "unknown"
         text = ["# cbpgo benchmarks\n",
-                f"Run {started:%Y-%m-%d %H:%M} UTC, "
+                f"Run {started:%Y-%m-%d %H:%M} UTC at commit {commit}, "
                 f"{(datetime.datetime.utcnow() - started).total_seconds() / 60:.1f}"
                 f" min; command: `{self.args.command}`\n",
                 self.header() + "\n"]
