@@ -500,39 +500,50 @@ class Bench:
 
     # ---- Fig. 5 ------------------------------------------------------------
     def fig5(self, plt):
-        """Both datasets run at once, one process each with one thread: the
-        success rates do not depend on timing, and two cores are used."""
+        """The datasets run at once, one single-threaded process each (two
+        for --mc_sharded ones): the success rates do not depend on timing,
+        and every core is used."""
         results, procs = {}, []
         a = self.args
         for name in a.mc_datasets:
-            path = os.path.join(self.raw, f"monte_carlo_{name}.json")
             methods = [m for m in a.mc_methods
                        if not (m == "cb-fcb" and name in a.mc_no_fcb)]
-            if a.reuse and os.path.exists(path):
-                with open(path) as f:
-                    old = json.load(f)
+            shards = a.mc_shards if name in a.mc_sharded else 1
+            paths = [self.mc_path(name, k) for k in range(shards)]
+            if a.reuse and os.path.exists(paths[0]):
+                old = self.merge_monte_carlo(name)
                 # A stopped run leaves fewer graphs; the table says how many.
-                if old["methods"] == methods and old["graphs"] > 0:
-                    log(f"  Monte Carlo {name}: reusing {path}")
+                if old and old["methods"] == methods:
+                    log(f"  Monte Carlo {name}: reusing {old['graphs']} "
+                        "graphs per level")
                     results[name] = old
                     continue
-            log(f"  Monte Carlo {name}: {a.monte_carlo} graphs/level, "
-                f"{','.join(methods)}")
-            cmd = [self.tool("benchmark", "cbpgo_monte_carlo"),
-                   f"--input={self.dataset(name)}", f"--graphs={a.monte_carlo}",
-                   "--threads=1", f"--methods={','.join(methods)}",
-                   f"--max_seconds={60 * a.mc_max_minutes}",
-                   f"--json={path}"]
-            procs.append((name, path, subprocess.Popen(
-                cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                text=True)))
-        for name, path, proc in procs:
-            out, err = proc.communicate()
+            log(f"  Monte Carlo {name}: {a.monte_carlo} graphs/level in "
+                f"{shards} process(es), {','.join(methods)}")
+            for k in range(len(paths), 64):  # stale shards of another run
+                if os.path.exists(self.mc_path(name, k)):
+                    os.remove(self.mc_path(name, k))
+            for k, path in enumerate(paths):
+                # Shard k draws its own graphs (seeds 1 + 100000 k + ...).
+                cmd = [self.tool("benchmark", "cbpgo_monte_carlo"),
+                       f"--input={self.dataset(name)}",
+                       f"--graphs={-(-a.monte_carlo // shards)}",
+                       f"--seed={1 + 100000 * k}", "--threads=1",
+                       f"--methods={','.join(methods)}",
+                       f"--max_seconds={60 * a.mc_max_minutes}",
+                       f"--json={path}"]
+                procs.append((name, subprocess.Popen(
+                    cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                    text=True)))
+        for name, proc in procs:
+            _, err = proc.communicate()
             if proc.returncode != 0:
                 log(f"  Monte Carlo {name} FAILED: {err[-1500:]}")
-                continue
-            with open(path) as f:
-                results[name] = json.load(f)
+        for name in a.mc_datasets:
+            if name not in results:
+                merged = self.merge_monte_carlo(name)
+                if merged:
+                    results[name] = merged
         methods = [m for m in a.mc_methods
                    if any(m in r["methods"] for r in results.values())]
         rows = []
@@ -581,6 +592,34 @@ class Bench:
         fig.suptitle("Fig. 5 — " + self.header(), fontsize=9)
         fig.tight_layout()
         self.save(fig, plt, "fig5_monte_carlo.png", "Fig. 5: success rate")
+
+    def mc_path(self, name, shard):
+        suffix = f".shard{shard}" if shard else ""
+        return os.path.join(self.raw, f"monte_carlo_{name}{suffix}.json")
+
+    def merge_monte_carlo(self, name):
+        """The graphs of every shard's --json, success rates recomputed."""
+        merged = None
+        for k in range(64):
+            path = self.mc_path(name, k)
+            if not os.path.exists(path):
+                break
+            with open(path) as f:
+                r = json.load(f)
+            if merged is None:
+                merged = r
+            elif r["methods"] == merged["methods"]:
+                for lm, lr in zip(merged["levels"], r["levels"]):
+                    lm["runs"] += lr["runs"]
+        if merged is None:
+            return None
+        for level in merged["levels"]:
+            runs = level["runs"]
+            level["success_rate"] = [
+                sum(run_["results"][k]["success"] for run_ in runs) /
+                max(1, len(runs)) for k in range(len(merged["methods"]))]
+        merged["graphs"] = min(len(lv["runs"]) for lv in merged["levels"])
+        return merged
 
     # ---- Fig. 7 ------------------------------------------------------------
     def fig7(self, plt):
@@ -717,6 +756,10 @@ def main():
                    help="stop each Monte Carlo after this (it then has fewer "
                    "graphs, the same at every level; the table says how many)"
                    "; 0 = no limit")
+    p.add_argument("--mc_sharded", default="sphere2500",
+                   help="datasets whose Monte Carlo runs in --mc_shards "
+                   "processes (independent graphs, merged)")
+    p.add_argument("--mc_shards", type=int, default=2)
     p.add_argument("--mc_no_fcb", default="sphere2500",
                    help="datasets whose Monte Carlo leaves CB-FCB out")
     p.add_argument("--reuse", action="store_true",
@@ -747,6 +790,7 @@ def main():
     args.mc_datasets = [d for d in args.mc_datasets.split(",") if d]
     args.mc_methods = [m for m in args.mc_methods.split(",") if m]
     args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
+    args.mc_sharded = [d for d in args.mc_sharded.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
     for m in args.methods + args.mc_methods:
         if m not in METHODS:
