@@ -50,6 +50,7 @@ LABELS = {
     "cb-mcb-chord": "CB-MCB-Chord",
     "cb-fcb": "CB-FCB",
 }
+SECTION_ORDER = ["end_to_end", "table2", "table3", "fig5", "fig7", "scaling"]
 COLORS = {"ceres": "black", "vb": "tab:blue", "vb-chord": "tab:cyan",
           "cb-mcb": "tab:red", "cb-mcb-chord": "tab:orange",
           "cb-fcb": "tab:green"}
@@ -101,7 +102,7 @@ class Bench:
         self.out = args.out
         self.raw = os.path.join(args.out, "raw")
         os.makedirs(self.raw, exist_ok=True)
-        self.md = []
+        self.md = {}  # section title -> markdown; written in SECTION_ORDER
         self.figures = []
         self.threads = args.threads if args.threads > 0 else os.cpu_count()
         self.reference = {}
@@ -219,6 +220,8 @@ class Bench:
         iters = re.search(r"Minimizer iterations\s+(\d+)", out)
         total = re.search(r"^Total\s+([0-9.eE+-]+)", out, re.M)
         term = re.search(r"Termination:\s+(\w+)", out)
+        # Ceres' cost is 1/2 sum |r|^2 of the example's own residuals.
+        final = re.search(r"^Final\s+([0-9.eE+-]+)", out, re.M)
         original = self.dataset(name)
         f = self.objective(original, os.path.join(work, "poses_optimized.txt"))
         f0 = self.objective(original, os.path.join(work, "poses_original.txt"))
@@ -227,6 +230,7 @@ class Bench:
                 "iterations": int(iters.group(1)) if iters else None,
                 "f": f, "f0": f0,
                 "converged": bool(term and term.group(1) == "CONVERGENCE"),
+                "own_f": 2.0 * float(final.group(1)) if final else None,
                 "init_note": init_note}
 
     def end_to_end(self):
@@ -263,7 +267,7 @@ class Bench:
             for method in methods:
                 runs = res.get(method)
                 if not runs:
-                    rows.append([name, LABELS[method], "FAILED"] + [""] * 7)
+                    rows.append([name, LABELS[method], "FAILED"] + [""] * 8)
                     continue
                 t = median([r["wall"] for r in runs])
                 st = median([r["solver_seconds"] for r in runs
@@ -276,10 +280,12 @@ class Bench:
                     fmt(f / f_star - 1.0, 3) if f_star else "–",
                     "yes" if runs[0]["converged"] else "no",
                     fmt(t / ref_t, 3) if ref_t else "–",
-                    fmt(f / ref_f, 4) if ref_f else "–"])
+                    fmt(f / ref_f, 4) if ref_f else "–",
+                    f"{runs[0]['own_f']:.10g}" if runs[0].get("own_f")
+                    else "–"])
                 if note:
                     rows[-1][1] += f" ({note})"
-        self.md.append("## End to end\n\n" + self.header() +
+        self.md["end_to_end"] = ("## End to end\n\n" + self.header() +
                        f"; wall time = median of {self.args.repetitions} "
                        "runs of the whole process (read, solve, write).\n\n"
                        "f is cbpgo's objective of each method's output poses "
@@ -287,10 +293,14 @@ class Bench:
                        "minimizes its own residual, with L instead of Lᵀ for "
                        "Ω = LLᵀ and a quaternion error in 3D). f* from "
                        "REFERENCE.md. Ratios are to the stock Ceres "
-                       "example.\n\n" +
+                       "example. The last column is the function the stock "
+                       "example itself minimized (2× its Ceres final cost): "
+                       "where it differs from its f, the stock example "
+                       "optimized another objective.\n\n" +
                        table(["dataset", "method", "wall [s]", "solver [s]",
                               "iterations", "final f", "f/f*−1",
-                              "converged", "time / stock", "f / stock"], rows))
+                              "converged", "time / stock", "f / stock",
+                              "stock's own cost (2× Ceres final)"], rows))
 
     # ---- Table III and Fig. 6 (from the end-to-end runs) -------------------
     def table3(self):
@@ -332,7 +342,7 @@ class Bench:
                 fmt(chord), fmt(stage("cb-mcb", "mcb")),
                 fmt(per_iteration("cb-mcb")), fmt(per_iteration("cb-fcb")),
                 fmt(per_iteration("vb"))])
-        self.md.append(
+        self.md["table3"] = (
             "## Table III\n\n" + self.header() +
             f"; medians of {self.args.repetitions} runs, seconds. Chordal: "
             "the initialization stage of CB-MCB-Chord. Factorization per "
@@ -389,7 +399,8 @@ class Bench:
     def save(self, fig, plt, filename, title):
         fig.savefig(os.path.join(self.out, filename), dpi=90)
         plt.close(fig)
-        self.figures.append((title, filename))
+        if (title, filename) not in self.figures:
+            self.figures.append((title, filename))
 
     # ---- Table II and scaling ----------------------------------------------
     def mcb_json(self, g2o, threads):
@@ -428,7 +439,7 @@ class Bench:
                         [fmt(b.get("Dijkstra")), fmt(b.get("LexDijk")),
                          fmt(b.get("ratio"), 3), j.get("total_weight", "–"),
                          fmt(j.get("peak_rss_mb"))])
-        self.md.append(
+        self.md["table2"] = (
             "## Table II — minimum cycle basis\n\n" + self.header() +
             f"; medians of {self.args.repetitions} runs of `cbpgo_mcb --json`"
             " (stage seconds); APSP on the reduced graph with plain Dijkstra "
@@ -479,7 +490,7 @@ class Bench:
                         [fmt(times[2][k]) for k in
                          ("apsp", "independence", "total")] +
                         [fmt(times[1]["total"] / times[2]["total"], 3)])
-        self.md.append(
+        self.md["scaling"] = (
             "## Scaling — MCB time vs threads\n\n" + self.header().split(
                 ", threads")[0] + f"; medians of {self.args.repetitions} runs "
             "of `cbpgo_mcb --json --threads=T`, seconds.\n\n" +
@@ -489,38 +500,82 @@ class Bench:
 
     # ---- Fig. 5 ------------------------------------------------------------
     def fig5(self, plt):
-        results = {}
+        """The datasets run at once, one single-threaded process each (two
+        for --mc_sharded ones): the success rates do not depend on timing,
+        and every core is used."""
+        results, procs = {}, []
+        a = self.args
+        for name in a.mc_datasets:
+            methods = [m for m in a.mc_methods
+                       if not (m == "cb-fcb" and name in a.mc_no_fcb)]
+            shards = a.mc_shards if name in a.mc_sharded else 1
+            paths = [self.mc_path(name, k) for k in range(shards)]
+            if a.reuse and os.path.exists(paths[0]):
+                old = self.merge_monte_carlo(name)
+                # A stopped run leaves fewer graphs; the table says how many.
+                if old and old["methods"] == methods:
+                    log(f"  Monte Carlo {name}: reusing {old['graphs']} "
+                        "graphs per level")
+                    results[name] = old
+                    continue
+            log(f"  Monte Carlo {name}: {a.monte_carlo} graphs/level in "
+                f"{shards} process(es), {','.join(methods)}")
+            for k in range(len(paths), 64):  # stale shards of another run
+                if os.path.exists(self.mc_path(name, k)):
+                    os.remove(self.mc_path(name, k))
+            for k, path in enumerate(paths):
+                # Shard k draws its own graphs (seeds 1 + 100000 k + ...).
+                cmd = [self.tool("benchmark", "cbpgo_monte_carlo"),
+                       f"--input={self.dataset(name)}",
+                       f"--graphs={-(-a.monte_carlo // shards)}",
+                       f"--seed={1 + 100000 * k}", "--threads=1",
+                       f"--methods={','.join(methods)}",
+                       f"--max_seconds={60 * a.mc_max_minutes}",
+                       f"--json={path}"]
+                procs.append((name, subprocess.Popen(
+                    cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                    text=True)))
+        for name, proc in procs:
+            _, err = proc.communicate()
+            if proc.returncode != 0:
+                log(f"  Monte Carlo {name} FAILED: {err[-1500:]}")
+        for name in a.mc_datasets:
+            if name not in results:
+                merged = self.merge_monte_carlo(name)
+                if merged:
+                    results[name] = merged
+        methods = [m for m in a.mc_methods
+                   if any(m in r["methods"] for r in results.values())]
         rows = []
-        for name in self.args.mc_datasets:
-            path = os.path.join(self.raw, f"monte_carlo_{name}.json")
-            log(f"  Monte Carlo {name}: {self.args.monte_carlo} graphs/level")
-            _, out = run([self.tool("benchmark", "cbpgo_monte_carlo"),
-                          f"--input={self.dataset(name)}",
-                          f"--graphs={self.args.monte_carlo}",
-                          f"--threads={self.args.threads}",
-                          f"--methods={','.join(self.args.mc_methods)}",
-                          f"--json={path}"])
-            with open(path) as f:
-                results[name] = json.load(f)
-            r = results[name]
+        for name, r in results.items():
             for level in r["levels"]:
-                mean_t = []
-                for k in range(len(r["methods"])):
-                    mean_t.append(statistics.mean(
-                        run_["results"][k]["seconds"] for run_ in level["runs"]))
-                rows.append([name, level["rotation_noise"]] +
-                            [f"{s:.2f} ({fmt(t, 3)} s)" for s, t in
-                             zip(level["success_rate"], mean_t)])
-        methods = self.args.mc_methods
-        self.md.append(
+                row = [name, level["rotation_noise"]]
+                for m in methods:
+                    if m not in r["methods"]:
+                        row.append("not run")
+                        continue
+                    k = r["methods"].index(m)
+                    t = statistics.mean(run_["results"][k]["seconds"]
+                                        for run_ in level["runs"])
+                    row.append(f"{level['success_rate'][k]:.2f} "
+                               f"({fmt(t, 3)} s)")
+                rows.append(row)
+        no_fcb = [n for n in a.mc_no_fcb if n in results]
+        self.md["fig5"] = (
             "## Fig. 5 — Monte Carlo success rate\n\n" + self.header() +
-            f"; {self.args.monte_carlo} graphs per level, translation noise "
-            "0.1 m; ground truth = the dataset's CB-MCB optimum; success = "
+            f" (Monte Carlo: 1 thread per dataset, datasets in parallel); "
+            "graphs per level: " + ", ".join(
+                f"{n} {r['graphs']}" for n, r in results.items()) +
+            "; translation noise 0.1 m; "
+            "ground truth = the dataset's CB-MCB optimum; success = "
             "|f/f*−1| < 0.01 with f* the lower of VB from the truth and the "
-            "best method. Cells: success rate (mean solve time).\n\n" +
+            "best method. Cells: success rate (mean solve time, 1 thread)." +
+            (f" CB-FCB not run on {', '.join(no_fcb)} (--mc_no_fcb: one "
+             "CB-FCB solve there costs ~10x CB-MCB)." if no_fcb else "") +
+            "\n\n" +
             table(["dataset", "rotation noise [rad]"] +
                   [LABELS[m] for m in methods], rows))
-        if plt is None:
+        if plt is None or not results:
             return
         fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results),
                                                           3.8), squeeze=False)
@@ -533,17 +588,54 @@ class Bench:
             ax.set_xlabel("rotation noise [rad]")
             ax.set_ylabel("success rate")
             ax.set_ylim(-0.05, 1.05)
-        axes.flat[0].legend(fontsize=7)
+            ax.legend(fontsize=7)
         fig.suptitle("Fig. 5 — " + self.header(), fontsize=9)
         fig.tight_layout()
         self.save(fig, plt, "fig5_monte_carlo.png", "Fig. 5: success rate")
 
+    def mc_path(self, name, shard):
+        suffix = f".shard{shard}" if shard else ""
+        return os.path.join(self.raw, f"monte_carlo_{name}{suffix}.json")
+
+    def merge_monte_carlo(self, name):
+        """The graphs of every shard's --json, success rates recomputed."""
+        merged = None
+        for k in range(64):
+            path = self.mc_path(name, k)
+            if not os.path.exists(path):
+                break
+            with open(path) as f:
+                r = json.load(f)
+            if merged is None:
+                merged = r
+            elif r["methods"] == merged["methods"]:
+                for lm, lr in zip(merged["levels"], r["levels"]):
+                    lm["runs"] += lr["runs"]
+        if merged is None:
+            return None
+        for level in merged["levels"]:
+            runs = level["runs"]
+            level["success_rate"] = [
+                sum(run_["results"][k]["success"] for run_ in runs) /
+                max(1, len(runs)) for k in range(len(merged["methods"]))]
+        merged["graphs"] = min(len(lv["runs"]) for lv in merged["levels"])
+        return merged
+
     # ---- Fig. 7 ------------------------------------------------------------
     def fig7(self, plt):
         a = self.args
-        cases = [(n, a.sim_ratio) for n in a.sim_poses] + \
-                [(a.sim_ratio_poses, c) for c in a.sim_ratios
-                 if c != a.sim_ratio or a.sim_ratio_poses not in a.sim_poses]
+        if a.sim == "full":  # every combination, one panel per pose count
+            panels = [(f"{n} poses", [(n, c) for c in a.sim_ratios],
+                       "cycle ratio") for n in a.sim_poses]
+        else:  # two slices through the grid
+            panels = [(f"cycle ratio {100 * a.sim_ratio:g}%",
+                       [(n, a.sim_ratio) for n in a.sim_poses], "poses"),
+                      (f"{a.sim_ratio_poses} poses",
+                       [(a.sim_ratio_poses, c) for c in a.sim_ratios],
+                       "cycle ratio")]
+        cases = []
+        for _, keys, _ in panels:
+            cases += [k for k in keys if k not in cases]
         methods = [m for m in a.sim_methods]
         stats = {}
         sim_dir = os.path.join(self.raw, "sim")
@@ -572,7 +664,7 @@ class Bench:
                          fmt(statistics.pstdev(t)),
                          fmt(statistics.mean(r["iterations"] for r in runs), 3),
                          f"{sum(r['converged'] for r in runs)}/{len(runs)}"])
-        self.md.append(
+        self.md["fig7"] = (
             "## Fig. 7 — simulated 3D graphs\n\n" + self.header() +
             f"; {a.sim_repetitions} graphs per case (cbpgo_simulate "
             "--dimension=3, noise 0.1 m / 0.01 rad); solver seconds.\n\n" +
@@ -584,14 +676,11 @@ class Bench:
                 for r in v] for k, v in stats.items()}, f, indent=1)
         if plt is None:
             return
-        panels = [("poses", [(n, a.sim_ratio) for n in a.sim_poses],
-                   f"cycle ratio {100 * a.sim_ratio:g}%"),
-                  ("cycle ratio", [(a.sim_ratio_poses, c)
-                                   for c in a.sim_ratios],
-                   f"{a.sim_ratio_poses} poses")]
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        fig, axes = plt.subplots(1, len(panels), squeeze=False,
+                                 figsize=(6 * len(panels), 4))
+        axes = list(axes.flat)
         width = 0.8 / len(methods)
-        for ax, (xlabel, keys, title) in zip(axes, panels):
+        for ax, (title, keys, xlabel) in zip(axes, panels):
             for k, m in enumerate(methods):
                 xs, means, stds, its = [], [], [], []
                 for i, key in enumerate(keys):
@@ -605,8 +694,8 @@ class Bench:
                     its.append(statistics.mean(r["iterations"] for r in runs))
                 ax.bar(xs, means, width, yerr=stds, color=COLORS[m],
                        label=LABELS[m], capsize=2)
-                for x, y, it in zip(xs, means, its):
-                    ax.text(x, y, f"{it:.0f}", ha="center", va="bottom",
+                for x, y, sd, it in zip(xs, means, stds, its):
+                    ax.text(x, y + sd, f"{it:.0f}", ha="center", va="bottom",
                             fontsize=6)
             ax.set_xticks(range(len(keys)))
             ax.set_xticklabels([str(k[0]) if xlabel == "poses" else
@@ -623,14 +712,18 @@ class Bench:
     # ---- driver ------------------------------------------------------------
     def write(self):
         started = self.args.started
+        here = os.path.dirname(os.path.abspath(__file__))
+        commit = subprocess.run(["git", "-C", here, "describe", "--always",
+                                 "--dirty"], capture_output=True,
+                                text=True).stdout.strip() or "unknown"
         text = ["# cbpgo benchmarks\n",
-                f"Run {started:%Y-%m-%d %H:%M} UTC, "
+                f"Run {started:%Y-%m-%d %H:%M} UTC at commit {commit}, "
                 f"{(datetime.datetime.utcnow() - started).total_seconds() / 60:.1f}"
                 f" min; command: `{self.args.command}`\n",
                 self.header() + "\n"]
-        for title, filename in self.figures:
+        for title, filename in sorted(self.figures, key=lambda f: f[1]):
             text.append(f"\n### {title}\n\n![{title}]({filename})\n")
-        text += ["\n" + s for s in self.md]
+        text += ["\n" + self.md[k] for k in SECTION_ORDER if k in self.md]
         path = os.path.join(self.out, "results.md")
         with open(path + ".tmp", "w") as f:
             f.write("\n".join(text))
@@ -659,6 +752,18 @@ def main():
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
                    "cb-fcb")
+    p.add_argument("--mc_max_minutes", type=float, default=12,
+                   help="stop each Monte Carlo after this (it then has fewer "
+                   "graphs, the same at every level; the table says how many)"
+                   "; 0 = no limit")
+    p.add_argument("--mc_sharded", default="sphere2500",
+                   help="datasets whose Monte Carlo runs in --mc_shards "
+                   "processes (independent graphs, merged)")
+    p.add_argument("--mc_shards", type=int, default=2)
+    p.add_argument("--mc_no_fcb", default="sphere2500",
+                   help="datasets whose Monte Carlo leaves CB-FCB out")
+    p.add_argument("--reuse", action="store_true",
+                   help="reuse Monte Carlo results in OUT/raw of the same size")
     p.add_argument("--sim", choices=["default", "full", "none"],
                    default="default", help="Fig. 7 grid; full = 1k/4k/10k/30k "
                    "poses, 1..25%% cycle ratio, 5 graphs per case")
@@ -684,6 +789,8 @@ def main():
     args.methods = [m for m in args.methods.split(",") if m]
     args.mc_datasets = [d for d in args.mc_datasets.split(",") if d]
     args.mc_methods = [m for m in args.mc_methods.split(",") if m]
+    args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
+    args.mc_sharded = [d for d in args.mc_sharded.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
     for m in args.methods + args.mc_methods:
         if m not in METHODS:
@@ -696,7 +803,7 @@ def main():
     if args.quick:
         args.sim_poses, args.sim_ratios, args.sim_repetitions = [300], [0.1], 1
         args.sim_ratio_poses = 300
-    elif args.sim == "full":
+    elif args.sim == "full":  # the paper's grid (it has 100 graphs per case)
         args.sim_poses = [1000, 4000, 10000, 30000]
         args.sim_ratios = [0.01, 0.05, 0.10, 0.15, 0.20, 0.25]
         args.sim_repetitions = 5
@@ -727,9 +834,10 @@ def main():
         else:
             log("stock Ceres build failed; continuing without it:\n" +
                 proc.stderr[-1500:])
-    if "table2" not in skip:
-        log("Table II")
-        bench.table2()
+    # Cheapest and most important first; results.md is rewritten after each.
+    if "fig5" not in skip:
+        log("Fig. 5")
+        bench.fig5(plt)
         bench.write()
     if "end_to_end" not in skip:
         log("end to end")
@@ -738,17 +846,17 @@ def main():
         if plt is not None:
             bench.fig6(plt)
         bench.write()
-    if "scaling" not in skip:
-        log("scaling")
-        bench.scaling()
-        bench.write()
-    if "fig5" not in skip:
-        log("Fig. 5")
-        bench.fig5(plt)
+    if "table2" not in skip:
+        log("Table II")
+        bench.table2()
         bench.write()
     if "fig7" not in skip and args.sim != "none":
         log("Fig. 7")
         bench.fig7(plt)
+        bench.write()
+    if "scaling" not in skip:
+        log("scaling")
+        bench.scaling()
         bench.write()
     shutil.rmtree(os.path.join(bench.raw, "runs"), ignore_errors=True)
 
