@@ -26,6 +26,12 @@ if(CBPGO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under gcc's ASan (__SANITIZE_ADDRESS__) Eigen stops trusting glibc's
+  # 16-byte-aligned malloc and switches to its handmade aligned allocator, so
+  # an Eigen matrix allocated in the (uninstrumented) Ceres library and freed
+  # in our code reads a header that is not there. Keep Eigen's allocator the
+  # same as in libceres.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(CBPGO_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CBPGO_FUZZ=ON needs clang (CXX=clang++)")
