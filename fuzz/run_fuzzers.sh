@@ -21,8 +21,8 @@ if [ -z "$cxx" ]; then
     if command -v "$candidate" >/dev/null; then cxx="$candidate"; break; fi
   done
 fi
-if [ -z "$cxx" ] || ! dpkg-query -W -f='${Status}' libclang-rt-14-dev 2>/dev/null \
-    | grep -q "install ok installed"; then
+runtime_status="$(dpkg-query -W -f='${Status}' libclang-rt-14-dev 2>/dev/null || true)"
+if [ -z "$cxx" ] || [ "$runtime_status" != "install ok installed" ]; then
   # As cmake/bootstrap.sh does for the build dependencies: Debian's packages.
   echo "== installing clang and libFuzzer (clang libclang-rt-14-dev)"
   sudo_cmd=()
@@ -56,8 +56,10 @@ if [ -d "$data" ]; then
          NR <= 12 && $1 == "EDGE_SE2" {
            print "EDGE2", $2, $3, $4, $5, $6, $7, $8, $10, $12, $9, $11 }' \
       "$dataset" > "$seeds/pose_graph_fuzzer/$name.toro.graph"
-    awk 'NR <= 200 && $1 ~ /^VERTEX/ { $1 = ""; sub(/^ /, ""); print }' \
-      "$dataset" | head -n 8 > "$seeds/poses_fuzzer/$name.poses.txt"
+    # (No "| head": with pipefail, a SIGPIPE in awk would fail the script.)
+    awk 'n < 8 && $1 ~ /^VERTEX/ { $1 = ""; sub(/^ /, ""); print; ++n }
+         NR > 200 { exit }' \
+      "$dataset" > "$seeds/poses_fuzzer/$name.poses.txt"
   done
   find "$seeds" -empty -delete
 else
@@ -84,7 +86,7 @@ for target in "${targets[@]}"; do
       "$build/$target.log" | head -n 20 >&2 || true
     status=1
   else
-    grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2
+    grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2 || true
   fi
 done
 exit "$status"
