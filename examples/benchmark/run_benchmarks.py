@@ -765,8 +765,14 @@ def main():
     p.add_argument("--reuse", action="store_true",
                    help="reuse Monte Carlo results in OUT/raw of the same size")
     p.add_argument("--sim", choices=["default", "full", "none"],
-                   default="default", help="Fig. 7 grid; full = 1k/4k/10k/30k "
-                   "poses, 1..25%% cycle ratio, 5 graphs per case")
+                   default="default", help="Fig. 7 grid; default = two "
+                   "slices: 1k/4k/10k/30k poses at 10%% and 1..25%% at 4k; "
+                   "full = every combination, 5 graphs per case: hours on 2 "
+                   "cores (at 30k poses and 25%% the MCB alone takes ~2 min "
+                   "per CB solve)")
+    p.add_argument("--sim_repetitions", type=int, default=0,
+                   help="graphs per Fig. 7 case (0: 2 for default, 5 for "
+                   "full)")
     p.add_argument("--scaling_datasets", default="city10000,torus3D,"
                    "sphere2500,manhattan")
     p.add_argument("--no_stock_ceres", action="store_true")
@@ -806,11 +812,11 @@ def main():
     elif args.sim == "full":  # the paper's grid (it has 100 graphs per case)
         args.sim_poses = [1000, 4000, 10000, 30000]
         args.sim_ratios = [0.01, 0.05, 0.10, 0.15, 0.20, 0.25]
-        args.sim_repetitions = 5
+        args.sim_repetitions = args.sim_repetitions or 5
     else:
-        args.sim_poses = [1000, 4000, 10000]
+        args.sim_poses = [1000, 4000, 10000, 30000]
         args.sim_ratios = [0.01, 0.05, 0.10, 0.15, 0.20, 0.25]
-        args.sim_repetitions = 2
+        args.sim_repetitions = args.sim_repetitions or 2
     skip = set(args.skip.split(","))
 
     plt = None
