@@ -2,6 +2,7 @@
 # Set up cbpgo on a fresh Debian 12 machine and run it:
 #   bash cmake/bootstrap.sh demo   # install deps, build (Release), solve the built-in example
 #   bash cmake/bootstrap.sh test   # install deps, build (Release), run the whole test suite
+#   bash cmake/bootstrap.sh deps   # only install the missing Debian packages
 # Dependencies are Debian's packages only; nothing is downloaded at build time.
 set -euo pipefail
 
@@ -9,6 +10,10 @@ mode="${1:-demo}"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${CBPGO_BUILD_DIR:-$root/build}"
 jobs="$(nproc 2>/dev/null || echo 2)"
+case "$mode" in
+  demo|test|deps) ;;
+  *) echo "usage: bash cmake/bootstrap.sh demo|test|deps" >&2; exit 1 ;;
+esac
 
 packages=(cmake ninja-build g++ libceres-dev libeigen3-dev libsuitesparse-dev
           libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev)
@@ -24,6 +29,8 @@ if [ "${#missing[@]}" -gt 0 ]; then
   "${sudo_cmd[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+[ "$mode" = deps ] && exit 0
 
 echo "== configuring and building (Release) in $build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
@@ -42,9 +49,5 @@ case "$mode" in
     fi
     cd "$build"
     exec ctest --output-on-failure -j "$jobs"
-    ;;
-  *)
-    echo "usage: bash cmake/bootstrap.sh demo|test" >&2
-    exit 1
     ;;
 esac

@@ -5,6 +5,12 @@ include(GoogleTest)
 # says otherwise: ../shared/datasets beside the checkout.
 set(CBPGO_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets")
 
+# Executables with the longest tests (minutes under the sanitizers): ctest
+# starts them first, so that a parallel run does not end waiting on one of
+# them (without timings of its own, ctest orders by the COST property).
+set(CBPGO_LONG_TESTS tools_pose_graph_tool_outputs_test cycle_based_solver_test
+    mcb_minimum_cycle_basis_test mcb_isometric_cycles_test)
+
 # One executable per *_test.cc, named after the file (test/mcb/graph_test.cc ->
 # mcb_graph_test), so a failure names the concept it tests.
 file(GLOB_RECURSE CBPGO_TEST_SOURCES CONFIGURE_DEPENDS
@@ -21,7 +27,12 @@ foreach(source ${CBPGO_TEST_SOURCES})
     CBPGO_BINARY_DIR="${PROJECT_BINARY_DIR}"
     CBPGO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE cbpgo::cbpgo GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(cost 0)
+  if(name IN_LIST CBPGO_LONG_TESTS)
+    set(cost 1000)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900 COST ${cost})
 endforeach()
 
 # Tests that run the command-line tools need them built first.
