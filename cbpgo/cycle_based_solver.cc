@@ -11,6 +11,8 @@
 #include "Eigen/Core"
 #include "Eigen/LU"
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/ceres_adapter/robust_loss.h"
+#include "cbpgo/cycle_consistency.h"
 #include "cbpgo/cycle_space_system.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/mcb/parallel_for.h"
@@ -36,6 +38,10 @@ constexpr double kPenaltyMargin = 1.1;
 // Polishing: the target closure of every cycle and the projections allowed.
 constexpr double kPolishTolerance = 1e-10;
 constexpr int kMaxPolishSteps = 10;
+// IRLS: the smallest edge weight rho'(s_k). A loss whose rho' vanishes (Tukey
+// beyond its scale) would make W_k = M_k M_k^T / rho' infinite; with the floor
+// such an edge is merely 1e6 times cheaper to move than an inlier.
+constexpr double kMinWeight = 1e-6;
 
 template <typename Traits>
 class CycleBasedSolver {
@@ -58,7 +64,8 @@ class CycleBasedSolver {
         tree_(tree),
         summary_(summary),
         start_(Clock::now()),
-        num_threads_(mcb::ResolveNumThreads(options.num_threads)) {}
+        num_threads_(mcb::ResolveNumThreads(options.num_threads)),
+        loss_(options.loss_function.get()) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
@@ -66,13 +73,20 @@ class CycleBasedSolver {
  private:
   // The edge terms, the cycle basis and the symbolic analysis: once.
   bool Setup();
-  // Residuals r_k, the blocks W_k and G_ih of the system, q_k = J_k^-1 r_k,
-  // beta at `relative`. False if anything is not finite.
+  // The robust start from the measurements (robust_seed_confidence): the
+  // cycle-consistency report's suspects restart at relative poses composed
+  // from the other edges.
+  bool SeedFromCycleReport(RelativePoses* relative);
+  // Residuals r_k, the IRLS weights w_k = rho'(||r_k||^2) (weights_), the
+  // blocks W_k = J_k^-1 J_k^-T / w_k and G_ih of the system,
+  // q_k = J_k^-1 r_k, beta at `relative`; *edge_cost = sum_k rho(||r_k||^2).
+  // False if anything is not finite.
   bool Linearize(const RelativePoses& relative, Eigen::VectorXd* r,
-                 Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta);
+                 Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta,
+                 double* edge_cost);
   // beta_i = Log(C_i), stacked.
   Eigen::VectorXd CycleResiduals(const RelativePoses& relative) const;
-  // The merit function F + mu sum_i ||beta_i||; +inf if not finite.
+  // The merit function F_rho + mu sum_i ||beta_i||; +inf if not finite.
   double Merit(const RelativePoses& relative, double mu,
                Eigen::VectorXd* beta) const;
   // T_k * Exp(alpha xi_k) for every edge.
@@ -81,10 +95,12 @@ class CycleBasedSolver {
   // The minimum-norm correction xi = -W G^T (G W G^T)^-1 beta with the last
   // factorization (second-order correction, polishing).
   Eigen::VectorXd Projection(const Eigen::VectorXd& beta) const;
-  // Poses composed along the tree from the anchor, and their objective f.
-  double Recover(const RelativePoses& relative, Poses* poses) const;
-  void Record(int iteration, double cost, const Eigen::VectorXd& beta,
-              double step_norm, double step_size);
+  // Poses composed along the tree from the anchor, their objective f (the
+  // result) and their robust cost F_rho.
+  double Recover(const RelativePoses& relative, Poses* poses,
+                 double* robust_cost) const;
+  void Record(int iteration, double cost, double robust_cost,
+              const Eigen::VectorXd& beta, double step_norm, double step_size);
 
   static double MaxBlockNorm(const Eigen::VectorXd& v) {
     double max_norm = 0.0;
@@ -107,8 +123,10 @@ class CycleBasedSolver {
   SolverSummary* summary_;
   const Clock::time_point start_;
   const int num_threads_;
+  const ceres::LossFunction* const loss_;  // null: squared loss
 
   Pose anchor_pose_;
+  std::vector<double> weights_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
   std::vector<mcb::Cycle> cycles_;
   std::unique_ptr<CycleSpaceSystem<kDim>> system_;
@@ -183,16 +201,68 @@ bool CycleBasedSolver<Traits>::Setup() {
 }
 
 template <typename Traits>
+bool CycleBasedSolver<Traits>::SeedFromCycleReport(RelativePoses* relative) {
+  // From the measurements every r_k = 0 and rho'(0) = 1: plain IRLS takes the
+  // non-robust first step, the W-weighted minimum-norm correction of beta
+  // (Eq. (6) with q = 0), which spreads a wrong loop closure's cycle error
+  // over every edge of its cycles; from there the loss no longer tells the
+  // outlier from its neighbours, and a random measurement (rotation up to
+  // pi) is also far beyond where the linearized cycle constraint holds. So
+  // the report's suspects (the edges that explain the inconsistent cycles)
+  // restart at T_i^-1 T_j of the poses composed along a spanning tree of the
+  // other edges (a suspect made a self-loop never enters the tree): the
+  // cycles through a suspect then start nearly closed by the other
+  // measurements, a wrong suspect has a large residual, and rho' gives it a
+  // small weight from the first iteration on. A wrongly suspected inlier
+  // only starts off its measurement.
+  CycleConsistencyOptions report_options;
+  report_options.confidence = options_.robust_seed_confidence;
+  report_options.minimum_cycle_basis =
+      options_.method != Method::kCycleBasedFundamentalBasis;
+  report_options.num_threads = options_.num_threads;
+  CycleConsistencyReport report;
+  std::string error;
+  if (!CheckCycleConsistency(report_options, constraints_, &report, &error)) {
+    summary_->message = "robust seeding: " + error;
+    return false;
+  }
+  if (report.suspects.empty()) return true;
+  std::vector<char> suspect(constraints_.size(), 0);
+  std::vector<std::pair<int, int>> endpoints = EdgeEndpoints(constraints_);
+  for (const SuspectEdge& s : report.suspects) {
+    suspect[s.constraint] = 1;
+    endpoints[s.constraint].second = endpoints[s.constraint].first;
+  }
+  const SpanningTree inlier_tree =
+      BuildSpanningTree(endpoints, tree_.vertex_ids);
+  if (!inlier_tree.IsConnected()) return true;  // keep the measurements
+  Poses poses;
+  ComposeAlongTree(inlier_tree, Measurements(constraints_), anchor_pose_,
+                   &poses);
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    if (!suspect[k]) continue;
+    (*relative)[k] =
+        Traits::ToGroup(poses.at(constraints_[k].id_begin)).Inverse() *
+        Traits::ToGroup(poses.at(constraints_[k].id_end));
+  }
+  summary_->num_robust_restarts = static_cast<int>(report.suspects.size());
+  return true;
+}
+
+template <typename Traits>
 bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
                                          Eigen::VectorXd* r, Blocks* jacobians,
                                          Eigen::VectorXd* q,
-                                         Eigen::VectorXd* beta) {
+                                         Eigen::VectorXd* beta,
+                                         double* edge_cost) {
   const int num_edges = static_cast<int>(relative.size());
   const int num_cycles = static_cast<int>(cycles_.size());
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
   beta->resize(kDim * num_cycles);
+  weights_.resize(num_edges);
+  std::vector<double> edge_costs(num_edges, 0.0);
   // Every edge and every cycle writes only its own slots, so both loops run
   // in parallel and give the same result for any number of threads.
   std::vector<char> edge_ok(num_edges, 0);
@@ -203,9 +273,18 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
     const Jacobian m = jacobian.inverse();
     if (!m.allFinite() || !residual.allFinite()) return;
+    // IRLS (Gauss-Newton on sum_k rho(||r_k||^2) without the rho'' term): the
+    // QP objective sum_k w_k ||r_k + J_k xi_k||^2 has the same unconstrained
+    // minimizer xi_k = -q_k, so the weight only scales the block of Eq. (6):
+    // W_k = (w_k J_k^T J_k)^-1. The sparsity, hence the symbolic
+    // factorization, is unchanged.
+    double weight = 1.0;
+    edge_costs[k] = EvaluateLoss(loss_, residual.squaredNorm(), &weight);
+    if (!std::isfinite(edge_costs[k]) || !std::isfinite(weight)) return;
+    weights_[k] = std::max(weight, kMinWeight);
     r->template segment<kDim>(kDim * k) = residual;
     q->template segment<kDim>(kDim * k) = m * residual;
-    system_->W(k) = m * m.transpose();
+    system_->W(k) = (m * m.transpose()) / weights_[k];
     edge_ok[k] = 1;
   });
   std::vector<char> cycle_ok(num_cycles, 0);
@@ -226,6 +305,8 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     }
     cycle_ok[i] = 1;
   });
+  *edge_cost = 0.0;
+  for (const double cost : edge_costs) *edge_cost += cost;
   return std::all_of(edge_ok.begin(), edge_ok.end(),
                      [](char ok) { return ok != 0; }) &&
          std::all_of(cycle_ok.begin(), cycle_ok.end(),
@@ -249,7 +330,8 @@ double CycleBasedSolver<Traits>::Merit(const RelativePoses& relative,
                                        Eigen::VectorXd* beta) const {
   *beta = CycleResiduals(relative);
   const double merit =
-      RelativePoseObjective(constraints_, relative) + mu * SumBlockNorms(*beta);
+      RobustRelativePoseObjective(constraints_, relative, loss_) +
+      mu * SumBlockNorms(*beta);
   return std::isfinite(merit) ? merit
                               : std::numeric_limits<double>::infinity();
 }
@@ -274,22 +356,29 @@ Eigen::VectorXd CycleBasedSolver<Traits>::Projection(
 
 template <typename Traits>
 double CycleBasedSolver<Traits>::Recover(const RelativePoses& relative,
-                                         Poses* poses) const {
+                                         Poses* poses,
+                                         double* robust_cost) const {
   std::vector<Pose> relative_poses(relative.size());
   for (size_t k = 0; k < relative.size(); ++k) {
     relative_poses[k] = Traits::ToPose(relative[k]);
   }
   ComposeAlongTree(tree_, relative_poses, anchor_pose_, poses);
-  return Objective(*poses, constraints_);
+  const double cost = Objective(*poses, constraints_);
+  *robust_cost = loss_ == nullptr
+                     ? cost
+                     : RobustObjective(*poses, constraints_, loss_);
+  return cost;
 }
 
 template <typename Traits>
 void CycleBasedSolver<Traits>::Record(int iteration, double cost,
+                                      double robust_cost,
                                       const Eigen::VectorXd& beta,
                                       double step_norm, double step_size) {
   IterationSummary line;
   line.iteration = iteration;
   line.cost = cost;
+  line.robust_cost = robust_cost;
   line.constraint_norm = MaxBlockNorm(beta);
   line.step_norm = step_norm;
   line.step_size = step_size;
@@ -336,14 +425,26 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     summary_->termination_type = TerminationType::INVALID_INPUT;
     return false;
   }
+  if (loss_ != nullptr && start_from_measurements &&
+      options_.robust_seed_confidence > 0.0) {
+    const auto seed_start = Clock::now();
+    const bool seeded = SeedFromCycleReport(&relative);
+    summary_->AddStageTime("robust_seeding", SecondsSince(seed_start));
+    if (!seeded) {
+      summary_->termination_type = TerminationType::INVALID_INPUT;
+      return false;
+    }
+  }
 
   auto stage = Clock::now();
   Poses current;
-  double cost = Recover(relative, &current);
+  double robust_cost = 0.0;
+  double cost = Recover(relative, &current, &robust_cost);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
   summary_->initial_cost = cost;
-  Record(0, cost, beta, 0.0, 1.0);
+  summary_->initial_robust_cost = robust_cost;
+  Record(0, cost, robust_cost, beta, 0.0, 1.0);
 
   TerminationType termination = TerminationType::NO_CONVERGENCE;
   std::string message = "reached max_num_iterations";
@@ -359,7 +460,9 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
                           iteration <= options_.max_num_iterations;
        ++iteration) {
     stage = Clock::now();
-    const bool finite = Linearize(relative, &r, &jacobians, &q, &beta);
+    double edge_cost = 0.0;
+    const bool finite =
+        Linearize(relative, &r, &jacobians, &q, &beta, &edge_cost);
     summary_->AddStageTime("linearization", SecondsSince(stage));
     if (!finite) {
       termination = TerminationType::FAILURE;
@@ -398,17 +501,21 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
       next = Retract(relative, xi, 1.0);
       next_beta = CycleResiduals(next);
     } else {
-      // l1 merit: exact for mu larger than the multipliers 2 lambda of the
-      // QP (KKT of (6) in the y variables); the Armijo slope is that of the
-      // linearized model, dF - mu sum ||beta||, negative for the QP step.
+      // l1 merit on what is minimized, F_rho = sum_k rho(s_k): exact for mu
+      // larger than the multipliers 2 lambda of the QP (KKT of (6) in the y
+      // variables). With a loss, lambda comes from the reweighted system,
+      // whose objective has F_rho's gradient 2 w_k J_k^T r_k at xi = 0, so the
+      // bound needs no extra weight. The Armijo slope is that of the
+      // linearized model, dF_rho - mu sum ||beta||, negative for the QP step.
       mu = std::max(mu, kPenaltyMargin * 2.0 * MaxBlockNorm(lambda));
       double slope = 0.0;
       for (int k = 0; k < num_edges; ++k) {
-        slope += 2.0 * r.template segment<kDim>(kDim * k).dot(
-                           jacobians[k] * xi.template segment<kDim>(kDim * k));
+        slope += 2.0 * weights_[k] *
+                 r.template segment<kDim>(kDim * k).dot(
+                     jacobians[k] * xi.template segment<kDim>(kDim * k));
       }
       slope -= mu * SumBlockNorms(beta);
-      const double merit = r.squaredNorm() + mu * SumBlockNorms(beta);
+      const double merit = edge_cost + mu * SumBlockNorms(beta);
       bool accepted = false;
       double alpha = 1.0;
       for (int trial = 0; trial <= kMaxBacktracks && !accepted; ++trial) {
@@ -450,7 +557,8 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
 
     stage = Clock::now();
     Poses next_poses;
-    const double next_cost = Recover(next, &next_poses);
+    double next_robust_cost = 0.0;
+    const double next_cost = Recover(next, &next_poses, &next_robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
     if (!std::isfinite(next_cost)) {
       termination = TerminationType::FAILURE;
@@ -461,8 +569,9 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     beta.swap(next_beta);
     current.swap(next_poses);
     cost = next_cost;
+    robust_cost = next_robust_cost;
     summary_->iterations = iteration;
-    Record(iteration, cost, beta, step_size * xi_norm, step_size);
+    Record(iteration, cost, robust_cost, beta, step_size * xi_norm, step_size);
 
     if (xi_norm < options_.step_tolerance &&
         MaxBlockNorm(beta) < options_.constraint_tolerance) {
@@ -495,7 +604,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
       relative.swap(polished);
       beta.swap(polished_beta);
     }
-    cost = Recover(relative, &current);
+    cost = Recover(relative, &current, &robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
   }
 
@@ -507,6 +616,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     }
   }
   summary_->final_cost = cost;
+  summary_->final_robust_cost = robust_cost;
   summary_->max_constraint_residual = MaxBlockNorm(beta);
   summary_->termination_type = termination;
   summary_->message = message;

@@ -17,15 +17,39 @@
 //
 // Step length alpha (SolverOptions::globalization): with it, a backtracking
 // line search on the l1 merit function phi = F + mu sum_i ||beta_i||
-// (F = sum_k ||S_k eta_k||^2, beta_i = Log(C_i)), mu > 2 max_i ||lambda_i||
-// from the QP multipliers and never decreased, Armijo on the directional
-// derivative; a second-order correction step is tried before backtracking
+// (F = sum_k ||S_k eta_k||^2, or F_rho with a loss; beta_i = Log(C_i)),
+// mu > 2 max_i ||lambda_i|| from the QP multipliers and never decreased,
+// Armijo on the directional derivative; a second-order correction step is tried before backtracking
 // (the Maratos effect). Without it, full steps (the paper's pure SQP). On
 // the nine benchmark files the line search accepts every full step (the two
 // settings give identical iterates), so it costs only the merit evaluations;
 // on very noisy random graphs (1 rad of noise, 6 seeds) it shortened some
 // steps and converged in all 6, pure SQP failed to converge within 100
 // iterations in 2 (cycle_based_solver_test.cc tests one of them).
+//
+// Robust loss (SolverOptions::loss_function): iteratively reweighted least
+// squares inside the SQP. At each iterate every edge gets the weight
+// w_k = rho'(s_k), s_k = ||r_k||^2 = eta_k^T Omega_k eta_k, i.e. Omega_k is
+// replaced by w_k Omega_k in the QP (5) and W_k of Eq. (6) by W_k / w_k
+// (w_k floored at 1e-6, for Tukey); the symbolic factorization is unchanged.
+// First-order correct: the QP has the gradient of F_rho = sum_k rho(s_k) and
+// drops the rho'' term of its Hessian (as Ceres' corrector would keep it),
+// which keeps the QP convex for any loss. The line search's merit uses
+// F = F_rho, the multipliers come from the reweighted QP, and the stopping
+// rule is unchanged. Without a loss, w_k = 1: the iterates are the
+// non-robust ones exactly.
+//
+// Robust start (SolverOptions::robust_seed_confidence, from the measurements
+// only): there every r_k = 0, so w_k = 1 and the first step would be the
+// non-robust one, spreading each wrong loop closure's error over its cycles.
+// Instead the suspect edges of the cycle-consistency report
+// (cycle_consistency.h) restart at T_i^-1 T_j of poses composed along a
+// spanning tree without them; a wrong one then has a large residual and a
+// small weight from the first iteration. Measured on graphs with 5% random
+// loop closures (test/outlier_rejection_test.cc, docs/hardening.md): plain
+// IRLS from the measurements ended 5-290x above the inlier optimum's
+// objective on 4 of 6 graphs, the seeded one within 1% on 5 of 6 (Cauchy of a
+// scale suited to the graph), as VB from odometry.
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most
@@ -35,8 +59,9 @@
 // cycle closes to 1e-10 (at most 10 of them).
 //
 // Reported cost: the objective f (objective.h) of the poses composed from the
-// relative poses along the spanning tree from the anchor (Sec. IX); the
-// poses written to *poses at the end are composed the same way.
+// relative poses along the spanning tree from the anchor (Sec. IX), and their
+// robust cost F_rho; the poses written to *poses at the end are composed the
+// same way.
 
 #ifndef CBPGO_CYCLE_BASED_SOLVER_H_
 #define CBPGO_CYCLE_BASED_SOLVER_H_

@@ -65,6 +65,7 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   *summary = SolverSummary();
   summary->method = options.method;
   summary->dimension = dimension;
+  summary->has_loss_function = options.loss_function != nullptr;
   summary->num_threads = options.num_threads > 0
                              ? options.num_threads
                              : static_cast<int>(std::max(
@@ -245,6 +246,10 @@ bool SolverOptions::IsValid(std::string* error) const {
     *error = "constraint_tolerance must be positive and finite";
     return false;
   }
+  if (!(robust_seed_confidence >= 0.0 && robust_seed_confidence < 1.0)) {
+    *error = "robust_seed_confidence must be in [0, 1) (0 = no seeding)";
+    return false;
+  }
   if (num_threads < 0) {
     *error = "num_threads must be >= 0 (0 = all cores)";
     return false;
@@ -307,6 +312,13 @@ std::string SolverSummary::FullReport() const {
   out << "\n";
   row("Initial cost f", Format("%.10e", initial_cost));
   row("Final cost f", Format("%.10e", final_cost));
+  if (has_loss_function) {
+    row("Initial robust cost sum rho(s)", Format("%.10e", initial_robust_cost));
+    row("Final robust cost sum rho(s)", Format("%.10e", final_robust_cost));
+    if (method != Method::kVertexBased) {
+      row("Suspect edges restarted", std::to_string(num_robust_restarts));
+    }
+  }
   if (method != Method::kVertexBased) {
     row("Max cycle residual", Format("%.3e", max_constraint_residual));
   }

@@ -21,11 +21,16 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "cbpgo/types.h"
+
+namespace ceres {
+class LossFunction;
+}  // namespace ceres
 
 namespace cbpgo {
 
@@ -81,6 +86,10 @@ struct IterationSummary {
   // poses are composed from the current relative poses along the spanning
   // tree, as in Sec. IX of the paper.
   double cost = 0.0;
+  // The robust cost F_rho = sum_k rho(s_k) the method minimizes
+  // (SolverOptions::loss_function) of the same poses as `cost`; equals
+  // `cost` without a loss.
+  double robust_cost = 0.0;
   // CB: max_i ||Log(C_i)|| over the basis cycles; 0 for VB.
   double constraint_norm = 0.0;
   // Norm of the step taken to reach this iterate (0 for iteration 0).
@@ -112,6 +121,24 @@ struct SolverOptions {
   // the constraint manifold with the last factorization, so the returned
   // cycles close to ~1e-9 rather than to constraint_tolerance.
   bool polish_constraints = true;
+
+  // Robust loss rho on every edge term (ceres_adapter/robust_loss.h): the
+  // methods minimize F_rho = sum_k rho(s_k), s_k = r_k^T Omega_k r_k (no
+  // factor 1/2; Ceres' cost is F_rho / 2). Null: the squared loss, F_rho = f.
+  // Any ceres::LossFunction works (Huber, Cauchy, ..., user-defined); its
+  // scale a is a Mahalanobis distance, i.e. the loss acts from s ~ a^2.
+  // Shared, never owned by a ceres::Problem (VB builds it with
+  // DO_NOT_TAKE_OWNERSHIP), so SolverOptions copies freely and one loss
+  // object may serve many solves; it must be safe to call Evaluate() from
+  // several threads at once (Ceres' losses are). CB uses it by iteratively
+  // reweighted least squares inside the SQP (cycle_based_solver.h).
+  std::shared_ptr<const ceres::LossFunction> loss_function;
+  // CB with a loss_function, from the measurements: seed the IRLS with the
+  // cycle-consistency report of the measurements (cycle_consistency.h) at
+  // this confidence — its suspect edges restart at relative poses composed
+  // from the other edges, so a wrong loop closure's cycle error is not spread
+  // over its cycles by the first step (cycle_based_solver.h). 0: no seeding.
+  double robust_seed_confidence = 0.99;
 
   // Threads for the minimum cycle basis and Ceres; 0 = all cores.
   int num_threads = 0;
@@ -145,8 +172,18 @@ struct SolverSummary {
   int64_t cycle_basis_total_weight = 0;
 
   int iterations = 0;  // iterations taken (excluding iteration 0)
+  // The shared objective f (objective.h) at the start and the end, also
+  // with a robust loss: one objective everywhere.
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  // The robust cost F_rho = sum_k rho(s_k) of the poses at the start and the
+  // end (SolverOptions::loss_function); equal to the costs above without a
+  // loss.
+  double initial_robust_cost = 0.0;
+  double final_robust_cost = 0.0;
+  bool has_loss_function = false;  // SolverOptions::loss_function was set
+  // CB robust seeding: the suspect edges restarted (robust_seed_confidence).
+  int num_robust_restarts = 0;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   std::vector<IterationSummary> iterations_log;
 

@@ -17,6 +17,7 @@
 #include "cbpgo/spanning_tree.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "test/outliers.h"
 #include "test/random_pose_graph.h"
 #include "test/test_data.h"
 
@@ -202,46 +203,6 @@ TEST(CycleConsistency, ChiSquareIsCalibratedOnSimulated3d) {
   ExpectCalibrated<SimulatedGraph3d>(3);
 }
 
-// A random relative pose far from the identity, to replace a measurement.
-void RandomizeMeasurement(std::mt19937* rng, Constraint2d* c) {
-  std::uniform_real_distribution<double> position(-10.0, 10.0);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
-  c->x = position(*rng);
-  c->y = position(*rng);
-  c->yaw_radians = angle(*rng);
-}
-
-void RandomizeMeasurement(std::mt19937* rng, Constraint3d* c) {
-  std::uniform_real_distribution<double> position(-10.0, 10.0);
-  std::normal_distribution<double> normal;  // uniform on the 3-sphere
-  c->t_be.p = Eigen::Vector3d(position(*rng), position(*rng), position(*rng));
-  c->t_be.q =
-      Eigen::Quaterniond(normal(*rng), normal(*rng), normal(*rng), normal(*rng))
-          .normalized();
-}
-
-// Replaces `fraction` (at least one) of the loop closures (|i - j| != 1) by
-// random relative poses; returns their indices.
-template <typename Constraints>
-std::set<int> CorruptLoopClosures(double fraction, unsigned seed,
-                                  Constraints* constraints) {
-  std::mt19937 rng(seed);
-  std::vector<int> loop_closures;
-  for (size_t k = 0; k < constraints->size(); ++k) {
-    const auto& c = (*constraints)[k];
-    if (std::abs(c.id_end - c.id_begin) != 1) loop_closures.push_back(k);
-  }
-  std::shuffle(loop_closures.begin(), loop_closures.end(), rng);
-  const int count =
-      std::max(1, static_cast<int>(fraction * loop_closures.size()));
-  std::set<int> corrupted;
-  for (int n = 0; n < count; ++n) {
-    RandomizeMeasurement(&rng, &(*constraints)[loop_closures[n]]);
-    corrupted.insert(loop_closures[n]);
-  }
-  return corrupted;
-}
-
 struct Detection {
   double precision = 0.0;
   double recall = 0.0;
@@ -274,18 +235,9 @@ Detection Detect(const std::string& name, const Constraints& constraints,
 
 template <typename Simulated>
 void ExpectDetectsWrongLoopClosures(int dimension, unsigned seed) {
-  SimulationOptions simulation;
-  simulation.dimension = dimension;
-  simulation.num_poses = 2000;
-  simulation.cycle_ratio = 0.1;
-  simulation.translation_noise = 0.05;
-  simulation.rotation_noise = 0.01;
-  simulation.seed = seed;
   Simulated graph;
-  std::string error;
-  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
   const std::set<int> corrupted =
-      CorruptLoopClosures(0.05, seed, &graph.constraints);
+      testing::SimulateWithWrongLoopClosures(dimension, seed, &graph);
   const Detection detection = Detect("simulated " + std::to_string(dimension) +
                                          "D seed " + std::to_string(seed),
                                      graph.constraints, corrupted);
@@ -329,11 +281,11 @@ TEST_P(CycleConsistencyDataset, FlagsWrongLoopClosures) {
   Detection detection;
   if (file.dimension == 3) {
     const std::set<int> corrupted =
-        CorruptLoopClosures(0.05, 7, &file.graph3d.constraints);
+        testing::CorruptLoopClosures(0.05, 7, &file.graph3d.constraints);
     detection = Detect(param.name, file.graph3d.constraints, corrupted);
   } else {
     const std::set<int> corrupted =
-        CorruptLoopClosures(0.05, 7, &file.graph2d.constraints);
+        testing::CorruptLoopClosures(0.05, 7, &file.graph2d.constraints);
     detection = Detect(param.name, file.graph2d.constraints, corrupted);
   }
   EXPECT_GE(detection.precision, param.min_precision);

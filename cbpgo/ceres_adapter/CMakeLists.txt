@@ -3,6 +3,7 @@ target_sources(cbpgo PRIVATE
   pose_graph_cost_functions.cc
   se2_manifold.cc
   se3_manifold.cc
+  robust_loss.cc
   vertex_based_solver.cc
 )
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
+#include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/ceres_adapter/se2_manifold.h"
 #include "cbpgo/ceres_adapter/se3_manifold.h"
 #include "cbpgo/objective.h"
@@ -54,12 +56,15 @@ struct Traits2d {
 // Logs every iteration and applies the step rule of Sec. IX. Ceres writes the
 // current iterate into the parameter blocks before each call
 // (update_state_every_iteration), so the step is measured in the tangent
-// space between consecutive accepted iterates.
+// space between consecutive accepted iterates. Ceres' cost is F_rho / 2 of
+// the residual blocks; with a robust loss the shared objective f of the
+// iterate comes from `objective` (null: f = F_rho).
 class StepRuleCallback : public ceres::IterationCallback {
  public:
   StepRuleCallback(const SolverOptions& options,
                    const ceres::Manifold& manifold,
                    const std::vector<double>* parameters, double constant_cost,
+                   std::function<double()> objective,
                    std::chrono::steady_clock::time_point start,
                    SolverSummary* summary)
       : options_(options),
@@ -67,6 +72,7 @@ class StepRuleCallback : public ceres::IterationCallback {
         parameters_(parameters),
         previous_(*parameters),
         constant_cost_(constant_cost),
+        objective_(std::move(objective)),
         start_(start),
         summary_(summary) {}
 
@@ -74,7 +80,8 @@ class StepRuleCallback : public ceres::IterationCallback {
       const ceres::IterationSummary& ceres_summary) override {
     IterationSummary line;
     line.iteration = ceres_summary.iteration;
-    line.cost = 2.0 * ceres_summary.cost + constant_cost_;
+    line.robust_cost = 2.0 * ceres_summary.cost + constant_cost_;
+    line.cost = objective_ ? objective_() : line.robust_cost;
     line.seconds = SecondsSince(start_);
     const bool moved =
         ceres_summary.iteration > 0 && ceres_summary.step_is_successful;
@@ -111,6 +118,7 @@ class StepRuleCallback : public ceres::IterationCallback {
   const std::vector<double>* parameters_;
   std::vector<double> previous_;
   const double constant_cost_;
+  const std::function<double()> objective_;
   const std::chrono::steady_clock::time_point start_;
   SolverSummary* summary_;
   bool step_rule_fired_ = false;
@@ -175,6 +183,9 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   Manifold manifold;  // outlives `problem`, which does not own it
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  // The loss is shared with the caller's SolverOptions (solver.h).
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  const ceres::LossFunction* loss = options.loss_function.get();
   ceres::Problem problem(problem_options);
   double constant_cost = 0.0;
   typename Traits::Constraints self_loops;
@@ -184,11 +195,16 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
       self_loops.push_back(c);
       continue;
     }
-    problem.AddResidualBlock(Traits::Cost(c, sqrt_informations[k]), nullptr,
+    // Ceres takes a mutable pointer but only calls the const Evaluate().
+    problem.AddResidualBlock(Traits::Cost(c, sqrt_informations[k]),
+                             const_cast<ceres::LossFunction*>(loss),
                              block_pointer(c.id_begin),
                              block_pointer(c.id_end));
   }
-  if (!self_loops.empty()) constant_cost = Objective(*poses, self_loops);
+  // Self-loops do not depend on the poses: a constant term of F_rho.
+  if (!self_loops.empty()) {
+    constant_cost = RobustObjective(*poses, self_loops, loss);
+  }
   for (const auto& [id, block] : block_of) {
     double* x = parameters.data() + kAmbient * block;
     if (!problem.HasParameterBlock(x)) problem.AddParameterBlock(x, kAmbient);
@@ -216,13 +232,24 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   solver_options.update_state_every_iteration = true;
+  std::function<double()> objective;
+  if (loss != nullptr) {
+    objective = [&]() {
+      typename Traits::Poses current;
+      for (const auto& [id, block] : block_of) {
+        current[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
+      }
+      return Objective(current, constraints);
+    };
+  }
   StepRuleCallback callback(options, manifold, &parameters, constant_cost,
-                            start, summary);
+                            objective, start, summary);
   solver_options.callbacks.push_back(&callback);
 
   summary->iterations_log.clear();
   summary->num_threads = solver_options.num_threads;
   summary->initial_cost = Objective(*poses, constraints);
+  summary->initial_robust_cost = RobustObjective(*poses, constraints, loss);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem, &ceres_summary);
 
@@ -230,6 +257,7 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
     (*poses)[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
   }
   summary->final_cost = Objective(*poses, constraints);
+  summary->final_robust_cost = RobustObjective(*poses, constraints, loss);
   summary->iterations =
       std::max(0, static_cast<int>(summary->iterations_log.size()) - 1);
   switch (ceres_summary.termination_type) {

@@ -19,6 +19,10 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("iterations").Int(summary.iterations);
   json.Key("initial_cost").Double(summary.initial_cost);
   json.Key("final_cost").Double(summary.final_cost);
+  json.Key("robust_loss").Bool(summary.has_loss_function);
+  json.Key("initial_robust_cost").Double(summary.initial_robust_cost);
+  json.Key("final_robust_cost").Double(summary.final_robust_cost);
+  json.Key("robust_restarts").Int(summary.num_robust_restarts);
   json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
   json.Key("converged").Bool(summary.converged());
   json.Key("termination")
@@ -36,6 +40,7 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
     json.BeginObject();
     json.Key("iteration").Int(iteration.iteration);
     json.Key("cost").Double(iteration.cost);
+    json.Key("robust_cost").Double(iteration.robust_cost);
     json.Key("constraint_norm").Double(iteration.constraint_norm);
     json.Key("step_norm").Double(iteration.step_norm);
     json.Key("step_size").Double(iteration.step_size);

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <string>
 
+#include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/cycle_consistency.h"
 #include "cbpgo/io/atomic_file.h"
 #include "cbpgo/io/pose_graph_reader.h"
@@ -46,6 +47,14 @@ DEFINE_bool(globalization, true,
             "SQP steps).");
 DEFINE_bool(levenberg_marquardt, true,
             "vb: Levenberg-Marquardt (false: Gauss-Newton).");
+DEFINE_string(loss, "none",
+              "Robust loss on every edge: none, huber, cauchy, soft_l1, "
+              "arctan or tukey (for graphs with wrong loop closures; cauchy "
+              "is the one to try).");
+DEFINE_double(loss_scale, 3.0,
+              "--loss: where it starts to act, as a Mahalanobis distance "
+              "sqrt(r^T Omega r): the loss acts on s = r^T Omega r beyond "
+              "~scale^2. 3: three standard deviations out along one axis.");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
 DEFINE_string(output_dir, ".",
               "Where poses_original.txt and poses_optimized.txt go.");
@@ -132,17 +141,27 @@ int Run() {
   options.levenberg_marquardt = FLAGS_levenberg_marquardt;
   options.num_threads = FLAGS_threads;
   std::string error;
+  if (!MakeLossFunction(FLAGS_loss, FLAGS_loss_scale, &options.loss_function,
+                        &error)) {
+    return Fail("--loss=" + FLAGS_loss + " --loss_scale=" +
+                std::to_string(FLAGS_loss_scale) + ": " + error);
+  }
   if (!options.IsValid(&error)) return Fail(error);
   if (FLAGS_progress) {
-    options.iteration_callback = [](const IterationSummary& iteration) {
+    // With a loss, the robust cost sum rho(s) the method minimizes, too.
+    const bool robust = options.loss_function != nullptr;
+    options.iteration_callback = [robust](const IterationSummary& iteration) {
       if (iteration.iteration == 0) {
-        std::printf("%4s %16s %12s %12s %8s %10s\n", "iter", "cost",
-                    "|step|", "cycle_res", "step", "total_time");
+        std::printf("%4s %16s %12s %12s %8s %10s%s\n", "iter", "cost",
+                    "|step|", "cycle_res", "step", "total_time",
+                    robust ? "      robust_cost" : "");
       }
-      std::printf("%4d % 16.9e % 12.4e % 12.4e %8.4f %10.4f\n",
-                  iteration.iteration, iteration.cost, iteration.step_norm,
+      std::printf("%4d % 16.9e % 12.4e % 12.4e %8.4f %10.4f", iteration.iteration,
+                  iteration.cost, iteration.step_norm,
                   iteration.constraint_norm, iteration.step_size,
                   iteration.seconds);
+      if (robust) std::printf(" % 16.9e", iteration.robust_cost);
+      std::printf("\n");
       std::fflush(stdout);
     };
   }

@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -143,6 +145,87 @@ TEST_F(PoseGraphToolTest, NonConvergenceHasItsOwnExitStatus) {
                                     "' --method=vb --max_num_iterations=0");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_TRUE(Exists("poses_optimized.txt"));
+}
+
+TEST_F(PoseGraphToolTest, RejectsUnknownLossAndBadScale) {
+  const std::string input = Write("square.g2o", kSquare2d);
+  CommandResult run = Tool(kTool2d, "--input='" + input + "' --loss=l2");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("unknown loss 'l2'"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("huber|cauchy"), std::string::npos) << run.output;
+  for (const std::string scale : {"0", "-2", "nan"}) {
+    run = Tool(kTool3d, "--loss=huber --loss_scale=" + scale);
+    EXPECT_EQ(run.exit_code, 1) << run.output;
+    EXPECT_NE(run.output.find("--loss_scale"), std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("positive"), std::string::npos) << run.output;
+  }
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+// 24 poses on a circle of radius 5, exact odometry and exact loop closures
+// i -> i + 2, except one loop closure replaced by a wrong pose: with
+// --loss=cauchy the poses are the true ones, without a loss they are not.
+TEST_F(PoseGraphToolTest, CauchyLossRejectsAWrongLoopClosure) {
+  constexpr int kPoses = 24;
+  auto pose = [](int i, double* x, double* y, double* yaw) {
+    const double theta = 2.0 * M_PI * i / kPoses;
+    *x = 5.0 * std::sin(theta);
+    *y = 5.0 * (1.0 - std::cos(theta));
+    *yaw = theta;
+  };
+  std::ostringstream g2o;
+  auto edge = [&](int i, int j) {
+    double xi, yi, ai, xj, yj, aj;
+    pose(i % kPoses, &xi, &yi, &ai);
+    pose(j % kPoses, &xj, &yj, &aj);
+    const double dx = std::cos(ai) * (xj - xi) + std::sin(ai) * (yj - yi);
+    const double dy = -std::sin(ai) * (xj - xi) + std::cos(ai) * (yj - yi);
+    const double da = std::remainder(aj - ai, 2.0 * M_PI);
+    g2o << "EDGE_SE2 " << i % kPoses << " " << j % kPoses << " ";
+    if (i == 6 && j == 8) {
+      g2o << "3 -4 2";  // the wrong loop closure
+    } else {
+      g2o.precision(17);
+      g2o << dx << " " << dy << " " << da;
+    }
+    g2o << " 100 0 0 100 0 1000\n";
+  };
+  for (int i = 0; i < kPoses; ++i) edge(i, i + 1);
+  for (int i = 0; i < kPoses; i += 2) edge(i, i + 2);
+  const std::string input = Write("ring.g2o", g2o.str());
+  auto max_error = [&]() {
+    std::istringstream optimized(Read("poses_optimized.txt"));
+    int id = 0;
+    double x, y, yaw, error = 0.0;
+    while (optimized >> id >> x >> y >> yaw) {
+      double tx, ty, tyaw;
+      pose(id, &tx, &ty, &tyaw);
+      error = std::max(error, std::hypot(x - tx, y - ty));
+    }
+    return error;
+  };
+  CommandResult run = Tool(kTool2d, "--input='" + input +
+                                        "' --loss=cauchy --loss_scale=1 "
+                                        "--summary_json='" +
+                                        directory_ + "/summary.json'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("Final robust cost"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("Suspect edges restarted           1"),
+            std::string::npos)
+      << run.output;
+  // Exact inliers: only the loss's residual pull on the outlier remains.
+  EXPECT_LT(max_error(), 0.01);
+  const std::string json = Read("summary.json");
+  EXPECT_NE(json.find("\"robust_loss\":true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"final_robust_cost\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"robust_cost\""), std::string::npos) << json;
+
+  run = Tool(kTool2d, "--input='" + input + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_GT(max_error(), 1.0);
 }
 
 TEST_F(PoseGraphToolTest, RunsTheBuiltInExampleWithoutArguments) {
