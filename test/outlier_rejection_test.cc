@@ -24,6 +24,16 @@
 namespace cbpgo {
 namespace {
 
+// One loss and one scale for every graph: Geman-McClure, a = 7 (the loss acts
+// from s ~ 49). Bounded, so an outlier adds at most a^2 and nearly no pull,
+// and a^2 sits above the inliers' residuals at the inlier optimum (max s 0.5
+// on intel, 14 on manhattan, 6 on the simulated graphs: chi2(6) at 0.999 is
+// 22) and below the wrong loop closures' (min s 300 on intel, 400 on
+// sphere2500, >= 1000 elsewhere). Cauchy needed a per-graph scale (a = 1 on
+// intel, 3-4 elsewhere): its a^2 log(1 + s / a^2) keeps pulling outliers.
+constexpr char kLoss[] = "geman_mcclure";
+constexpr double kScale = 7.0;
+
 template <typename Constraints>
 Constraints Without(const Constraints& constraints, const std::set<int>& drop) {
   Constraints kept;
@@ -50,10 +60,10 @@ double InlierRatio(const SolverOptions& options, const Constraints& corrupted,
   return Objective(poses, inliers) / f_star_in;
 }
 
-// Cauchy of scale `scale` (a Mahalanobis distance) for CB and VB.
+// kLoss of scale kScale (a Mahalanobis distance) for CB and VB.
 template <typename Poses, typename Constraints>
 Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
-                     const std::set<int>& wrong, double scale) {
+                     const std::set<int>& wrong) {
   const Constraints inliers = Without(corrupted, wrong);
   SolverOptions options;
   SolverSummary summary;
@@ -68,7 +78,7 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
                                        &summary);
   std::string error;
   EXPECT_TRUE(
-      MakeLossFunction("cauchy", scale, &options.loss_function, &error))
+      MakeLossFunction(kLoss, kScale, &options.loss_function, &error))
       << error;
   ratios.robust_cb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
                                         &summary);
@@ -90,10 +100,10 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   std::printf(
       "[ measured ] %s: %zu wrong of %zu edges, f*_in %.6g; f_in / f*_in: "
       "robust CB-MCB %.6f (%d it%s, %d restarted), robust VB %.6f, plain "
-      "CB-MCB %.4g (cauchy %g); report precision %.3f recall %.3f\n",
+      "CB-MCB %.4g (%s %g); report precision %.3f recall %.3f\n",
       name.c_str(), wrong.size(), corrupted.size(), f_star_in,
       ratios.robust_cb, cb_iterations, cb_converged ? "" : ", not converged",
-      cb_restarts, ratios.robust_vb, ratios.plain_cb, scale,
+      cb_restarts, ratios.robust_vb, ratios.plain_cb, kLoss, kScale,
       report.suspects.empty() ? 0.0 : double(hits) / report.suspects.size(),
       double(hits) / wrong.size());
   return ratios;
@@ -107,11 +117,6 @@ void ExpectRobust(const Ratios& ratios) {
   EXPECT_GT(ratios.plain_cb, 10.0);
 }
 
-// The scale: a Cauchy loss still pulls with a^2 / sqrt(s) per outlier and
-// down-weights inliers with s ~ a^2, so it must sit above the inliers'
-// residuals (simulated: s ~ chi2(3 or 6), a = 4) but not far above them
-// (intel's information matrices give inlier residuals s ~ 0.02: a = 1; at
-// a = 3 both CB and VB end 5% above f*_in, the optimum of that loss).
 template <typename Simulated, typename Poses>
 void ExpectRobustOnSimulated(int dimension, unsigned seed) {
   Simulated graph;
@@ -120,7 +125,7 @@ void ExpectRobustOnSimulated(int dimension, unsigned seed) {
   ExpectRobust(MeasureRatios<Poses>(
       "simulated " + std::to_string(dimension) + "D seed " +
           std::to_string(seed),
-      graph.constraints, wrong, 4.0));
+      graph.constraints, wrong));
 }
 
 TEST(OutlierRejection, RobustCbStaysAtTheInlierOptimumSimulated2d) {
@@ -133,7 +138,6 @@ TEST(OutlierRejection, RobustCbStaysAtTheInlierOptimumSimulated3d) {
 
 struct DatasetCase {
   const char* name;
-  double scale;
 };
 
 // Names the dataset in test output instead of dumping its bytes.
@@ -143,7 +147,7 @@ template <typename Poses, typename Constraints>
 Ratios MeasureOnDataset(const DatasetCase& c, Constraints* constraints) {
   const std::set<int> wrong =
       testing::CorruptLoopClosures(0.05, 7, constraints);
-  return MeasureRatios<Poses>(c.name, *constraints, wrong, c.scale);
+  return MeasureRatios<Poses>(c.name, *constraints, wrong);
 }
 
 Ratios MeasureOnDataset(const DatasetCase& c) {
@@ -170,25 +174,24 @@ std::string CaseName(const ::testing::TestParamInfo<DatasetCase>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Datasets, OutlierRejectionDataset,
-                         ::testing::Values(DatasetCase{"intel.g2o", 1.0},
-                                           DatasetCase{"kitti_00.g2o", 3.0}),
+                         ::testing::Values(DatasetCase{"intel.g2o"},
+                                           DatasetCase{"kitti_00.g2o"}),
                          CaseName);
 
-// sphere2500 passes too (robust CB-MCB 1.006 at a = 3) but takes ~25 s, mostly
-// in the non-robust solves: run with --gtest_also_run_disabled_tests.
+// sphere2500 passes too (robust CB-MCB 1.0002) but takes ~25 s, mostly in the
+// non-robust solves: run with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Slow, OutlierRejectionDataset,
-                         ::testing::Values(DatasetCase{"sphere2500.g2o", 3.0}),
+                         ::testing::Values(DatasetCase{"sphere2500.g2o"}),
                          CaseName);
 
 // Known limitation: on manhattan, whose measurements hold inconsistent cycles
 // of their own (25 flagged before corruption), robust CB-MCB from the
-// measurements ends in a local minimum of the robust cost (f_in 5.9 f*_in at
-// a = 3, 3.7 at a = 8; VB from odometry 1.23 and 8.7). Asserted: the loss
-// still removes most of the damage.
+// measurements ends in a local minimum of the robust cost (f_in 3.9 f*_in;
+// VB from odometry 56). Asserted: the loss still removes most of the damage.
 TEST(OutlierRejection, ManhattanRobustCbIsFarBetterThanNonRobust) {
   CBPGO_REQUIRE_DATASET("manhattan.g2o");
-  const Ratios ratios = MeasureOnDataset(DatasetCase{"manhattan.g2o", 3.0});
-  EXPECT_LT(ratios.robust_cb, 10.0);
+  const Ratios ratios = MeasureOnDataset(DatasetCase{"manhattan.g2o"});
+  EXPECT_LT(ratios.robust_cb, 5.0);
   EXPECT_GT(ratios.plain_cb, 10.0 * ratios.robust_cb);
 }
 

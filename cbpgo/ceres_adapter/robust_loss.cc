@@ -45,6 +45,13 @@ double SumOfLosses(const Constraints& constraints,
 
 }  // namespace
 
+void GemanMcClureLoss::Evaluate(double s, double rho[3]) const {
+  const double d = a2_ + s;
+  rho[0] = a2_ * s / d;
+  rho[1] = a2_ * a2_ / (d * d);
+  rho[2] = -2.0 * rho[1] / d;
+}
+
 double EvaluateLoss(const ceres::LossFunction* loss, double s,
                     double* derivative) {
   if (loss == nullptr) {
@@ -98,7 +105,7 @@ double RobustRelativePoseObjective(
 }
 
 const char* LossFunctionNames() {
-  return "none|huber|cauchy|soft_l1|arctan|tukey";
+  return "none|huber|cauchy|soft_l1|arctan|tukey|geman_mcclure";
 }
 
 bool MakeLossFunction(const std::string& name, double scale,
@@ -122,6 +129,8 @@ bool MakeLossFunction(const std::string& name, double scale,
     *loss = std::make_shared<ceres::ArctanLoss>(scale * scale);
   } else if (name == "tukey") {
     *loss = std::make_shared<ceres::TukeyLoss>(scale);
+  } else if (name == "geman_mcclure") {
+    *loss = std::make_shared<GemanMcClureLoss>(scale);
   } else {
     *error = "unknown loss '" + name + "' (expected " +
              std::string(LossFunctionNames()) + ")";

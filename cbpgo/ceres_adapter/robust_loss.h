@@ -24,10 +24,7 @@
 #include "cbpgo/geometry/se2.h"
 #include "cbpgo/geometry/se3.h"
 #include "cbpgo/types.h"
-
-namespace ceres {
-class LossFunction;
-}  // namespace ceres
+#include "ceres/loss_function.h"
 
 namespace cbpgo {
 
@@ -55,8 +52,21 @@ double RobustRelativePoseObjective(
     const std::vector<SE2<double>>& relative_poses,
     const ceres::LossFunction* loss);
 
+// Geman-McClure: rho(s) = a^2 s / (a^2 + s). Quadratic for s << a^2 and
+// bounded by a^2 (redescending: rho'(s) = a^4 / (a^2 + s)^2 ~ a^4 / s^2), so
+// an outlier adds at most a^2 and nearly no pull, unlike Cauchy's
+// a^2 log(1 + s / a^2), which keeps rewarding any decrease of a large s.
+class GemanMcClureLoss : public ceres::LossFunction {
+ public:
+  explicit GemanMcClureLoss(double a) : a2_(a * a) {}
+  void Evaluate(double s, double rho[3]) const override;
+
+ private:
+  const double a2_;
+};
+
 // The names the tools accept: "none", "huber", "cauchy", "soft_l1", "arctan",
-// "tukey", separated by '|'.
+// "tukey", "geman_mcclure", separated by '|'.
 const char* LossFunctionNames();
 
 // The loss `name` of scale `scale` (a Mahalanobis distance, see above); null

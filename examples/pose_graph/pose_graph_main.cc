@@ -49,8 +49,9 @@ DEFINE_bool(levenberg_marquardt, true,
             "vb: Levenberg-Marquardt (false: Gauss-Newton).");
 DEFINE_string(loss, "none",
               "Robust loss on every edge: none, huber, cauchy, soft_l1, "
-              "arctan or tukey (for graphs with wrong loop closures; cauchy "
-              "is the one to try).");
+              "arctan, tukey or geman_mcclure (for graphs with wrong loop "
+              "closures; geman_mcclure with --loss_scale=7 is the one to "
+              "try).");
 DEFINE_double(loss_scale, 3.0,
               "--loss: where it starts to act, as a Mahalanobis distance "
               "sqrt(r^T Omega r): the loss acts on s = r^T Omega r beyond "

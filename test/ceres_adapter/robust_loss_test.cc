@@ -28,7 +28,7 @@ TEST(RobustLoss, NullIsTheSquaredLoss) {
 
 TEST(RobustLoss, EveryNamedLossIsQuadraticAtZero) {
   for (const std::string name :
-       {"huber", "cauchy", "soft_l1", "arctan", "tukey"}) {
+       {"huber", "cauchy", "soft_l1", "arctan", "tukey", "geman_mcclure"}) {
     std::shared_ptr<const ceres::LossFunction> loss;
     std::string error;
     ASSERT_TRUE(MakeLossFunction(name, 2.0, &loss, &error)) << error;
@@ -65,6 +65,28 @@ TEST(RobustLoss, ScaleIsAMahalanobisDistance) {
   ASSERT_TRUE(MakeLossFunction("huber", a, &huber, &error)) << error;
   EXPECT_DOUBLE_EQ(EvaluateLoss(huber.get(), 0.99 * a * a), 0.99 * a * a);
   EXPECT_LT(EvaluateLoss(huber.get(), 1.5 * a * a), 1.5 * a * a);
+}
+
+// Geman-McClure: rho(s) = a^2 s / (a^2 + s); its rho' and rho'' against
+// central differences, its bound a^2 and the quarter weight at s = a^2.
+TEST(RobustLoss, GemanMcClureIsBoundedWithConsistentDerivatives) {
+  const double a = 7.0;
+  const GemanMcClureLoss loss(a);
+  for (const double s : {0.3, 10.0, 49.0, 1e3, 1e7}) {
+    double rho[3], plus[3], minus[3];
+    const double h = 1e-4 * s;
+    loss.Evaluate(s, rho);
+    loss.Evaluate(s + h, plus);
+    loss.Evaluate(s - h, minus);
+    const double width = 2.0 * h;
+    EXPECT_NEAR(rho[0], a * a * s / (a * a + s), 1e-12 * (1.0 + s)) << s;
+    EXPECT_NEAR(rho[1], (plus[0] - minus[0]) / width, 1e-6) << s;
+    EXPECT_NEAR(rho[2], (plus[1] - minus[1]) / width, 1e-6) << s;
+    EXPECT_LT(rho[0], a * a) << s;
+  }
+  double rho[3];
+  loss.Evaluate(a * a, rho);
+  EXPECT_DOUBLE_EQ(rho[1], 0.25);
 }
 
 TEST(RobustLoss, RejectsUnknownNamesAndBadScales) {
