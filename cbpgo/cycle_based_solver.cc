@@ -40,8 +40,12 @@ constexpr double kPolishTolerance = 1e-10;
 constexpr int kMaxPolishSteps = 10;
 // IRLS: the smallest edge weight rho'(s_k). A loss whose rho' vanishes (Tukey
 // beyond its scale) would make W_k = M_k M_k^T / rho' infinite; with the floor
-// such an edge is merely 1e6 times cheaper to move than an inlier.
-constexpr double kMinWeight = 1e-6;
+// such an edge is merely 1e12 times cheaper to move than an inlier. Not
+// larger: manhattan's information matrices span 1e2..1e8, and with a floor of
+// 1e-6 a rejected loop closure of information 1e8 stayed as stiff in the QP as
+// an inlier of 1e2 and dragged its vertices off (robust CB ended at 3.9x the
+// inlier optimum there instead of 1.006, docs/hardening.md).
+constexpr double kMinWeight = 1e-12;
 
 template <typename Traits>
 class CycleBasedSolver {

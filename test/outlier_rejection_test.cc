@@ -110,10 +110,10 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
 }
 
 // Robust CB-MCB within 1% of the inlier optimum, non-robust CB far off. VB
-// from odometry with the same loss reaches the bound on these graphs too.
-void ExpectRobust(const Ratios& ratios) {
+// from odometry with the same loss reaches the bound too where `vb_too`.
+void ExpectRobust(const Ratios& ratios, bool vb_too = true) {
   EXPECT_LE(ratios.robust_cb, 1.01);
-  EXPECT_LE(ratios.robust_vb, 1.01);
+  if (vb_too) EXPECT_LE(ratios.robust_vb, 1.01);
   EXPECT_GT(ratios.plain_cb, 10.0);
 }
 
@@ -138,6 +138,7 @@ TEST(OutlierRejection, RobustCbStaysAtTheInlierOptimumSimulated3d) {
 
 struct DatasetCase {
   const char* name;
+  bool vb_too = true;  // robust VB from odometry reaches the bound as well
 };
 
 // Names the dataset in test output instead of dumping its bytes.
@@ -165,7 +166,7 @@ class OutlierRejectionDataset : public ::testing::TestWithParam<DatasetCase> {
 
 TEST_P(OutlierRejectionDataset, RobustCbStaysAtTheInlierOptimum) {
   CBPGO_REQUIRE_DATASET(GetParam().name);
-  ExpectRobust(MeasureOnDataset(GetParam()));
+  ExpectRobust(MeasureOnDataset(GetParam()), GetParam().vb_too);
 }
 
 std::string CaseName(const ::testing::TestParamInfo<DatasetCase>& info) {
@@ -175,7 +176,9 @@ std::string CaseName(const ::testing::TestParamInfo<DatasetCase>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Datasets, OutlierRejectionDataset,
                          ::testing::Values(DatasetCase{"intel.g2o"},
-                                           DatasetCase{"kitti_00.g2o"}),
+                                           DatasetCase{"kitti_00.g2o"},
+                                           // VB from odometry: 56x (its basin).
+                                           DatasetCase{"manhattan.g2o", false}),
                          CaseName);
 
 // sphere2500 passes too (robust CB-MCB 1.0002) but takes ~25 s, mostly in the
@@ -183,17 +186,6 @@ INSTANTIATE_TEST_SUITE_P(Datasets, OutlierRejectionDataset,
 INSTANTIATE_TEST_SUITE_P(DISABLED_Slow, OutlierRejectionDataset,
                          ::testing::Values(DatasetCase{"sphere2500.g2o"}),
                          CaseName);
-
-// Known limitation: on manhattan, whose measurements hold inconsistent cycles
-// of their own (25 flagged before corruption), robust CB-MCB from the
-// measurements ends in a local minimum of the robust cost (f_in 3.9 f*_in;
-// VB from odometry 56). Asserted: the loss still removes most of the damage.
-TEST(OutlierRejection, ManhattanRobustCbIsFarBetterThanNonRobust) {
-  CBPGO_REQUIRE_DATASET("manhattan.g2o");
-  const Ratios ratios = MeasureOnDataset(DatasetCase{"manhattan.g2o"});
-  EXPECT_LT(ratios.robust_cb, 5.0);
-  EXPECT_GT(ratios.plain_cb, 10.0 * ratios.robust_cb);
-}
 
 }  // namespace
 }  // namespace cbpgo
