@@ -181,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(Datasets, OutlierRejectionDataset,
                                            DatasetCase{"manhattan.g2o", false}),
                          CaseName);
 
-// sphere2500 passes too (robust CB-MCB 1.0002) but takes ~25 s, mostly in the
+// sphere2500 passes too (robust CB-MCB 1.0002) but takes ~12 s, mostly in the
 // non-robust solves: run with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Slow, OutlierRejectionDataset,
                          ::testing::Values(DatasetCase{"sphere2500.g2o"}),
