@@ -79,7 +79,7 @@ bool ComputeIsometricCycles(const Graph& graph,
 
   // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
   const int64_t per_thread_bytes =
-      int64_t{n} * 40 + int64_t{graph.NumEdges()} * 2 * 16;
+      int64_t{n} * 48 + int64_t{graph.NumEdges()} * 2 * 16;
   const int64_t base_bytes = threads * per_thread_bytes + int64_t{n} * 32;
   if (base_bytes > options.max_memory_bytes) {
     *error = MemoryMessage("shortest-path workspaces", base_bytes,
@@ -124,7 +124,7 @@ bool ComputeIsometricCycles(const Graph& graph,
   // Pass 1: a tree per source, candidates per source (in edge order).
   auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
-  for (auto& tree : trees) tree.reset(new LexDijkstra(graph));
+  for (auto& tree : trees) tree.reset(new LexDijkstra(graph, options.shortest_paths));
   std::vector<std::vector<HortonCandidate>> per_source(n);
   std::atomic<int64_t> total_candidates(0);
   std::atomic<bool> over_budget(false);

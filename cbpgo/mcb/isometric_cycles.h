@@ -78,6 +78,9 @@ struct IsometricCyclesOptions {
   // budget, pass 1 keeps the trees and pass 2 is a lookup; otherwise the
   // two-pass scheme runs. 0 forces the two-pass scheme.
   int64_t max_tree_cache_bytes = int64_t{1} << 30;
+  // Which consistent shortest paths the candidates use (the cycle set may
+  // differ between choices where shortest paths tie; each contains an MCB).
+  LexDijkstraOptions shortest_paths;
 };
 
 struct IsometricCyclesStatistics {

@@ -34,10 +34,16 @@ CompactAdjacency::CompactAdjacency(const Graph& graph) {
   }
 }
 
-LexDijkstra::LexDijkstra(const Graph& graph)
+LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
     : graph_(graph), adjacency_(graph), queue_(adjacency_.max_weight) {
   node_.resize(graph.NumVertices());
   is_target_.assign(graph.NumVertices(), 0);
+  // r_e < 2^(62 - k) with 2^k >= |V|: a simple path has < |V| edges, so
+  // r(P) < 2^62 fits int64_t. The top bits of the hash are kept.
+  int k = 0;
+  while ((int64_t{1} << k) < graph.NumVertices()) ++k;
+  perturbation_shift_ = 2 + k;
+  perturbation_mask_ = options.perturb ? ~uint64_t{0} : 0;
 }
 
 void LexDijkstra::Reset(int source) {
@@ -101,7 +107,7 @@ int LexDijkstra::SettleNext() {
     // Proposition 1 / Theorem 4: every equal-weight path into u has been
     // compared, since each predecessor has a strictly smaller distance and is
     // settled already; so u's path is final now. (Hence the queue needs only
-    // the distance as key; the edge count is compared on relaxation.)
+    // the distance as key; the rest of the order is compared on relaxation.)
     if (u != source_) {
       const int p = settled.parent;
       const Node& parent = node_[p];
@@ -131,6 +137,7 @@ int LexDijkstra::SettleNext() {
       settled.jump_min = std::numeric_limits<int>::max();
     }
     const int64_t base = settled.distance;
+    const int64_t base_perturbation = settled.perturbation;
     const int edges = settled.num_edges + 1;
     const CompactAdjacency::Arc* arc =
         adjacency_.arcs.data() + adjacency_.offset[u];
@@ -144,24 +151,32 @@ int LexDijkstra::SettleNext() {
       if (node.state == kUnreached) {
         node.state = kQueued;
         touched_.push_back(y);
-      } else if (distance != node.distance) {
-        if (distance > node.distance) continue;
-      } else if (edges != node.num_edges) {
-        if (edges > node.num_edges) continue;
-      } else {
-        ++num_tie_breaks_;
-        if (LexicographicallyShorter(u, arc->edge, y)) {
-          node.parent = u;  // same key: no new queue entry needed
-          node.parent_edge = arc->edge;
+      } else if (distance > node.distance) {
+        continue;
+      } else if (distance == node.distance) {
+        // Same queue key, so no new entry: steps 2-4 of the order decide.
+        const int64_t perturbation =
+            base_perturbation + EdgePerturbation(arc->edge);
+        if (perturbation != node.perturbation) {
+          if (perturbation > node.perturbation) continue;
+        } else if (edges != node.num_edges) {
+          if (edges > node.num_edges) continue;
+        } else {
+          ++num_tie_breaks_;
+          if (!LexicographicallyShorter(u, arc->edge, y)) continue;
         }
+        node.perturbation = perturbation;
+        node.num_edges = edges;
+        node.parent = u;
+        node.parent_edge = arc->edge;
         continue;
       }
-      const bool requeue = distance != node.distance || node.parent < 0;
       node.distance = distance;
+      node.perturbation = base_perturbation + EdgePerturbation(arc->edge);
       node.num_edges = edges;
       node.parent = u;
       node.parent_edge = arc->edge;
-      if (requeue) queue_.Push(distance, y);
+      queue_.Push(distance, y);
     }
     return u;
   }
@@ -242,11 +257,12 @@ void Dijkstra::Run(int source) {
 
 void ForEachLexDijkstraTree(
     const Graph& graph, int num_threads,
-    const std::function<void(int thread, const LexDijkstra& tree)>& visit) {
+    const std::function<void(int thread, const LexDijkstra& tree)>& visit,
+    const LexDijkstraOptions& options) {
   const int threads = std::max(
       1, std::min(ResolveNumThreads(num_threads), graph.NumVertices()));
   std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
-  for (auto& tree : trees) tree.reset(new LexDijkstra(graph));
+  for (auto& tree : trees) tree.reset(new LexDijkstra(graph, options));
   ParallelFor(0, graph.NumVertices(), threads, [&](int thread, int source) {
     trees[thread]->Run(source);
     visit(thread, *trees[thread]);

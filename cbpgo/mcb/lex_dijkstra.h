@@ -1,17 +1,34 @@
 // Single-source lexicographic shortest paths (LexDijkstra, Sec. VI-F).
 //
 // Dijkstra's algorithm whose update step keeps, for every vertex v, the
-// lexicographically shortest s-v path of Definition 3 (Appendix C):
-//   1. smaller weight, then
-//   2. fewer edges, then
-//   3. smaller minimum edge index in the symmetric difference of the paths.
-// Case 3 walks both candidate paths back only to their nearest common vertex
+// smallest s-v path under a total order on paths:
+//   1. smaller weight w(P), then
+//   2. smaller perturbation r(P) = sum of r_e over the edges of P, then
+//   3. fewer edges, then
+//   4. smaller minimum edge index in the symmetric difference of the paths.
+// Without step 2 this is Definition 3 (Appendix C); with it, Definition 3 is
+// applied to the paths of equal (w, r). r_e is a fixed pseudo-random integer
+// per edge index (splitmix64), 0 <= r_e < 2^62 / 2^ceil(log2 |V|), so r(P)
+// of a simple path cannot overflow. Why: on graphs with integer chain-length
+// weights almost every vertex has several shortest paths, and steps 3-4
+// (a tree walk) would run at nearly every relaxation; distinct (w, r) pairs
+// decide almost all of them with one comparison.
+//
+// The order is still consistent. Steps 1-3 compare sums of per-edge values,
+// and step 4 compares edge sets, so all four are unchanged by adding a
+// common prefix or suffix and by reversing both paths; hence, as in Lemma 4,
+// the minimal paths are unique, every subpath of a chosen path is the chosen
+// path (Definition 1) and P_ab = P_ba. Amaldi et al.'s isometric-cycle
+// method (Sec. VI-A/B, Lemma 2, Theorem 1) needs any consistent set of
+// shortest paths, not a particular one; step 1 keeps them shortest, so cycle
+// weights and the MCB weight are unchanged. With
+// LexDijkstraOptions::perturb = false every r_e = 0: exactly Definition 3.
+//
+// Step 4 walks both candidate paths back only to their nearest common vertex
 // (Theorem 2); since both have the same number of edges and are tree paths,
 // that vertex is reached by stepping both sides up in lockstep, using
 // skew-binary jump pointers with segment minima (O(log depth) steps).
-// Lexicographic shortest paths are unique and consistent (Lemma 4,
-// Definition 1): every subpath of a chosen path is the chosen path, and
-// P_ab = P_ba. Weights must be positive. Self-loops never lie on a path.
+// Weights must be positive. Self-loops never lie on a path.
 //
 // LEMON-style use: construct with a graph (which must outlive the object),
 // Run(source), then query. Storage is O(|V| + |E|) per instance, reused
@@ -44,9 +61,16 @@ struct CompactAdjacency {
   int64_t max_weight = 0;
 };
 
+struct LexDijkstraOptions {
+  // Order by the perturbation r(P) after the weight (see above); false sets
+  // every r_e = 0, i.e. plain Definition 3 (slower on tie-heavy graphs).
+  bool perturb = true;
+};
+
 class LexDijkstra {
  public:
-  explicit LexDijkstra(const Graph& graph);
+  explicit LexDijkstra(const Graph& graph,
+                       const LexDijkstraOptions& options = LexDijkstraOptions());
 
   // Full shortest-path tree from `source`.
   void Run(int source);
@@ -58,6 +82,19 @@ class LexDijkstra {
   // Settled by the last run (false for other components).
   bool Reached(int v) const { return node_[v].state == kSettled; }
   int64_t Distance(int v) const { return node_[v].distance; }
+  // r(P) of the chosen source-v path (0 at the source).
+  int64_t Perturbation(int v) const { return node_[v].perturbation; }
+  // r_e of edge e: the same for every run and instance on graphs with the
+  // same number of vertices; 0 if !options.perturb.
+  int64_t EdgePerturbation(int e) const {
+    // splitmix64 finalizer (Steele et al.) of the edge index.
+    uint64_t z = static_cast<uint64_t>(e) + 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return static_cast<int64_t>((z >> perturbation_shift_) &
+                                perturbation_mask_);
+  }
   // Number of edges of the chosen path (= depth in the tree).
   int NumEdges(int v) const { return node_[v].num_edges; }
   // Last edge of the chosen source-v path; -1 at the source.
@@ -73,7 +110,8 @@ class LexDijkstra {
   Path PathTo(int v) const;
   // Vertices in the order they were settled.
   const std::vector<int>& SettledOrder() const { return settled_; }
-  // Case-3 comparisons of the last run.
+  // Step-4 comparisons (exact ties of weight, r and edge count) of the last
+  // run.
   int64_t num_tie_breaks() const { return num_tie_breaks_; }
 
  private:
@@ -87,6 +125,7 @@ class LexDijkstra {
   // Everything a relaxation touches, in one cache line per vertex.
   struct Node {
     int64_t distance = 0;
+    int64_t perturbation = 0;  // r of the current path
     int num_edges = 0;
     int parent = -1;
     int parent_edge = -1;
@@ -111,6 +150,8 @@ class LexDijkstra {
   MonotoneQueue queue_;
   std::vector<char> is_target_;
   int64_t num_tie_breaks_ = 0;
+  int perturbation_shift_ = 64 - 1;
+  uint64_t perturbation_mask_ = 0;
 };
 
 // Plain Dijkstra (arbitrary shortest paths, no tie-breaking): the baseline
@@ -139,7 +180,8 @@ class Dijkstra {
 // or per-thread state for the overall result to be deterministic.
 void ForEachLexDijkstraTree(
     const Graph& graph, int num_threads,
-    const std::function<void(int thread, const LexDijkstra& tree)>& visit);
+    const std::function<void(int thread, const LexDijkstra& tree)>& visit,
+    const LexDijkstraOptions& options = LexDijkstraOptions());
 void ForEachDijkstraTree(
     const Graph& graph, int num_threads,
     const std::function<void(int thread, int source, const Dijkstra& tree)>&

@@ -40,7 +40,8 @@ std::vector<uint32_t> Circuits(const Graph& graph) {
 
 // Isometric by definition [79]: for every two vertices a, b of C the chosen
 // (lexicographic) path P_ab lies in C.
-bool IsIsometric(const Graph& graph, uint32_t mask) {
+bool IsIsometric(const Graph& graph, const LexDijkstraOptions& options,
+                 uint32_t mask) {
   std::set<int> vertices;
   for (int e = 0; e < graph.NumEdges(); ++e) {
     if (mask >> e & 1) {
@@ -48,7 +49,7 @@ bool IsIsometric(const Graph& graph, uint32_t mask) {
       vertices.insert(graph.edge(e).v);
     }
   }
-  LexDijkstra tree(graph);
+  LexDijkstra tree(graph, options);
   for (const int a : vertices) {
     tree.Run(a);
     for (const int b : vertices) {
@@ -69,11 +70,15 @@ TEST(IsometricCycles, MatchBruteForceIsometricCircuits) {
   for (int trial = 0; trial < 600; ++trial) {
     options.max_weight = trial % 2 ? 1 : 4;
     const Graph graph = testing::RandomGraph(options, &rng);
+    // With and without the perturbation: both are consistent path sets.
+    IsometricCyclesOptions isometric_options;
+    isometric_options.shortest_paths.perturb = trial % 4 < 2;
     std::multiset<uint32_t> expected;
     for (const uint32_t mask : Circuits(graph)) {
-      if (IsIsometric(graph, mask)) expected.insert(mask);
+      if (IsIsometric(graph, isometric_options.shortest_paths, mask)) {
+        expected.insert(mask);
+      }
     }
-    IsometricCyclesOptions isometric_options;
     isometric_options.num_threads = 1 + trial % 2;
     isometric_options.max_tree_cache_bytes = trial % 3 == 0 ? 0 : 1 << 20;
     std::vector<IsometricCycle> cycles;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <random>
+#include <set>
 #include <tuple>
 #include <vector>
 
@@ -12,15 +13,20 @@ namespace cbpgo {
 namespace mcb {
 namespace {
 
-// Definition 3 as a strict order on simple paths given as edge lists.
+// The order of lex_dijkstra.h (Definition 3 after the perturbation r) as a
+// strict order on simple paths given as edge lists.
 struct PathKey {
   int64_t weight;
+  int64_t perturbation;
   int length;
   std::vector<int> edges;  // sorted
 };
 
 bool LexLess(const PathKey& a, const PathKey& b) {
   if (a.weight != b.weight) return a.weight < b.weight;
+  if (a.perturbation != b.perturbation) {
+    return a.perturbation < b.perturbation;
+  }
   if (a.length != b.length) return a.length < b.length;
   std::vector<int> only_a, only_b;
   std::set_difference(a.edges.begin(), a.edges.end(), b.edges.begin(),
@@ -31,15 +37,18 @@ bool LexLess(const PathKey& a, const PathKey& b) {
   return only_a.front() < only_b.front();
 }
 
-// Lexicographic shortest s-t path by enumerating every simple path (DFS).
-PathKey BruteForceLexPath(const Graph& graph, int s, int t) {
-  PathKey best{-1, 0, {}};
+// Smallest s-t path by enumerating every simple path (DFS); r_e from `tree`.
+PathKey BruteForceLexPath(const Graph& graph, const LexDijkstra& tree, int s,
+                          int t) {
+  PathKey best{-1, 0, 0, {}};
   std::vector<char> on_path(graph.NumVertices(), 0);
   std::vector<int> edges;
   int64_t weight = 0;
   auto dfs = [&](auto&& self, int x) -> void {
     if (x == t) {
-      PathKey key{weight, static_cast<int>(edges.size()), edges};
+      int64_t perturbation = 0;
+      for (const int e : edges) perturbation += tree.EdgePerturbation(e);
+      PathKey key{weight, perturbation, static_cast<int>(edges.size()), edges};
       std::sort(key.edges.begin(), key.edges.end());
       if (best.weight < 0 || LexLess(key, best)) best = key;
       return;
@@ -68,7 +77,9 @@ std::vector<int> SortedEdges(const Path& path) {
 
 TEST(LexDijkstra, PrefersFewerEdgesThenSmallerEdgeIndex) {
   // 0-1-3 (edges 0, 1: weight 2, 2 edges) vs 0-3 direct (edge 2, weight 2)
-  // vs 0-2-3 (edges 3, 4).
+  // vs 0-2-3 (edges 3, 4). Definition 3 itself: no perturbation.
+  LexDijkstraOptions off;
+  off.perturb = false;
   Graph graph(4);
   graph.AddEdge(0, 1);     // 0
   graph.AddEdge(1, 3);     // 1
@@ -76,7 +87,7 @@ TEST(LexDijkstra, PrefersFewerEdgesThenSmallerEdgeIndex) {
   graph.AddEdge(0, 2);     // 3
   graph.AddEdge(2, 3);     // 4
   graph.AddEdge(1, 3);     // 5, parallel to 1
-  LexDijkstra tree(graph);
+  LexDijkstra tree(graph, off);
   tree.Run(0);
   EXPECT_EQ(tree.Distance(3), 2);
   EXPECT_EQ(tree.NumEdges(3), 1);
@@ -88,7 +99,7 @@ TEST(LexDijkstra, PrefersFewerEdgesThenSmallerEdgeIndex) {
   two.AddEdge(2, 3);  // 1
   two.AddEdge(0, 1);  // 2
   two.AddEdge(1, 3);  // 3
-  LexDijkstra other(two);
+  LexDijkstra other(two, off);
   other.Run(3);
   EXPECT_EQ(other.ParentEdge(0), 0);
   EXPECT_EQ(other.Parent(0), 2);
@@ -100,31 +111,92 @@ TEST(LexDijkstra, PrefersFewerEdgesThenSmallerEdgeIndex) {
   EXPECT_TRUE(other.PathTo(3).empty());
 }
 
+// Perturbed (the default) and unperturbed (plain Definition 3, where the
+// edge-count and edge-index steps decide every tie) against brute force.
 TEST(LexDijkstra, MatchesBruteForceLexicographicPaths) {
-  std::mt19937 rng(11);
-  testing::RandomGraphOptions options;
-  options.max_vertices = 7;
-  options.max_edges = 11;
-  int compared = 0;
-  for (int trial = 0; trial < 400; ++trial) {
-    options.max_weight = trial % 2 ? 1 : 3;
-    const Graph graph = testing::RandomGraph(options, &rng);
-    LexDijkstra tree(graph);
-    for (int s = 0; s < graph.NumVertices(); ++s) {
-      tree.Run(s);
-      for (int t = 0; t < graph.NumVertices(); ++t) {
-        const PathKey expected = BruteForceLexPath(graph, s, t);
-        ASSERT_EQ(tree.Reached(t), expected.weight >= 0);
-        if (!tree.Reached(t)) continue;
-        const Path path = tree.PathTo(t);
-        EXPECT_EQ(tree.Distance(t), expected.weight);
-        EXPECT_EQ(tree.NumEdges(t), expected.length);
-        EXPECT_EQ(SortedEdges(path), expected.edges) << s << "->" << t;
-        ++compared;
+  for (const bool perturb : {true, false}) {
+    std::mt19937 rng(11);
+    testing::RandomGraphOptions options;
+    options.max_vertices = 7;
+    options.max_edges = 11;
+    LexDijkstraOptions lex_options;
+    lex_options.perturb = perturb;
+    int compared = 0;
+    int64_t tie_breaks = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+      options.max_weight = trial % 2 ? 1 : 3;
+      const Graph graph = testing::RandomGraph(options, &rng);
+      LexDijkstra tree(graph, lex_options);
+      for (int s = 0; s < graph.NumVertices(); ++s) {
+        tree.Run(s);
+        tie_breaks += tree.num_tie_breaks();
+        for (int t = 0; t < graph.NumVertices(); ++t) {
+          const PathKey expected = BruteForceLexPath(graph, tree, s, t);
+          ASSERT_EQ(tree.Reached(t), expected.weight >= 0);
+          if (!tree.Reached(t)) continue;
+          const Path path = tree.PathTo(t);
+          EXPECT_EQ(tree.Distance(t), expected.weight);
+          EXPECT_EQ(tree.Perturbation(t), expected.perturbation);
+          EXPECT_EQ(tree.NumEdges(t), expected.length);
+          EXPECT_EQ(SortedEdges(path), expected.edges)
+              << s << "->" << t << (perturb ? " perturbed" : "");
+          ++compared;
+        }
       }
     }
+    EXPECT_GT(compared, 5000);
+    // The walk of step 4 is exercised without r and (almost) never with it.
+    if (perturb) {
+      EXPECT_EQ(tie_breaks, 0);
+    } else {
+      EXPECT_GT(tie_breaks, 1000);
+    }
   }
-  EXPECT_GT(compared, 5000);
+}
+
+TEST(LexDijkstra, PerturbationIsBoundedAndOffMeansZero) {
+  for (const int n : {1, 2, 3, 1000, 1 << 20, (1 << 20) + 1}) {
+    Graph graph(n);
+    int k = 0;
+    while ((int64_t{1} << k) < n) ++k;
+    const LexDijkstra perturbed(graph);
+    LexDijkstraOptions off;
+    off.perturb = false;
+    const LexDijkstra plain(graph, off);
+    std::set<int64_t> distinct;
+    for (int e = 0; e < 2000; ++e) {
+      const int64_t r = perturbed.EdgePerturbation(e);
+      EXPECT_GE(r, 0);
+      // (|V| - 1) r_e of a simple path stays below 2^62.
+      EXPECT_LT(r, int64_t{1} << (62 - k));
+      EXPECT_EQ(plain.EdgePerturbation(e), 0);
+      distinct.insert(r);
+    }
+    EXPECT_GT(distinct.size(), 1990u);
+  }
+}
+
+// Parallel edges of equal weight: exact (w, r, length) ties only without r.
+TEST(LexDijkstra, ParallelEdgesUseTheSmallerIndexWithoutPerturbation) {
+  Graph graph(3);
+  graph.AddEdge(0, 1);  // 0
+  graph.AddEdge(1, 2);  // 1
+  graph.AddEdge(1, 2);  // 2
+  graph.AddEdge(0, 1);  // 3
+  LexDijkstraOptions off;
+  off.perturb = false;
+  LexDijkstra plain(graph, off);
+  plain.Run(0);
+  EXPECT_EQ(SortedEdges(plain.PathTo(2)), (std::vector<int>{0, 1}));
+  EXPECT_GT(plain.num_tie_breaks(), 0);
+  LexDijkstra perturbed(graph);
+  perturbed.Run(0);
+  const auto r = [&](int e) { return perturbed.EdgePerturbation(e); };
+  const int first = r(0) < r(3) ? 0 : 3;
+  const int second = r(1) < r(2) ? 1 : 2;
+  EXPECT_EQ(perturbed.ParentEdge(1), first);
+  EXPECT_EQ(perturbed.ParentEdge(2), second);
+  EXPECT_EQ(perturbed.Perturbation(2), r(first) + r(second));
 }
 
 // Definition 1 and the tree invariants, on larger graphs with many ties.
@@ -133,13 +205,15 @@ TEST(LexDijkstra, PathsAreConsistentAndTreeInvariantsHold) {
   testing::RandomGraphOptions options;
   options.max_vertices = 30;
   options.max_edges = 70;
-  for (int trial = 0; trial < 30; ++trial) {
+  for (int trial = 0; trial < 40; ++trial) {
     options.max_weight = trial % 3 == 0 ? 4 : 1;
     const Graph graph = testing::RandomGraph(options, &rng);
     const int n = graph.NumVertices();
     std::vector<std::vector<Path>> paths(n, std::vector<Path>(n));
     std::vector<std::vector<char>> reached(n, std::vector<char>(n, 0));
-    LexDijkstra tree(graph);
+    LexDijkstraOptions lex_options;
+    lex_options.perturb = trial % 2 == 0;
+    LexDijkstra tree(graph, lex_options);
     for (int s = 0; s < n; ++s) {
       tree.Run(s);
       for (int v = 0; v < n; ++v) {
@@ -152,6 +226,9 @@ TEST(LexDijkstra, PathsAreConsistentAndTreeInvariantsHold) {
         EXPECT_EQ(tree.Distance(v),
                   tree.Distance(p) + graph.edge(tree.ParentEdge(v)).weight);
         EXPECT_EQ(tree.NumEdges(v), tree.NumEdges(p) + 1);
+        EXPECT_EQ(tree.Perturbation(v),
+                  tree.Perturbation(p) +
+                      tree.EdgePerturbation(tree.ParentEdge(v)));
         EXPECT_EQ(graph.Opposite(tree.ParentEdge(v), v), p);
         EXPECT_EQ(graph.Tail(paths[s][v].front()), s);
         EXPECT_EQ(graph.Head(paths[s][v].back()), v);
