@@ -36,6 +36,8 @@ CompactAdjacency::CompactAdjacency(const Graph& graph) {
 
 LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
     : graph_(graph), adjacency_(graph), queue_(adjacency_.max_weight) {
+  state_.assign(graph.NumVertices(), kUnreached);
+  label_.resize(graph.NumVertices());
   node_.resize(graph.NumVertices());
   is_target_.assign(graph.NumVertices(), 0);
   // r_e < 2^(62 - k) with 2^k >= |V|: a simple path has < |V| edges, so
@@ -44,17 +46,23 @@ LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
   while ((int64_t{1} << k) < graph.NumVertices()) ++k;
   perturbation_shift_ = 2 + k;
   perturbation_mask_ = options.perturb ? ~uint64_t{0} : 0;
+  // With r, exact ties (and walks) essentially never happen: parent steps
+  // suffice, and skipping the jump chain saves two dependent loads per settle.
+  use_jumps_ = !options.perturb;
 }
 
 void LexDijkstra::Reset(int source) {
   CBPGO_MCB_CHECK(source >= 0 && source < graph_.NumVertices());
-  for (const int v : touched_) node_[v] = Node();
+  // Labels are written on the first relaxation and nodes when settled, before
+  // either is read, so only the states need resetting.
+  for (const int v : touched_) state_[v] = kUnreached;
   touched_.clear();
   settled_.clear();
   queue_.Clear();
   num_tie_breaks_ = 0;
   source_ = source;
-  node_[source].state = kQueued;
+  state_[source] = kQueued;
+  label_[source] = Label();
   touched_.push_back(source);
   queue_.Push(0, source);
 }
@@ -65,8 +73,8 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   // (Theorem 2). The segments below it are edge-disjoint: the symmetric
   // difference is exactly their union.
   int mine = e;
-  int theirs = node_[y].parent_edge;
-  const int p = node_[y].parent;
+  int theirs = label_[y].parent_edge;
+  const int p = label_[y].parent;
   // Whole-path minima: if they differ, the smaller lies below the common
   // prefix and decides; if equal, the minimum is shared and we must walk.
   const int mine_total =
@@ -85,10 +93,12 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
       a = na.jump;
       b = nb.jump;
     } else {
-      mine = std::min(mine, na.parent_edge);
-      theirs = std::min(theirs, nb.parent_edge);
-      a = na.parent;
-      b = nb.parent;
+      const Label& la = label_[a];
+      const Label& lb = label_[b];
+      mine = std::min(mine, la.parent_edge);
+      theirs = std::min(theirs, lb.parent_edge);
+      a = la.parent;
+      b = lb.parent;
     }
   }
   return mine < theirs;
@@ -98,84 +108,93 @@ int LexDijkstra::SettleNext() {
   while (!queue_.Empty()) {
     const std::pair<int64_t, int> top = queue_.Pop();
     const int u = top.second;
-    Node& settled = node_[u];
-    if (settled.state == kSettled || top.first != settled.distance) {
+    const Label& label = label_[u];
+    if (state_[u] == kSettled || top.first != label.distance) {
       continue;  // stale entry
     }
-    settled.state = kSettled;
+    state_[u] = kSettled;
     settled_.push_back(u);
     // Proposition 1 / Theorem 4: every equal-weight path into u has been
     // compared, since each predecessor has a strictly smaller distance and is
     // settled already; so u's path is final now. (Hence the queue needs only
     // the distance as key; the rest of the order is compared on relaxation.)
+    Node& settled = node_[u];
     if (u != source_) {
-      const int p = settled.parent;
+      const int p = label.parent;
       const Node& parent = node_[p];
+      settled.num_edges = parent.num_edges + 1;
       if (p == source_) {
-        settled.branch_edge = settled.parent_edge;
-        settled.min_edge = settled.parent_edge;
+        settled.branch_edge = label.parent_edge;
+        settled.min_edge = label.parent_edge;
       } else {
         settled.branch_edge = parent.branch_edge;
-        settled.min_edge = std::min(settled.parent_edge, parent.min_edge);
+        settled.min_edge = std::min(label.parent_edge, parent.min_edge);
       }
       // Myers' skew-binary rule: jump two equal-length jumps at once.
       const Node& up = node_[parent.jump];
       const int depth_p = parent.num_edges;
       const int depth_j = up.num_edges;
-      if (p != source_ &&
+      if (use_jumps_ && p != source_ &&
           depth_p - depth_j == depth_j - node_[up.jump].num_edges &&
           parent.jump != source_) {
         settled.jump = up.jump;
-        settled.jump_min = std::min(settled.parent_edge,
+        settled.jump_min = std::min(label.parent_edge,
                                     std::min(parent.jump_min, up.jump_min));
       } else {
         settled.jump = p;
-        settled.jump_min = settled.parent_edge;
+        settled.jump_min = label.parent_edge;
       }
     } else {
+      settled = Node();
       settled.jump = u;
       settled.jump_min = std::numeric_limits<int>::max();
     }
-    const int64_t base = settled.distance;
-    const int64_t base_perturbation = settled.perturbation;
-    const int edges = settled.num_edges + 1;
+    const int64_t base = label.distance;
+    const int64_t base_perturbation = label.perturbation;
+    const int base_edges = settled.num_edges;
+    // Locals: the stores below would otherwise force reloads through this.
+    State* const states = state_.data();
+    Label* const labels = label_.data();
     const CompactAdjacency::Arc* arc =
         adjacency_.arcs.data() + adjacency_.offset[u];
     const CompactAdjacency::Arc* end =
         adjacency_.arcs.data() + adjacency_.offset[u + 1];
     for (; arc != end; ++arc) {
       const int y = arc->neighbor;
-      Node& node = node_[y];
-      if (node.state == kSettled) continue;
+      const State state = states[y];
+      if (state == kSettled) continue;
+      Label& current = labels[y];
       const int64_t distance = base + arc->weight;
-      if (node.state == kUnreached) {
-        node.state = kQueued;
+      if (state == kUnreached) {
+        states[y] = kQueued;
         touched_.push_back(y);
-      } else if (distance > node.distance) {
+      } else if (distance > current.distance) {
         continue;
-      } else if (distance == node.distance) {
+      } else if (distance == current.distance) {
         // Same queue key, so no new entry: steps 2-4 of the order decide.
+        // Edge counts are those of the (settled) parents plus one.
         const int64_t perturbation =
             base_perturbation + EdgePerturbation(arc->edge);
-        if (perturbation != node.perturbation) {
-          if (perturbation > node.perturbation) continue;
-        } else if (edges != node.num_edges) {
-          if (edges > node.num_edges) continue;
+        if (perturbation != current.perturbation) {
+          if (perturbation > current.perturbation) continue;
         } else {
-          ++num_tie_breaks_;
-          if (!LexicographicallyShorter(u, arc->edge, y)) continue;
+          const int theirs = node_[current.parent].num_edges;
+          if (base_edges != theirs) {
+            if (base_edges > theirs) continue;
+          } else {
+            ++num_tie_breaks_;
+            if (!LexicographicallyShorter(u, arc->edge, y)) continue;
+          }
         }
-        node.perturbation = perturbation;
-        node.num_edges = edges;
-        node.parent = u;
-        node.parent_edge = arc->edge;
+        current.perturbation = perturbation;
+        current.parent = u;
+        current.parent_edge = arc->edge;
         continue;
       }
-      node.distance = distance;
-      node.perturbation = base_perturbation + EdgePerturbation(arc->edge);
-      node.num_edges = edges;
-      node.parent = u;
-      node.parent_edge = arc->edge;
+      current.distance = distance;
+      current.perturbation = base_perturbation + EdgePerturbation(arc->edge);
+      current.parent = u;
+      current.parent_edge = arc->edge;
       queue_.Push(distance, y);
     }
     return u;
@@ -207,14 +226,16 @@ void LexDijkstra::RunUntilSettled(int source, const std::vector<int>& targets) {
 }
 
 int LexDijkstra::Branch(int v) const {
+  CBPGO_MCB_CHECK(Reached(v));
   if (v == source_) return source_;
   return graph_.Opposite(node_[v].branch_edge, source_);
 }
 
 Path LexDijkstra::PathTo(int v) const {
+  CBPGO_MCB_CHECK(Reached(v));
   Path path;
-  for (int x = v; x != source_; x = node_[x].parent) {
-    const int e = node_[x].parent_edge;
+  for (int x = v; x != source_; x = label_[x].parent) {
+    const int e = label_[x].parent_edge;
     path.push_back(OrientedEdge{e, -graph_.DirectionFrom(e, x)});
   }
   std::reverse(path.begin(), path.end());

@@ -26,8 +26,9 @@
 //
 // Step 4 walks both candidate paths back only to their nearest common vertex
 // (Theorem 2); since both have the same number of edges and are tree paths,
-// that vertex is reached by stepping both sides up in lockstep, using
-// skew-binary jump pointers with segment minima (O(log depth) steps).
+// that vertex is reached by stepping both sides up in lockstep. Without r
+// the walk runs often and uses skew-binary jump pointers with segment minima
+// (O(log depth) steps); with r it (almost) never runs and steps parents.
 // Weights must be positive. Self-loops never lie on a path.
 //
 // LEMON-style use: construct with a graph (which must outlive the object),
@@ -79,11 +80,14 @@ class LexDijkstra {
   void RunUntilSettled(int source, const std::vector<int>& targets);
 
   int source() const { return source_; }
-  // Settled by the last run (false for other components).
-  bool Reached(int v) const { return node_[v].state == kSettled; }
-  int64_t Distance(int v) const { return node_[v].distance; }
+  // Settled by the last run (false for other components). The queries below
+  // answer 0 / -1 for a vertex that is not.
+  bool Reached(int v) const { return state_[v] == kSettled; }
+  int64_t Distance(int v) const { return Reached(v) ? label_[v].distance : 0; }
   // r(P) of the chosen source-v path (0 at the source).
-  int64_t Perturbation(int v) const { return node_[v].perturbation; }
+  int64_t Perturbation(int v) const {
+    return Reached(v) ? label_[v].perturbation : 0;
+  }
   // r_e of edge e: the same for every run and instance on graphs with the
   // same number of vertices; 0 if !options.perturb.
   int64_t EdgePerturbation(int e) const {
@@ -96,17 +100,22 @@ class LexDijkstra {
                                 perturbation_mask_);
   }
   // Number of edges of the chosen path (= depth in the tree).
-  int NumEdges(int v) const { return node_[v].num_edges; }
+  int NumEdges(int v) const { return Reached(v) ? node_[v].num_edges : 0; }
   // Last edge of the chosen source-v path; -1 at the source.
-  int ParentEdge(int v) const { return node_[v].parent_edge; }
+  int ParentEdge(int v) const {
+    return Reached(v) ? label_[v].parent_edge : -1;
+  }
   // Previous vertex on the path; -1 at the source.
-  int Parent(int v) const { return node_[v].parent; }
+  int Parent(int v) const { return Reached(v) ? label_[v].parent : -1; }
   // First edge of the chosen source-v path; -1 at the source.
-  int BranchEdge(int v) const { return node_[v].branch_edge; }
+  int BranchEdge(int v) const {
+    return Reached(v) ? node_[v].branch_edge : -1;
+  }
   // s_source(v): first vertex after the source on the path; the source
   // itself for v == source.
   int Branch(int v) const;
-  // The chosen path from the source to v, oriented, in walk order.
+  // The chosen path from the source to v, oriented, in walk order. Branch
+  // and PathTo require Reached(v).
   Path PathTo(int v) const;
   // Vertices in the order they were settled.
   const std::vector<int>& SettledOrder() const { return settled_; }
@@ -122,28 +131,37 @@ class LexDijkstra {
   // True if the path via (u, e) beats the current one via (Parent(y), f).
   bool LexicographicallyShorter(int u, int e, int y) const;
 
-  // Everything a relaxation touches, in one cache line per vertex.
-  struct Node {
+  // Split by access pattern so the relaxation loop, which reads the state
+  // and distance of every neighbor, touches 1 + 24 bytes per vertex (plain
+  // Dijkstra: 13), not a whole cache line: on the datasets' reduced graphs
+  // the hot arrays then stay in L1/L2.
+  // Written by relaxations: the current best path into v.
+  struct Label {
     int64_t distance = 0;
     int64_t perturbation = 0;  // r of the current path
-    int num_edges = 0;
     int parent = -1;
     int parent_edge = -1;
+  };
+  // Written once, when v is settled.
+  struct Node {
+    int num_edges = 0;
     int branch_edge = -1;
     // Smallest edge index on the chosen source-v path (-1 at the source):
-    // lets most case-3 comparisons finish without walking.
+    // lets most step-4 comparisons finish without walking.
     int min_edge = -1;
-    // Skew-binary jump pointer (Myers): an ancestor whose depth depends on
-    // the depth only, and the smallest edge index between it and v. Lets the
-    // Theorem-2 walk to the nearest common vertex take O(log depth) steps.
+    // Skew-binary jump pointer (Myers), or the parent if !use_jumps_: an
+    // ancestor whose depth depends on the depth only, and the smallest edge
+    // index between it and v. Lets the Theorem-2 walk to the nearest common
+    // vertex take O(log depth) steps.
     int jump = -1;
     int jump_min = -1;
-    State state = kUnreached;
   };
 
   const Graph& graph_;
   CompactAdjacency adjacency_;
   int source_ = -1;
+  std::vector<State> state_;
+  std::vector<Label> label_;
   std::vector<Node> node_;
   std::vector<int> touched_;
   std::vector<int> settled_;
@@ -152,6 +170,7 @@ class LexDijkstra {
   int64_t num_tie_breaks_ = 0;
   int perturbation_shift_ = 64 - 1;
   uint64_t perturbation_mask_ = 0;
+  bool use_jumps_ = true;  // else every jump is the parent
 };
 
 // Plain Dijkstra (arbitrary shortest paths, no tie-breaking): the baseline
