@@ -79,7 +79,7 @@ bool ComputeIsometricCycles(const Graph& graph,
 
   // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
   const int64_t per_thread_bytes =
-      int64_t{n} * 56 + int64_t{graph.NumEdges()} * 2 * 16;
+      int64_t{n} * 56 + int64_t{graph.NumEdges()} * 2 * 24;
   const int64_t base_bytes = threads * per_thread_bytes + int64_t{n} * 32;
   if (base_bytes > options.max_memory_bytes) {
     *error = MemoryMessage("shortest-path workspaces", base_bytes,

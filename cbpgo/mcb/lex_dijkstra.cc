@@ -40,30 +40,52 @@ LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
   label_.resize(graph.NumVertices());
   node_.resize(graph.NumVertices());
   is_target_.assign(graph.NumVertices(), 0);
-  // r_e < 2^(62 - k) with 2^k >= |V|: a simple path has < |V| edges, so
-  // r(P) < 2^62 fits int64_t. The top bits of the hash are kept.
+  // Key of a path: w(P) * 2^b + r(P), compared as one integer, which is
+  // steps 1-2 of the order if r(P) < 2^b. A simple path weighs at most the
+  // total weight W and has < |V| <= 2^k edges; with 2^t > W, b = 62 - t
+  // keeps (W + 1) 2^b <= 2^62 and r_e < 2^(b - k) keeps r(P) < 2^b.
+  int64_t total_weight = 0;
+  for (const CompactAdjacency::Arc& arc : adjacency_.arcs) {
+    // Each edge twice: a safe overestimate; saturated (then b = 0, r = 0).
+    total_weight = std::min(total_weight + arc.weight, int64_t{1} << 62);
+  }
+  int t = 0;
+  while (t < 62 && (int64_t{1} << t) <= total_weight) ++t;
   int k = 0;
   while ((int64_t{1} << k) < graph.NumVertices()) ++k;
-  perturbation_shift_ = 2 + k;
-  perturbation_mask_ = options.perturb ? ~uint64_t{0} : 0;
+  key_shift_ = 62 - t;
+  const int r_bits = key_shift_ - k;
+  if (options.perturb && r_bits > 0) {
+    perturbation_shift_ = 64 - r_bits;
+    perturbation_mask_ = ~uint64_t{0};
+  }
   // With r, exact ties (and walks) essentially never happen: parent steps
   // suffice, and skipping the jump chain saves two dependent loads per settle.
-  use_jumps_ = !options.perturb;
+  use_jumps_ = perturbation_mask_ == 0;
+  // The key increment of each arc, read in step with the arcs: hashing on
+  // every equal-weight relaxation cost ~2/3 of a plain Dijkstra run on
+  // sphere2500.
+  arc_key_.resize(adjacency_.arcs.size());
+  for (size_t a = 0; a < adjacency_.arcs.size(); ++a) {
+    arc_key_[a] = (adjacency_.arcs[a].weight << key_shift_) +
+                  EdgePerturbation(adjacency_.arcs[a].edge);
+  }
 }
 
 void LexDijkstra::Reset(int source) {
   CBPGO_MCB_CHECK(source >= 0 && source < graph_.NumVertices());
   // Labels are written on the first relaxation and nodes when settled, before
   // either is read, so only the states need resetting.
-  for (const int v : touched_) state_[v] = kUnreached;
-  touched_.clear();
+  // Every vertex the last run reached is settled or still has a queue entry
+  // (RunUntilSettled), so no list of touched vertices is kept.
+  for (const int v : settled_) state_[v] = kUnreached;
+  while (!queue_.Empty()) state_[queue_.Pop().second] = kUnreached;
   settled_.clear();
   queue_.Clear();
   num_tie_breaks_ = 0;
   source_ = source;
   state_[source] = kQueued;
   label_[source] = Label();
-  touched_.push_back(source);
   queue_.Push(0, source);
 }
 
@@ -109,7 +131,7 @@ int LexDijkstra::SettleNext() {
     const std::pair<int64_t, int> top = queue_.Pop();
     const int u = top.second;
     const Label& label = label_[u];
-    if (state_[u] == kSettled || top.first != label.distance) {
+    if (state_[u] == kSettled || top.first != (label.key >> key_shift_)) {
       continue;  // stale entry
     }
     state_[u] = kSettled;
@@ -149,53 +171,51 @@ int LexDijkstra::SettleNext() {
       settled.jump = u;
       settled.jump_min = std::numeric_limits<int>::max();
     }
-    const int64_t base = label.distance;
-    const int64_t base_perturbation = label.perturbation;
+    const int64_t base_key = label.key;
     const int base_edges = settled.num_edges;
     // Locals: the stores below would otherwise force reloads through this.
     State* const states = state_.data();
     Label* const labels = label_.data();
+    const int shift = key_shift_;
     const CompactAdjacency::Arc* arc =
         adjacency_.arcs.data() + adjacency_.offset[u];
     const CompactAdjacency::Arc* end =
         adjacency_.arcs.data() + adjacency_.offset[u + 1];
-    for (; arc != end; ++arc) {
+    const int64_t* arc_key = arc_key_.data() + adjacency_.offset[u];
+    for (; arc != end; ++arc, ++arc_key) {
       const int y = arc->neighbor;
       const State state = states[y];
       if (state == kSettled) continue;
       Label& current = labels[y];
-      const int64_t distance = base + arc->weight;
+      const int64_t key = base_key + *arc_key;
       if (state == kUnreached) {
         states[y] = kQueued;
-        touched_.push_back(y);
-      } else if (distance > current.distance) {
+      } else if (key > current.key) {
         continue;
-      } else if (distance == current.distance) {
-        // Same queue key, so no new entry: steps 2-4 of the order decide.
+      } else if (key == current.key) {
+        // Exact tie of weight and r (always when r = 0): steps 3-4 decide.
         // Edge counts are those of the (settled) parents plus one.
-        const int64_t perturbation =
-            base_perturbation + EdgePerturbation(arc->edge);
-        if (perturbation != current.perturbation) {
-          if (perturbation > current.perturbation) continue;
+        const int theirs = node_[current.parent].num_edges;
+        if (base_edges != theirs) {
+          if (base_edges > theirs) continue;
         } else {
-          const int theirs = node_[current.parent].num_edges;
-          if (base_edges != theirs) {
-            if (base_edges > theirs) continue;
-          } else {
-            ++num_tie_breaks_;
-            if (!LexicographicallyShorter(u, arc->edge, y)) continue;
-          }
+          ++num_tie_breaks_;
+          if (!LexicographicallyShorter(u, arc->edge, y)) continue;
         }
-        current.perturbation = perturbation;
+        current.parent = u;
+        current.parent_edge = arc->edge;
+        continue;
+      } else if ((key >> shift) == (current.key >> shift)) {
+        // Same weight, smaller r: same queue key, no new entry.
+        current.key = key;
         current.parent = u;
         current.parent_edge = arc->edge;
         continue;
       }
-      current.distance = distance;
-      current.perturbation = base_perturbation + EdgePerturbation(arc->edge);
+      current.key = key;
       current.parent = u;
       current.parent_edge = arc->edge;
-      queue_.Push(distance, y);
+      queue_.Push(key >> shift, y);
     }
     return u;
   }

@@ -8,11 +8,13 @@
 //   4. smaller minimum edge index in the symmetric difference of the paths.
 // Without step 2 this is Definition 3 (Appendix C); with it, Definition 3 is
 // applied to the paths of equal (w, r). r_e is a fixed pseudo-random integer
-// per edge index (splitmix64), 0 <= r_e < 2^62 / 2^ceil(log2 |V|), so r(P)
-// of a simple path cannot overflow. Why: on graphs with integer chain-length
-// weights almost every vertex has several shortest paths, and steps 3-4
-// (a tree walk) would run at nearly every relaxation; distinct (w, r) pairs
-// decide almost all of them with one comparison.
+// per edge index (splitmix64), 0 <= r_e < 2^(b - ceil(log2 |V|)) with
+// b = 62 - ceil(log2(W + 1)), W the total arc weight, so r(P) < 2^b for a
+// simple path and steps 1-2 are one comparison of the int64 key
+// w(P) 2^b + r(P). Why: on graphs with integer chain-length weights almost
+// every vertex has several shortest paths, and steps 3-4 would run at nearly
+// every relaxation; distinct keys decide them in that one comparison. (If
+// b <= ceil(log2 |V|), i.e. astronomically large weights, every r_e = 0.)
 //
 // The order is still consistent. Steps 1-3 compare sums of per-edge values,
 // and step 4 compares edge sets, so all four are unchanged by adding a
@@ -83,13 +85,15 @@ class LexDijkstra {
   // Settled by the last run (false for other components). The queries below
   // answer 0 / -1 for a vertex that is not.
   bool Reached(int v) const { return state_[v] == kSettled; }
-  int64_t Distance(int v) const { return Reached(v) ? label_[v].distance : 0; }
+  int64_t Distance(int v) const {
+    return Reached(v) ? label_[v].key >> key_shift_ : 0;
+  }
   // r(P) of the chosen source-v path (0 at the source).
   int64_t Perturbation(int v) const {
-    return Reached(v) ? label_[v].perturbation : 0;
+    return Reached(v) ? label_[v].key & ((int64_t{1} << key_shift_) - 1) : 0;
   }
   // r_e of edge e: the same for every run and instance on graphs with the
-  // same number of vertices; 0 if !options.perturb.
+  // same number of vertices and total weight; 0 if !options.perturb.
   int64_t EdgePerturbation(int e) const {
     // splitmix64 finalizer (Steele et al.) of the edge index.
     uint64_t z = static_cast<uint64_t>(e) + 0x9e3779b97f4a7c15ULL;
@@ -132,13 +136,12 @@ class LexDijkstra {
   bool LexicographicallyShorter(int u, int e, int y) const;
 
   // Split by access pattern so the relaxation loop, which reads the state
-  // and distance of every neighbor, touches 1 + 24 bytes per vertex (plain
+  // and distance of every neighbor, touches 1 + 16 bytes per vertex (plain
   // Dijkstra: 13), not a whole cache line: on the datasets' reduced graphs
   // the hot arrays then stay in L1/L2.
   // Written by relaxations: the current best path into v.
   struct Label {
-    int64_t distance = 0;
-    int64_t perturbation = 0;  // r of the current path
+    int64_t key = 0;  // w * 2^key_shift_ + r of the current path
     int parent = -1;
     int parent_edge = -1;
   };
@@ -159,17 +162,18 @@ class LexDijkstra {
 
   const Graph& graph_;
   CompactAdjacency adjacency_;
+  std::vector<int64_t> arc_key_;  // w_e * 2^key_shift_ + r_e per arc
   int source_ = -1;
   std::vector<State> state_;
   std::vector<Label> label_;
   std::vector<Node> node_;
-  std::vector<int> touched_;
   std::vector<int> settled_;
   MonotoneQueue queue_;
   std::vector<char> is_target_;
   int64_t num_tie_breaks_ = 0;
-  int perturbation_shift_ = 64 - 1;
-  uint64_t perturbation_mask_ = 0;
+  int key_shift_ = 0;
+  int perturbation_shift_ = 63;
+  uint64_t perturbation_mask_ = 0;  // 0: every r_e = 0
   bool use_jumps_ = true;  // else every jump is the parent
 };
 

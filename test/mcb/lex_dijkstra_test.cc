@@ -176,6 +176,46 @@ TEST(LexDijkstra, PerturbationIsBoundedAndOffMeansZero) {
   }
 }
 
+// Weights so large that w(P) 2^b + r(P) leaves little or no room for r: the
+// result is still the exact smallest path, without overflow.
+TEST(LexDijkstra, HugeWeightsStayExact) {
+  std::mt19937 rng(21);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 7;
+  options.max_edges = 11;
+  options.max_weight = 3;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Graph small = testing::RandomGraph(options, &rng);
+    Graph graph(small.NumVertices());
+    for (int e = 0; e < small.NumEdges(); ++e) {
+      graph.AddEdge(small.edge(e).u, small.edge(e).v,
+                    small.edge(e).weight << 54);
+    }
+    LexDijkstra tree(graph);
+    for (int s = 0; s < graph.NumVertices(); ++s) {
+      tree.Run(s);
+      for (int t = 0; t < graph.NumVertices(); ++t) {
+        const PathKey expected = BruteForceLexPath(graph, tree, s, t);
+        ASSERT_EQ(tree.Reached(t), expected.weight >= 0);
+        if (!tree.Reached(t)) continue;
+        EXPECT_EQ(tree.Distance(t), expected.weight);
+        EXPECT_EQ(tree.Perturbation(t), expected.perturbation);
+        EXPECT_EQ(SortedEdges(tree.PathTo(t)), expected.edges);
+      }
+    }
+  }
+  // No room at all: r_e = 0, Definition 3 (here: the smaller index).
+  Graph two(2);
+  two.AddEdge(0, 1, int64_t{1} << 61);
+  two.AddEdge(0, 1, int64_t{1} << 61);
+  LexDijkstra tree(two);
+  EXPECT_EQ(tree.EdgePerturbation(0), 0);
+  EXPECT_EQ(tree.EdgePerturbation(1), 0);
+  tree.Run(1);
+  EXPECT_EQ(tree.Distance(0), int64_t{1} << 61);
+  EXPECT_EQ(tree.ParentEdge(0), 0);
+}
+
 // Parallel edges of equal weight: exact (w, r, length) ties only without r.
 TEST(LexDijkstra, ParallelEdgesUseTheSmallerIndexWithoutPerturbation) {
   Graph graph(3);
