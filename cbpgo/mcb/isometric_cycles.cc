@@ -77,7 +77,8 @@ bool ComputeIsometricCycles(const Graph& graph,
       1, std::min<int64_t>(options.num_threads, work / 1000000 + 1)));
   statistics->num_threads = threads;
 
-  // Per-thread LexDijkstra: distances, parents, branches, state, CSR copy.
+  // Per-thread LexDijkstra: state, labels, nodes, settled order; CSR copy
+  // and per-arc keys.
   const int64_t per_thread_bytes =
       int64_t{n} * 56 + int64_t{graph.NumEdges()} * 2 * 24;
   const int64_t base_bytes = threads * per_thread_bytes + int64_t{n} * 32;

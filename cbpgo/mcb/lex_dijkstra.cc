@@ -59,9 +59,10 @@ LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
     perturbation_shift_ = 64 - r_bits;
     perturbation_mask_ = ~uint64_t{0};
   }
-  // With r, exact ties (and walks) essentially never happen: parent steps
-  // suffice, and skipping the jump chain saves two dependent loads per settle.
-  use_jumps_ = perturbation_mask_ == 0;
+  // With r of many bits, exact ties (and walks) essentially never happen:
+  // parent steps suffice, and skipping the jump chain saves two dependent
+  // loads per settle. Few bits (huge weights) tie often: keep the jumps.
+  use_jumps_ = perturbation_mask_ == 0 || r_bits < 24;
   // The key increment of each arc, read in step with the arcs: hashing on
   // every equal-weight relaxation cost ~2/3 of a plain Dijkstra run on
   // sphere2500.

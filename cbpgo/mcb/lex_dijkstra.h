@@ -30,7 +30,8 @@
 // (Theorem 2); since both have the same number of edges and are tree paths,
 // that vertex is reached by stepping both sides up in lockstep. Without r
 // the walk runs often and uses skew-binary jump pointers with segment minima
-// (O(log depth) steps); with r it (almost) never runs and steps parents.
+// (O(log depth) steps); with r of >= 24 bits it (almost) never runs and
+// steps parents.
 // Weights must be positive. Self-loops never lie on a path.
 //
 // LEMON-style use: construct with a graph (which must outlive the object),
