@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -135,6 +136,9 @@ void Benchmark(const std::string& name, const Graph& graph, int threads) {
   const cbpgo::mcb::SimplifiedGraph reduced = cbpgo::mcb::SimplifyGraph(graph);
   const Graph& g = reduced.graph;
   std::vector<int64_t> checksum(threads, 0);  // keeps the runs observable
+  // Definition-3 tie-breaks (exact ties of weight, r and edge count) of the
+  // last LexDijkstra APSP: ~0 with the perturbation.
+  std::vector<int64_t> tie_breaks(threads, 0);
   for (int r = 0; r < FLAGS_repetitions; ++r) {
     auto start = std::chrono::steady_clock::now();
     cbpgo::mcb::ForEachDijkstraTree(
@@ -143,21 +147,26 @@ void Benchmark(const std::string& name, const Graph& graph, int threads) {
         });
     dijkstra.push_back(Seconds(start));
     start = std::chrono::steady_clock::now();
+    std::fill(tie_breaks.begin(), tie_breaks.end(), 0);
     cbpgo::mcb::ForEachLexDijkstraTree(
         g, threads, [&](int t, const cbpgo::mcb::LexDijkstra& tree) {
           checksum[t] += tree.Distance(0);
+          tie_breaks[t] += tree.num_tie_breaks();
         });
     lex.push_back(Seconds(start));
   }
   const double d = Median(dijkstra), l = Median(lex);
   std::printf(
       "%-16s %7d %7d %7d %7d %9lld %9lld | %9.3e %9.3e %9.3e %9.3e %9.3e | "
-      "%9.3e %9.3e %5.2f | %8lld\n",
+      "%9.3e %9.3e %5.2f %9lld | %8lld\n",
       name.c_str(), summary.num_vertices, summary.num_edges, summary.nu,
       summary.reduced_vertices, static_cast<long long>(summary.reduced_edges),
       static_cast<long long>(summary.num_candidates), Median(simplify),
       Median(apsp), Median(isometric), Median(independence), Median(total), d,
-      l, l / d, static_cast<long long>(summary.total_weight));
+      l, l / d,
+      static_cast<long long>(
+          std::accumulate(tie_breaks.begin(), tie_breaks.end(), int64_t{0})),
+      static_cast<long long>(summary.total_weight));
 }
 
 }  // namespace
@@ -170,11 +179,11 @@ int main(int argc, char** argv) {
   std::printf("# machine: %s, threads: %d, repetitions: %d (medians)\n",
               CpuModel().c_str(), threads, FLAGS_repetitions);
   std::printf(
-      "%-16s %7s %7s %7s %7s %9s %9s | %9s %9s %9s %9s %9s | %9s %9s %5s | "
+      "%-16s %7s %7s %7s %7s %9s %9s | %9s %9s %9s %9s %9s | %9s %9s %5s %9s | "
       "%8s\n",
       "graph", "|V|", "|E|", "nu", "|Vr|", "|Er|", "cand", "simplify", "apsp",
       "isometric", "independ", "MCB total", "Dijkstra", "LexDijk", "ratio",
-      "weight");
+      "ties", "weight");
   int status = 0;
   for (int i = 1; i < argc; ++i) {
     Graph graph;
