@@ -1,6 +1,7 @@
 #include "cbpgo/cycle_based_solver.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <string>
@@ -222,36 +223,56 @@ TEST(CycleBasedSolver, Noisy2dAllSettingsAgree) {
 // Very noisy measurements (1 rad): far from the solution full SQP steps can
 // overshoot; the merit line search shortens some of them and still converges,
 // to an objective no higher than the pure SQP iteration reaches.
+// 1-rad noise on 40-pose random graphs, seeds 1..6: full SQP steps overshoot
+// on some instances. Which instances depends on the cycle basis (any MCB is
+// valid), so this checks counts over the seeds, not one instance. Measured
+// (100 iterations; MCB of the index-led perturbed order): globalized
+// converges 6/6 and shortens steps on seeds 2 and 6; pure SQP stops
+// unconverged on seed 2 (f = 156.98; globalized 136.83). With the pure-hash
+// order of an earlier branch, globalized failed 2/6 and pure 1/6 at 100
+// iterations and seed 2 ended at 156.03 globalized vs 136.08 pure: the line
+// search is no guarantee of a better local minimum.
 TEST(CycleBasedSolver, LineSearchShortensStepsOnHardGraphs) {
-  RandomGraphOptions graph_options;
-  graph_options.num_poses = 40;
-  graph_options.num_loop_closures = 20;
-  graph_options.translation_noise = 1.0;
-  graph_options.rotation_noise = 1.0;
-  graph_options.turn = 1.0;
-  graph_options.seed = 2;
-  MapOfPoses truth;
-  VectorOfConstraints constraints;
-  RandomPoseGraph(graph_options, &truth, &constraints);
-  SolverOptions options;
-  options.max_num_iterations = 100;
-  MapOfPoses globalized_poses, pure_poses;
-  std::vector<Pose3d> relative;
-  const SolverSummary globalized =
-      RunCycleBased(options, constraints, true, &globalized_poses, &relative);
-  options.globalization = false;
-  const SolverSummary pure =
-      RunCycleBased(options, constraints, true, &pure_poses, &relative);
-  EXPECT_EQ(globalized.termination_type, TerminationType::CONVERGENCE);
-  double shortest = 1.0;
-  for (const IterationSummary& line : globalized.iterations_log) {
-    shortest = std::min(shortest, line.step_size);
+  int globalized_failures = 0;
+  int pure_failures = 0;
+  int seeds_with_short_steps = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    RandomGraphOptions graph_options;
+    graph_options.num_poses = 40;
+    graph_options.num_loop_closures = 20;
+    graph_options.translation_noise = 1.0;
+    graph_options.rotation_noise = 1.0;
+    graph_options.turn = 1.0;
+    graph_options.seed = seed;
+    MapOfPoses truth;
+    VectorOfConstraints constraints;
+    RandomPoseGraph(graph_options, &truth, &constraints);
+    SolverOptions options;
+    options.max_num_iterations = 100;
+    MapOfPoses globalized_poses, pure_poses;
+    std::vector<Pose3d> relative;
+    const SolverSummary globalized =
+        RunCycleBased(options, constraints, true, &globalized_poses, &relative);
+    options.globalization = false;
+    const SolverSummary pure =
+        RunCycleBased(options, constraints, true, &pure_poses, &relative);
+    globalized_failures +=
+        globalized.termination_type != TerminationType::CONVERGENCE;
+    pure_failures += pure.termination_type != TerminationType::CONVERGENCE;
+    double shortest = 1.0;
+    for (const IterationSummary& line : globalized.iterations_log) {
+      EXPECT_GT(line.step_size, 0.0) << seed;
+      shortest = std::min(shortest, line.step_size);
+    }
+    seeds_with_short_steps += shortest < 1.0;
+    for (const IterationSummary& line : pure.iterations_log) {
+      EXPECT_EQ(line.step_size, 1.0) << seed;
+    }
+    EXPECT_TRUE(std::isfinite(globalized.final_cost)) << seed;
   }
-  EXPECT_LT(shortest, 1.0);
-  for (const IterationSummary& line : pure.iterations_log) {
-    EXPECT_EQ(line.step_size, 1.0);
-  }
-  EXPECT_LE(globalized.final_cost, pure.final_cost * (1 + 1e-9));
+  EXPECT_EQ(globalized_failures, 0);
+  EXPECT_GE(pure_failures, 1);
+  EXPECT_GE(seeds_with_short_steps, 1);
 }
 
 TEST(CycleBasedSolver, ResultDoesNotDependOnTheThreadCount) {

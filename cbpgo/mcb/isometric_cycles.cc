@@ -17,18 +17,23 @@ namespace mcb {
 void AppendHortonCandidates(const Graph& graph, const LexDijkstra& tree,
                             std::vector<HortonCandidate>* candidates) {
   const int x = tree.source();
+  // Every edge is written to the next slot and kept only if it qualifies:
+  // the tests below depend on the tree shape and mispredict as branches
+  // (with the perturbed order they were ~2/3 of this loop's time).
+  size_t size = candidates->size();
+  candidates->resize(size + graph.NumEdges());
+  HortonCandidate* out = candidates->data();
   for (int e = 0; e < graph.NumEdges(); ++e) {
     const Edge& edge = graph.edge(e);
-    if (edge.u == edge.v || !tree.Reached(edge.u) || !tree.Reached(edge.v)) {
-      continue;
-    }
-    // Remark 4 / Lemma 2 preconditions: e on P_xu or P_xv, or both paths
-    // leaving x by the same edge, give no simple cycle.
-    if (tree.ParentEdge(edge.u) == e || tree.ParentEdge(edge.v) == e) continue;
     const int first_u = tree.BranchEdge(edge.u);
     const int first_v = tree.BranchEdge(edge.v);
-    if (first_u == first_v) continue;
-    HortonCandidate candidate;
+    // Remark 4 / Lemma 2 preconditions: e on P_xu or P_xv, or both paths
+    // leaving x by the same edge, give no simple cycle. (Unreached endpoints
+    // answer -1; two unreached ones or a self-loop have first_u == first_v.)
+    const bool keep = (first_u != first_v) & tree.Reached(edge.u) &
+                      tree.Reached(edge.v) & (tree.ParentEdge(edge.u) != e) &
+                      (tree.ParentEdge(edge.v) != e);
+    HortonCandidate& candidate = out[size];
     candidate.source = x;
     candidate.edge = e;
     candidate.first_edge_u = first_u;
@@ -36,8 +41,9 @@ void AppendHortonCandidates(const Graph& graph, const LexDijkstra& tree,
     candidate.length = tree.NumEdges(edge.u) + tree.NumEdges(edge.v) + 1;
     candidate.weight =
         tree.Distance(edge.u) + tree.Distance(edge.v) + edge.weight;
-    candidates->push_back(candidate);
+    size += keep;
   }
+  candidates->resize(size);
 }
 
 namespace {
@@ -78,9 +84,10 @@ bool ComputeIsometricCycles(const Graph& graph,
   statistics->num_threads = threads;
 
   // Per-thread LexDijkstra: state, labels, nodes, settled order; CSR copy
-  // and per-arc keys.
+  // and per-arc keys; candidate buffer.
   const int64_t per_thread_bytes =
-      int64_t{n} * 56 + int64_t{graph.NumEdges()} * 2 * 24;
+      int64_t{n} * 56 +
+      int64_t{graph.NumEdges()} * (2 * 24 + sizeof(HortonCandidate));
   const int64_t base_bytes = threads * per_thread_bytes + int64_t{n} * 32;
   if (base_bytes > options.max_memory_bytes) {
     *error = MemoryMessage("shortest-path workspaces", base_bytes,
@@ -126,6 +133,9 @@ bool ComputeIsometricCycles(const Graph& graph,
   auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
   for (auto& tree : trees) tree.reset(new LexDijkstra(graph, options.shortest_paths));
+  // Per-thread buffer of |E| slots (AppendHortonCandidates writes every
+  // edge); each source keeps an exact-size copy of its candidates.
+  std::vector<std::vector<HortonCandidate>> scratch(threads);
   std::vector<std::vector<HortonCandidate>> per_source(n);
   std::atomic<int64_t> total_candidates(0);
   std::atomic<bool> over_budget(false);
@@ -146,8 +156,9 @@ bool ComputeIsometricCycles(const Graph& graph,
         last[v] = position_at(tree.ParentEdge(v), v);
       }
     }
-    AppendHortonCandidates(graph, tree, &per_source[x]);
-    per_source[x].shrink_to_fit();
+    scratch[thread].clear();
+    AppendHortonCandidates(graph, tree, &scratch[thread]);
+    per_source[x].assign(scratch[thread].begin(), scratch[thread].end());
     if (total_candidates.fetch_add(per_source[x].size()) +
             static_cast<int64_t>(per_source[x].size()) >
         candidate_budget) {

@@ -55,14 +55,20 @@ LexDijkstra::LexDijkstra(const Graph& graph, const LexDijkstraOptions& options)
   while ((int64_t{1} << k) < graph.NumVertices()) ++k;
   key_shift_ = 62 - t;
   const int r_bits = key_shift_ - k;
+  int hash_bits = 0;
   if (options.perturb && r_bits > 0) {
-    perturbation_shift_ = 64 - r_bits;
-    perturbation_mask_ = ~uint64_t{0};
+    // Index part: e < 2^m, so e 2^h + hash < 2^(m + h) = 2^r_bits.
+    int m = 0;
+    while ((int64_t{1} << m) < graph.NumEdges()) ++m;
+    hash_bits = r_bits - m >= 16 ? r_bits - m : r_bits;
+    if (hash_bits < r_bits) index_scale_ = uint64_t{1} << hash_bits;
+    perturbation_shift_ = 64 - hash_bits;
+    perturbation_mask_ = (uint64_t{1} << r_bits) - 1;
   }
-  // With r of many bits, exact ties (and walks) essentially never happen:
-  // parent steps suffice, and skipping the jump chain saves two dependent
-  // loads per settle. Few bits (huge weights) tie often: keep the jumps.
-  use_jumps_ = perturbation_mask_ == 0 || r_bits < 24;
+  // With >= 16 hash bits, exact ties (and walks) are rare (sphere2500, 23
+  // bits: none): parent steps suffice, and skipping the jump chain saves two
+  // dependent loads per settle. Few bits (huge weights) tie often: keep them.
+  use_jumps_ = perturbation_mask_ == 0 || hash_bits < 16;
   // The key increment of each arc, read in step with the arcs: hashing on
   // every equal-weight relaxation cost ~2/3 of a plain Dijkstra run on
   // sphere2500.
@@ -153,19 +159,19 @@ int LexDijkstra::SettleNext() {
         settled.branch_edge = parent.branch_edge;
         settled.min_edge = std::min(label.parent_edge, parent.min_edge);
       }
-      // Myers' skew-binary rule: jump two equal-length jumps at once.
-      const Node& up = node_[parent.jump];
-      const int depth_p = parent.num_edges;
-      const int depth_j = up.num_edges;
-      if (use_jumps_ && p != source_ &&
-          depth_p - depth_j == depth_j - node_[up.jump].num_edges &&
-          parent.jump != source_) {
-        settled.jump = up.jump;
-        settled.jump_min = std::min(label.parent_edge,
-                                    std::min(parent.jump_min, up.jump_min));
-      } else {
-        settled.jump = p;
-        settled.jump_min = label.parent_edge;
+      settled.jump = p;
+      settled.jump_min = label.parent_edge;
+      // Myers' skew-binary rule: jump two equal-length jumps at once. (Only
+      // when jumps are on: the grandparent's node is a dependent load that
+      // stalled ~7% of a perturbed run.)
+      if (use_jumps_ && p != source_ && parent.jump != source_) {
+        const Node& up = node_[parent.jump];
+        const int depth_j = up.num_edges;
+        if (parent.num_edges - depth_j == depth_j - node_[up.jump].num_edges) {
+          settled.jump = up.jump;
+          settled.jump_min = std::min(
+              label.parent_edge, std::min(parent.jump_min, up.jump_min));
+        }
       }
     } else {
       settled = Node();

@@ -8,13 +8,19 @@
 //   4. smaller minimum edge index in the symmetric difference of the paths.
 // Without step 2 this is Definition 3 (Appendix C); with it, Definition 3 is
 // applied to the paths of equal (w, r). r_e is a fixed pseudo-random integer
-// per edge index (splitmix64), 0 <= r_e < 2^(b - ceil(log2 |V|)) with
+// per edge index, 0 <= r_e < 2^(b - ceil(log2 |V|)) with
 // b = 62 - ceil(log2(W + 1)), W the total arc weight, so r(P) < 2^b for a
 // simple path and steps 1-2 are one comparison of the int64 key
 // w(P) 2^b + r(P). Why: on graphs with integer chain-length weights almost
 // every vertex has several shortest paths, and steps 3-4 would run at nearly
 // every relaxation; distinct keys decide them in that one comparison. (If
 // b <= ceil(log2 |V|), i.e. astronomically large weights, every r_e = 0.)
+// r_e = e 2^h + (h high bits of splitmix64(e)) when that leaves h >= 16 hash
+// bits, else the hash alone: leading with the index keeps Definition 3's
+// preference for low edge indices, so trees of neighbouring sources stay
+// aligned and fewer edges cross between branches (sphere2500: 310k Horton
+// candidates, the pure hash 387k, Definition 3 alone 313k); the hash bits
+// still separate almost every remaining tie.
 //
 // The order is still consistent. Steps 1-3 compare sums of per-edge values,
 // and step 4 compares edge sets, so all four are unchanged by adding a
@@ -30,7 +36,7 @@
 // (Theorem 2); since both have the same number of edges and are tree paths,
 // that vertex is reached by stepping both sides up in lockstep. Without r
 // the walk runs often and uses skew-binary jump pointers with segment minima
-// (O(log depth) steps); with r of >= 24 bits it (almost) never runs and
+// (O(log depth) steps); with >= 16 hash bits in r it (almost) never runs and
 // steps parents.
 // Weights must be positive. Self-loops never lie on a path.
 //
@@ -93,16 +99,18 @@ class LexDijkstra {
   int64_t Perturbation(int v) const {
     return Reached(v) ? label_[v].key & ((int64_t{1} << key_shift_) - 1) : 0;
   }
-  // r_e of edge e: the same for every run and instance on graphs with the
-  // same number of vertices and total weight; 0 if !options.perturb.
+  // r_e of edge e (0 <= e < NumEdges()): the same for every run and instance
+  // on graphs with the same numbers of vertices and edges and total weight;
+  // 0 if !options.perturb.
   int64_t EdgePerturbation(int e) const {
     // splitmix64 finalizer (Steele et al.) of the edge index.
     uint64_t z = static_cast<uint64_t>(e) + 0x9e3779b97f4a7c15ULL;
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     z ^= z >> 31;
-    return static_cast<int64_t>((z >> perturbation_shift_) &
-                                perturbation_mask_);
+    return static_cast<int64_t>(
+        (static_cast<uint64_t>(e) * index_scale_ + (z >> perturbation_shift_)) &
+        perturbation_mask_);
   }
   // Number of edges of the chosen path (= depth in the tree).
   int NumEdges(int v) const { return Reached(v) ? node_[v].num_edges : 0; }
@@ -174,6 +182,7 @@ class LexDijkstra {
   int64_t num_tie_breaks_ = 0;
   int key_shift_ = 0;
   int perturbation_shift_ = 63;
+  uint64_t index_scale_ = 0;  // 2^h if r_e leads with the edge index, else 0
   uint64_t perturbation_mask_ = 0;  // 0: every r_e = 0
   bool use_jumps_ = true;  // else every jump is the parent
 };

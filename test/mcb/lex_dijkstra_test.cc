@@ -176,6 +176,30 @@ TEST(LexDijkstra, PerturbationIsBoundedAndOffMeansZero) {
   }
 }
 
+// With room for the edge index and >= 16 hash bits, r_e leads with e: it is
+// strictly increasing in the edge index (Definition 3's preference for low
+// indices, which keeps neighbouring trees aligned), and still bounded.
+TEST(LexDijkstra, PerturbationLeadsWithTheEdgeIndexWhenThereIsRoom) {
+  std::mt19937 rng(5);
+  const int n = 3000;
+  Graph graph(n);
+  for (int e = 0; e < 9000; ++e) {
+    graph.AddEdge(rng() % n, rng() % n, 1 + rng() % 50);
+  }
+  int k = 0;
+  while ((int64_t{1} << k) < n) ++k;
+  const LexDijkstra tree(graph);
+  for (int e = 0; e + 1 < graph.NumEdges(); ++e) {
+    ASSERT_LT(tree.EdgePerturbation(e), tree.EdgePerturbation(e + 1)) << e;
+  }
+  EXPECT_LT(tree.EdgePerturbation(graph.NumEdges() - 1),
+            int64_t{1} << (62 - k));
+  // Low bits still vary: not just a multiple of the index.
+  std::set<int64_t> low;
+  for (int e = 0; e < 1000; ++e) low.insert(tree.EdgePerturbation(e) & 0xff);
+  EXPECT_GT(low.size(), 200u);
+}
+
 // Weights so large that w(P) 2^b + r(P) leaves little or no room for r: the
 // result is still the exact smallest path, without overflow.
 TEST(LexDijkstra, HugeWeightsStayExact) {
