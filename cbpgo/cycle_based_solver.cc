@@ -77,10 +77,30 @@ class CycleBasedSolver {
  private:
   // The edge terms, the cycle basis and the symbolic analysis: once.
   bool Setup();
-  // The robust start from the measurements (robust_seed_confidence): the
-  // cycle-consistency report's suspects restart at relative poses composed
-  // from the other edges.
-  bool SeedFromCycleReport(RelativePoses* relative);
+  // One SQP run (and its polishing) from given relative poses.
+  struct Run {
+    RelativePoses relative;
+    Poses poses;  // composed along tree_
+    Eigen::VectorXd beta;
+    double initial_cost = 0.0;
+    double initial_robust_cost = 0.0;
+    double cost = 0.0;
+    double robust_cost = 0.0;
+    int iterations = 0;
+    int num_restarted = 0;
+    TerminationType termination = TerminationType::NO_CONVERGENCE;
+    std::string message;
+    std::vector<IterationSummary> log;
+  };
+  // The robust starts from the measurements (robust_seed_confidence), each
+  // with the number of edges it restarts: (0) the cycle-consistency report's
+  // suspects, (1) also every loop closure on a flagged cycle, restarted at
+  // relative poses composed from the other edges. Empty: no suspect.
+  bool RobustStarts(const RelativePoses& measurements,
+                    std::vector<RelativePoses>* starts,
+                    std::vector<int>* num_restarted);
+  // The SQP from run->relative until convergence, then polishing.
+  void RunSqp(Run* run);
   // Residuals r_k, the IRLS weights w_k = rho'(||r_k||^2) (weights_), the
   // blocks W_k = J_k^-1 J_k^-T / w_k and G_ih of the system,
   // q_k = J_k^-1 r_k, beta at `relative`; *edge_cost = sum_k rho(||r_k||^2).
@@ -205,19 +225,20 @@ bool CycleBasedSolver<Traits>::Setup() {
 }
 
 template <typename Traits>
-bool CycleBasedSolver<Traits>::SeedFromCycleReport(RelativePoses* relative) {
+bool CycleBasedSolver<Traits>::RobustStarts(
+    const RelativePoses& measurements, std::vector<RelativePoses>* starts,
+    std::vector<int>* num_restarted) {
   // From the measurements every r_k = 0 and rho'(0) = 1: plain IRLS takes the
   // non-robust first step, the W-weighted minimum-norm correction of beta
   // (Eq. (6) with q = 0), which spreads a wrong loop closure's cycle error
   // over every edge of its cycles; from there the loss no longer tells the
   // outlier from its neighbours, and a random measurement (rotation up to
   // pi) is also far beyond where the linearized cycle constraint holds. So
-  // the report's suspects (the edges that explain the inconsistent cycles)
-  // restart at T_i^-1 T_j of the poses composed along a spanning tree of the
-  // other edges (a suspect made a self-loop never enters the tree): the
-  // cycles through a suspect then start nearly closed by the other
-  // measurements, a wrong suspect has a large residual, and rho' gives it a
-  // small weight from the first iteration on. A wrongly suspected inlier
+  // the restarted edges take T_i^-1 T_j of the poses composed along a
+  // spanning tree of the other edges (a restarted edge made a self-loop never
+  // enters the tree): the cycles through it then start nearly closed by the
+  // other measurements, a wrong one has a large residual, and rho' gives it
+  // a small weight from the first iteration on. A wrongly restarted inlier
   // only starts off its measurement.
   CycleConsistencyOptions report_options;
   report_options.confidence = options_.robust_seed_confidence;
@@ -231,25 +252,49 @@ bool CycleBasedSolver<Traits>::SeedFromCycleReport(RelativePoses* relative) {
     return false;
   }
   if (report.suspects.empty()) return true;
-  std::vector<char> suspect(constraints_.size(), 0);
-  std::vector<std::pair<int, int>> endpoints = EdgeEndpoints(constraints_);
+  // Start 0: the suspects, the report's set cover of the flagged cycles. It
+  // may miss a wrong loop closure whose flagged cycles another suspect
+  // explains (simulated 3D, outlier draw 8: 2 of 11), which then starts at
+  // its measurement and ends accepted. Start 1 also restarts every loop
+  // closure (odometry rule of spanning_tree.h) on a flagged cycle; that
+  // start alone restarts hundreds of inliers of manhattan from drifting
+  // tree compositions and ends in a worse minimum there. Neither start is
+  // right on every graph, so both run and the lower F_rho wins.
+  std::vector<std::vector<char>> restart(2, std::vector<char>(
+                                                constraints_.size(), 0));
   for (const SuspectEdge& s : report.suspects) {
-    suspect[s.constraint] = 1;
-    endpoints[s.constraint].second = endpoints[s.constraint].first;
+    restart[0][s.constraint] = restart[1][s.constraint] = 1;
   }
-  const SpanningTree inlier_tree =
-      BuildSpanningTree(endpoints, tree_.vertex_ids);
-  if (!inlier_tree.IsConnected()) return true;  // keep the measurements
-  Poses poses;
-  ComposeAlongTree(inlier_tree, Measurements(constraints_), anchor_pose_,
-                   &poses);
-  for (size_t k = 0; k < constraints_.size(); ++k) {
-    if (!suspect[k]) continue;
-    (*relative)[k] =
-        Traits::ToGroup(poses.at(constraints_[k].id_begin)).Inverse() *
-        Traits::ToGroup(poses.at(constraints_[k].id_end));
+  for (const CycleCheck& check : report.cycles) {
+    if (!check.flagged) continue;
+    for (const mcb::OrientedEdge& entry : check.cycle) {
+      const auto& c = constraints_[entry.edge];
+      if (std::abs(c.id_end - c.id_begin) != 1) restart[1][entry.edge] = 1;
+    }
   }
-  summary_->num_robust_restarts = static_cast<int>(report.suspects.size());
+  if (restart[1] == restart[0]) restart.pop_back();
+  for (const std::vector<char>& edges : restart) {
+    std::vector<std::pair<int, int>> endpoints = EdgeEndpoints(constraints_);
+    for (size_t k = 0; k < constraints_.size(); ++k) {
+      if (edges[k]) endpoints[k].second = endpoints[k].first;
+    }
+    const SpanningTree inlier_tree =
+        BuildSpanningTree(endpoints, tree_.vertex_ids);
+    if (!inlier_tree.IsConnected()) continue;  // no start without them
+    Poses poses;
+    ComposeAlongTree(inlier_tree, Measurements(constraints_), anchor_pose_,
+                     &poses);
+    RelativePoses relative = measurements;
+    for (size_t k = 0; k < constraints_.size(); ++k) {
+      if (!edges[k]) continue;
+      relative[k] =
+          Traits::ToGroup(poses.at(constraints_[k].id_begin)).Inverse() *
+          Traits::ToGroup(poses.at(constraints_[k].id_end));
+    }
+    starts->push_back(std::move(relative));
+    num_restarted->push_back(
+        static_cast<int>(std::count(edges.begin(), edges.end(), 1)));
+  }
   return true;
 }
 
@@ -403,7 +448,6 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
   summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
   summary_->num_edges = num_edges;
   summary_->iterations = 0;
-  summary_->iterations_log.clear();
 
   const auto anchor = poses->find(tree_.root_id);
   CHECK(anchor != poses->end()) << "no pose for the anchor " << tree_.root_id;
@@ -429,25 +473,77 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     summary_->termination_type = TerminationType::INVALID_INPUT;
     return false;
   }
+  std::vector<RelativePoses> starts;
+  std::vector<int> num_restarted;
   if (loss_ != nullptr && start_from_measurements &&
       options_.robust_seed_confidence > 0.0) {
     const auto seed_start = Clock::now();
-    const bool seeded = SeedFromCycleReport(&relative);
+    const bool seeded = RobustStarts(relative, &starts, &num_restarted);
     summary_->AddStageTime("robust_seeding", SecondsSince(seed_start));
     if (!seeded) {
       summary_->termination_type = TerminationType::INVALID_INPUT;
       return false;
     }
   }
+  if (starts.empty()) {
+    starts.push_back(std::move(relative));
+    num_restarted.push_back(0);
+  }
 
+  // Several robust starts share the cycle basis and the symbolic analysis;
+  // the run of the lowest F_rho (the objective minimized) among the usable
+  // ones is kept. Without a loss there is one start: the plain CB.
+  Run best;
+  int best_index = -1;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    Run run;
+    run.relative = std::move(starts[i]);
+    run.num_restarted = num_restarted[i];
+    RunSqp(&run);
+    const bool usable = run.termination != TerminationType::FAILURE;
+    const bool best_usable = best.termination != TerminationType::FAILURE;
+    if (best_index < 0 || (usable && !best_usable) ||
+        (usable == best_usable && run.robust_cost < best.robust_cost)) {
+      best = std::move(run);
+      best_index = static_cast<int>(i);
+    }
+  }
+
+  for (const auto& [id, pose] : best.poses) (*poses)[id] = pose;
+  if (relative_poses != nullptr) {
+    relative_poses->resize(num_edges);
+    for (int k = 0; k < num_edges; ++k) {
+      (*relative_poses)[k] = Traits::ToPose(best.relative[k]);
+    }
+  }
+  summary_->iterations = best.iterations;
+  summary_->iterations_log = std::move(best.log);
+  summary_->num_robust_restarts = best.num_restarted;
+  summary_->num_robust_starts = static_cast<int>(starts.size());
+  summary_->robust_start = best_index;
+  summary_->initial_cost = best.initial_cost;
+  summary_->initial_robust_cost = best.initial_robust_cost;
+  summary_->final_cost = best.cost;
+  summary_->final_robust_cost = best.robust_cost;
+  summary_->max_constraint_residual = MaxBlockNorm(best.beta);
+  summary_->termination_type = best.termination;
+  summary_->message = best.message;
+  return true;
+}
+
+template <typename Traits>
+void CycleBasedSolver<Traits>::RunSqp(Run* run) {
+  const int num_edges = static_cast<int>(constraints_.size());
+  RelativePoses& relative = run->relative;
+  summary_->iterations_log.clear();
   auto stage = Clock::now();
   Poses current;
   double robust_cost = 0.0;
   double cost = Recover(relative, &current, &robust_cost);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
-  summary_->initial_cost = cost;
-  summary_->initial_robust_cost = robust_cost;
+  run->initial_cost = cost;
+  run->initial_robust_cost = robust_cost;
   Record(0, cost, robust_cost, beta, 0.0, 1.0);
 
   TerminationType termination = TerminationType::NO_CONVERGENCE;
@@ -574,7 +670,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     current.swap(next_poses);
     cost = next_cost;
     robust_cost = next_robust_cost;
-    summary_->iterations = iteration;
+    run->iterations = iteration;
     Record(iteration, cost, robust_cost, beta, step_size * xi_norm, step_size);
 
     if (xi_norm < options_.step_tolerance &&
@@ -612,19 +708,13 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
     summary_->AddStageTime("recovery", SecondsSince(stage));
   }
 
-  for (const auto& [id, pose] : current) (*poses)[id] = pose;
-  if (relative_poses != nullptr) {
-    relative_poses->resize(num_edges);
-    for (int k = 0; k < num_edges; ++k) {
-      (*relative_poses)[k] = Traits::ToPose(relative[k]);
-    }
-  }
-  summary_->final_cost = cost;
-  summary_->final_robust_cost = robust_cost;
-  summary_->max_constraint_residual = MaxBlockNorm(beta);
-  summary_->termination_type = termination;
-  summary_->message = message;
-  return true;
+  run->poses.swap(current);
+  run->beta.swap(beta);
+  run->cost = cost;
+  run->robust_cost = robust_cost;
+  run->termination = termination;
+  run->message = message;
+  run->log.swap(summary_->iterations_log);
 }
 
 }  // namespace

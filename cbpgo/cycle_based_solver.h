@@ -31,7 +31,7 @@
 // squares inside the SQP. At each iterate every edge gets the weight
 // w_k = rho'(s_k), s_k = ||r_k||^2 = eta_k^T Omega_k eta_k, i.e. Omega_k is
 // replaced by w_k Omega_k in the QP (5) and W_k of Eq. (6) by W_k / w_k
-// (w_k floored at 1e-6, for Tukey); the symbolic factorization is unchanged.
+// (w_k floored at 1e-12, for Tukey); the symbolic factorization is unchanged.
 // First-order correct: the QP has the gradient of F_rho = sum_k rho(s_k) and
 // drops the rho'' term of its Hessian (as Ceres' corrector would keep it),
 // which keeps the QP convex for any loss. The line search's merit uses
@@ -42,14 +42,19 @@
 // Robust start (SolverOptions::robust_seed_confidence, from the measurements
 // only): there every r_k = 0, so w_k = 1 and the first step would be the
 // non-robust one, spreading each wrong loop closure's error over its cycles.
-// Instead the suspect edges of the cycle-consistency report
-// (cycle_consistency.h) restart at T_i^-1 T_j of poses composed along a
-// spanning tree without them; a wrong one then has a large residual and a
-// small weight from the first iteration. Measured on graphs with 5% random
-// loop closures (test/outlier_rejection_test.cc, docs/hardening.md): plain
-// IRLS from the measurements ended 5-290x above the inlier optimum's
-// objective on 4 of 6 graphs, the seeded one within 1% on 5 of 6 (Cauchy of a
-// scale suited to the graph), as VB from odometry.
+// Instead edges named by the cycle-consistency report (cycle_consistency.h)
+// restart at T_i^-1 T_j of poses composed along a spanning tree without
+// them; a wrong one then has a large residual and a small weight from the
+// first iteration. Two starts: (0) the report's suspects, (1) also every
+// loop closure on a flagged cycle (it catches wrong loop closures the
+// suspects' set cover misses). Both are solved with the shared cycle basis
+// and symbolic factorization (about twice one robust solve) and the one of
+// the lower F_rho, the objective minimized, is kept (SolverSummary::
+// robust_start). Measured on graphs with 5% random loop closures
+// (test/outlier_rejection_test.cc, docs/hardening.md): plain IRLS from the
+// measurements ended 5-290x above the inlier optimum's objective on 4 of 6
+// graphs; with the two starts robust CB is within 1% on every tested graph
+// and outlier draw but one (manhattan, draw 8).
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most

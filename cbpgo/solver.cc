@@ -316,6 +316,8 @@ std::string SolverSummary::FullReport() const {
     row("Initial robust cost sum rho(s)", Format("%.10e", initial_robust_cost));
     row("Final robust cost sum rho(s)", Format("%.10e", final_robust_cost));
     if (method != Method::kVertexBased) {
+      row("Robust starts (kept)", std::to_string(num_robust_starts) + " (" +
+                                      std::to_string(robust_start) + ")");
       row("Suspect edges restarted", std::to_string(num_robust_restarts));
     }
   }

@@ -182,7 +182,12 @@ struct SolverSummary {
   double initial_robust_cost = 0.0;
   double final_robust_cost = 0.0;
   bool has_loss_function = false;  // SolverOptions::loss_function was set
-  // CB robust seeding: the suspect edges restarted (robust_seed_confidence).
+  // CB robust seeding (robust_seed_confidence): the starts solved from
+  // (0 without seeding), the kept one (lowest F_rho; 0: the report's
+  // suspects restarted, 1: also the flagged cycles' loop closures) and the
+  // edges it restarted.
+  int num_robust_starts = 0;
+  int robust_start = 0;
   int num_robust_restarts = 0;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   std::vector<IterationSummary> iterations_log;

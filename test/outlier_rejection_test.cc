@@ -43,10 +43,13 @@ Constraints Without(const Constraints& constraints, const std::set<int>& drop) {
   return kept;
 }
 
+// What MeasureRatios solves: always f*_in and robust CB-MCB; with `full`
+// also plain CB-MCB and robust VB (the first outlier draw of each graph, to
+// keep the executable fast).
 struct Ratios {
   double robust_cb = 0.0;
-  double robust_vb = 0.0;
-  double plain_cb = 0.0;
+  double robust_vb = 0.0;  // 0 if not measured
+  double plain_cb = 0.0;   // 0 if not measured
 };
 
 // f_in of the poses `options` finds on `corrupted`, over f*_in.
@@ -63,7 +66,7 @@ double InlierRatio(const SolverOptions& options, const Constraints& corrupted,
 // kLoss of scale kScale (a Mahalanobis distance) for CB and VB.
 template <typename Poses, typename Constraints>
 Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
-                     const std::set<int>& wrong) {
+                     const std::set<int>& wrong, bool full) {
   const Constraints inliers = Without(corrupted, wrong);
   SolverOptions options;
   SolverSummary summary;
@@ -74,20 +77,22 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   const double f_star_in = summary.final_cost;
 
   Ratios ratios;
-  ratios.plain_cb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
-                                       &summary);
+  if (full) {
+    ratios.plain_cb = InlierRatio<Poses>(options, corrupted, inliers,
+                                         f_star_in, &summary);
+  }
   std::string error;
   EXPECT_TRUE(
       MakeLossFunction(kLoss, kScale, &options.loss_function, &error))
       << error;
   ratios.robust_cb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
                                         &summary);
-  const int cb_iterations = summary.iterations;
-  const int cb_restarts = summary.num_robust_restarts;
-  const bool cb_converged = summary.converged();
-  options.method = Method::kVertexBased;
-  ratios.robust_vb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
-                                        &summary);
+  const SolverSummary cb = summary;
+  if (full) {
+    options.method = Method::kVertexBased;
+    ratios.robust_vb = InlierRatio<Poses>(options, corrupted, inliers,
+                                          f_star_in, &summary);
+  }
 
   CycleConsistencyReport report;
   EXPECT_TRUE(CheckCycleConsistency(CycleConsistencyOptions(), corrupted,
@@ -99,56 +104,84 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   }
   std::printf(
       "[ measured ] %s: %zu wrong of %zu edges, f*_in %.6g; f_in / f*_in: "
-      "robust CB-MCB %.6f (%d it%s, %d restarted), robust VB %.6f, plain "
-      "CB-MCB %.4g (%s %g); report precision %.3f recall %.3f\n",
+      "robust CB-MCB %.6f (F_rho %.6g, %d it%s, start %d of %d, %d "
+      "restarted), robust VB %.6f, plain CB-MCB %.4g (%s %g); report "
+      "precision %.3f recall %.3f\n",
       name.c_str(), wrong.size(), corrupted.size(), f_star_in,
-      ratios.robust_cb, cb_iterations, cb_converged ? "" : ", not converged",
-      cb_restarts, ratios.robust_vb, ratios.plain_cb, kLoss, kScale,
+      ratios.robust_cb, cb.final_robust_cost, cb.iterations,
+      cb.converged() ? "" : ", not converged", cb.robust_start,
+      cb.num_robust_starts, cb.num_robust_restarts, ratios.robust_vb,
+      ratios.plain_cb, kLoss, kScale,
       report.suspects.empty() ? 0.0 : double(hits) / report.suspects.size(),
       double(hits) / wrong.size());
   return ratios;
 }
 
-// Robust CB-MCB within 1% of the inlier optimum, non-robust CB far off. VB
-// from odometry with the same loss reaches the bound too where `vb_too`.
-void ExpectRobust(const Ratios& ratios, bool vb_too = true) {
+// Robust CB-MCB within 1% of the inlier optimum; where measured, non-robust
+// CB far off and (if `vb_too`) robust VB from odometry within 1% as well.
+void ExpectRobust(const Ratios& ratios, bool full, bool vb_too = true) {
   EXPECT_LE(ratios.robust_cb, 1.01);
-  if (vb_too) EXPECT_LE(ratios.robust_vb, 1.01);
+  if (!full) return;
+  if (vb_too) {
+    EXPECT_LE(ratios.robust_vb, 1.01);
+  }
   EXPECT_GT(ratios.plain_cb, 10.0);
 }
 
+// Outlier draws: the simulation seed is also the corruption seed. The first
+// is measured in full.
+constexpr unsigned kSeeds[] = {7, 8, 9};
+
 template <typename Simulated, typename Poses>
-void ExpectRobustOnSimulated(int dimension, unsigned seed) {
-  Simulated graph;
-  const std::set<int> wrong =
-      testing::SimulateWithWrongLoopClosures(dimension, seed, &graph);
-  ExpectRobust(MeasureRatios<Poses>(
-      "simulated " + std::to_string(dimension) + "D seed " +
-          std::to_string(seed),
-      graph.constraints, wrong));
+void ExpectRobustOnSimulated(int dimension) {
+  for (const unsigned seed : kSeeds) {
+    Simulated graph;
+    const std::set<int> wrong =
+        testing::SimulateWithWrongLoopClosures(dimension, seed, &graph);
+    const bool full = seed == kSeeds[0];
+    ExpectRobust(MeasureRatios<Poses>("simulated " +
+                                          std::to_string(dimension) +
+                                          "D seed " + std::to_string(seed),
+                                      graph.constraints, wrong, full),
+                 full);
+  }
 }
 
 TEST(OutlierRejection, RobustCbStaysAtTheInlierOptimumSimulated2d) {
-  ExpectRobustOnSimulated<SimulatedGraph2d, MapOfPoses2d>(2, 1);
+  ExpectRobustOnSimulated<SimulatedGraph2d, MapOfPoses2d>(2);
 }
 
+// Outlier draw 8 of simulated 3D is the one where the report's suspects miss
+// 2 of the 11 wrong loop closures (157x from that start alone); the second
+// start, with every flagged cycle's loop closures restarted, has the lower
+// F_rho and is kept (cycle_based_solver.h).
 TEST(OutlierRejection, RobustCbStaysAtTheInlierOptimumSimulated3d) {
-  ExpectRobustOnSimulated<SimulatedGraph3d, MapOfPoses>(3, 1);
+  ExpectRobustOnSimulated<SimulatedGraph3d, MapOfPoses>(3);
 }
 
 struct DatasetCase {
   const char* name;
+  unsigned seed = 7;  // outlier draw
+  bool full = true;   // also plain CB and robust VB (MeasureRatios)
   bool vb_too = true;  // robust VB from odometry reaches the bound as well
+  // Robust CB-MCB is known to end above 1.01 on this draw (both robust
+  // starts end in a wrong minimum): the test checks that it still does, so
+  // a fix shows up and docs/hardening.md gets updated.
+  bool known_failure = false;
 };
 
 // Names the dataset in test output instead of dumping its bytes.
-void PrintTo(const DatasetCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const DatasetCase& c, std::ostream* out) {
+  *out << c.name << " seed " << c.seed;
+}
 
 template <typename Poses, typename Constraints>
 Ratios MeasureOnDataset(const DatasetCase& c, Constraints* constraints) {
   const std::set<int> wrong =
-      testing::CorruptLoopClosures(0.05, 7, constraints);
-  return MeasureRatios<Poses>(c.name, *constraints, wrong);
+      testing::CorruptLoopClosures(0.05, c.seed, constraints);
+  return MeasureRatios<Poses>(
+      std::string(c.name) + " seed " + std::to_string(c.seed), *constraints,
+      wrong, c.full);
 }
 
 Ratios MeasureOnDataset(const DatasetCase& c) {
@@ -165,27 +198,45 @@ class OutlierRejectionDataset : public ::testing::TestWithParam<DatasetCase> {
 };
 
 TEST_P(OutlierRejectionDataset, RobustCbStaysAtTheInlierOptimum) {
-  CBPGO_REQUIRE_DATASET(GetParam().name);
-  ExpectRobust(MeasureOnDataset(GetParam()), GetParam().vb_too);
+  const DatasetCase& c = GetParam();
+  CBPGO_REQUIRE_DATASET(c.name);
+  const Ratios ratios = MeasureOnDataset(c);
+  if (c.known_failure) {
+    std::printf("[ known    ] %s seed %u: robust CB-MCB %.4g > 1.01\n", c.name,
+                c.seed, ratios.robust_cb);
+    EXPECT_GT(ratios.robust_cb, 1.01) << "fixed: update docs/hardening.md";
+    return;
+  }
+  ExpectRobust(ratios, c.full, c.vb_too);
 }
 
 std::string CaseName(const ::testing::TestParamInfo<DatasetCase>& info) {
   const std::string name = info.param.name;
-  return name.substr(0, name.find('.'));
+  return name.substr(0, name.find('.')) + "_seed" +
+         std::to_string(info.param.seed);
 }
 
-INSTANTIATE_TEST_SUITE_P(Datasets, OutlierRejectionDataset,
-                         ::testing::Values(DatasetCase{"intel.g2o"},
-                                           DatasetCase{"kitti_00.g2o"},
-                                           // VB from odometry: 56x (its basin).
-                                           DatasetCase{"manhattan.g2o", false}),
-                         CaseName);
+INSTANTIATE_TEST_SUITE_P(
+    Datasets, OutlierRejectionDataset,
+    ::testing::Values(DatasetCase{"intel.g2o"},
+                      DatasetCase{"intel.g2o", 8, false},
+                      DatasetCase{"intel.g2o", 9, false},
+                      DatasetCase{"kitti_00.g2o"},
+                      DatasetCase{"kitti_00.g2o", 8, false},
+                      DatasetCase{"kitti_00.g2o", 9, false},
+                      // VB from odometry: 56x (its basin).
+                      DatasetCase{"manhattan.g2o", 7, true, false}),
+    CaseName);
 
-// sphere2500 passes too (robust CB-MCB 1.0002) but takes ~12 s, mostly in the
-// non-robust solves: run with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Slow, OutlierRejectionDataset,
-                         ::testing::Values(DatasetCase{"sphere2500.g2o"}),
-                         CaseName);
+// Slow (~5-12 s each): run with --gtest_also_run_disabled_tests. sphere2500
+// passes (robust CB-MCB 1.0002, mostly non-robust solves), manhattan draw 9
+// passes (1.006), manhattan draw 8 does not (25x, docs/hardening.md).
+INSTANTIATE_TEST_SUITE_P(
+    DISABLED_Slow, OutlierRejectionDataset,
+    ::testing::Values(DatasetCase{"sphere2500.g2o"},
+                      DatasetCase{"manhattan.g2o", 9, false},
+                      DatasetCase{"manhattan.g2o", 8, false, false, true}),
+    CaseName);
 
 }  // namespace
 }  // namespace cbpgo

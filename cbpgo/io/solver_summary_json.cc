@@ -22,6 +22,8 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("robust_loss").Bool(summary.has_loss_function);
   json.Key("initial_robust_cost").Double(summary.initial_robust_cost);
   json.Key("final_robust_cost").Double(summary.final_robust_cost);
+  json.Key("robust_starts").Int(summary.num_robust_starts);
+  json.Key("robust_start").Int(summary.robust_start);
   json.Key("robust_restarts").Int(summary.num_robust_restarts);
   json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
   json.Key("converged").Bool(summary.converged());
