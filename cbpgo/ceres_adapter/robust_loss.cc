@@ -108,10 +108,26 @@ const char* LossFunctionNames() {
   return "none|huber|cauchy|soft_l1|arctan|tukey|geman_mcclure";
 }
 
+double DefaultLossScale(const std::string& name) {
+  // Why these values: robust_loss.h.
+  if (name == "geman_mcclure" || name == "tukey") return 7.0;
+  if (name == "huber" || name == "cauchy" || name == "soft_l1" ||
+      name == "arctan") {
+    return 3.0;
+  }
+  return name == "none" ? 1.0 : 0.0;
+}
+
 bool MakeLossFunction(const std::string& name, double scale,
                       std::shared_ptr<const ceres::LossFunction>* loss,
                       std::string* error) {
   CHECK(loss != nullptr);
+  if (DefaultLossScale(name) == 0.0) {
+    *error = "unknown loss '" + name + "' (expected " +
+             std::string(LossFunctionNames()) + ")";
+    return false;
+  }
+  if (scale == 0.0) scale = DefaultLossScale(name);
   if (!(scale > 0.0) || !std::isfinite(scale)) {
     *error = "the loss scale must be positive and finite";
     return false;
@@ -132,9 +148,7 @@ bool MakeLossFunction(const std::string& name, double scale,
   } else if (name == "geman_mcclure") {
     *loss = std::make_shared<GemanMcClureLoss>(scale);
   } else {
-    *error = "unknown loss '" + name + "' (expected " +
-             std::string(LossFunctionNames()) + ")";
-    return false;
+    LOG(FATAL) << "DefaultLossScale and MakeLossFunction disagree on " << name;
   }
   return true;
 }

@@ -69,9 +69,20 @@ class GemanMcClureLoss : public ceres::LossFunction {
 // "tukey", "geman_mcclure", separated by '|'.
 const char* LossFunctionNames();
 
-// The loss `name` of scale `scale` (a Mahalanobis distance, see above); null
-// for "none". False, with *error, for an unknown name or a scale that is not
-// positive and finite.
+// The scale a loss is used with when none is given (scale 0); 1 for "none"
+// (unused), 0 for an unknown name. Redescending losses (geman_mcclure, tukey): 7, so a^2 = 49
+// lies above consistent edges' s (chi2(3) / chi2(6): 11.3 / 16.8 at 0.99;
+// at most 14 at manhattan's optimum) and below wrong loop closures' (>= 300
+// on the tested graphs): one scale held every tested graph within 1%
+// (docs/hardening.md). Unbounded losses (huber, cauchy, soft_l1, arctan): 3,
+// three standard deviations along one axis, where their growing pull on
+// outliers is smallest without down-weighting inliers (Cauchy 3 measured
+// within 1.5% on the simulated graphs, 5% on intel).
+double DefaultLossScale(const std::string& name);
+
+// The loss `name` of scale `scale` (a Mahalanobis distance, see above; 0:
+// DefaultLossScale(name)); null for "none". False, with *error, for an
+// unknown name or a scale that is neither 0 nor positive and finite.
 bool MakeLossFunction(const std::string& name, double scale,
                       std::shared_ptr<const ceres::LossFunction>* loss,
                       std::string* error);

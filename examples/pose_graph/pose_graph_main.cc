@@ -50,12 +50,16 @@ DEFINE_bool(levenberg_marquardt, true,
 DEFINE_string(loss, "none",
               "Robust loss on every edge: none, huber, cauchy, soft_l1, "
               "arctan, tukey or geman_mcclure (for graphs with wrong loop "
-              "closures; geman_mcclure with --loss_scale=7 is the one to "
-              "try).");
-DEFINE_double(loss_scale, 3.0,
+              "closures; geman_mcclure is the one to try).");
+DEFINE_double(loss_scale, 0.0,
               "--loss: where it starts to act, as a Mahalanobis distance "
               "sqrt(r^T Omega r): the loss acts on s = r^T Omega r beyond "
-              "~scale^2. 3: three standard deviations out along one axis.");
+              "~scale^2. 0: the loss's default: 7 for geman_mcclure and "
+              "tukey (scale^2 = 49 above consistent edges' s, chi2(3)/chi2(6) "
+              "at most ~17 at 0.99, below wrong loop closures', >= 300 on the "
+              "tested graphs), 3 for huber, cauchy, soft_l1 and arctan "
+              "(three standard deviations along one axis: these keep pulling "
+              "outliers, more so at a larger scale).");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
 DEFINE_string(output_dir, ".",
               "Where poses_original.txt and poses_optimized.txt go.");

@@ -95,13 +95,40 @@ TEST(RobustLoss, RejectsUnknownNamesAndBadScales) {
   EXPECT_FALSE(MakeLossFunction("bisquare", 1.0, &loss, &error));
   EXPECT_THAT(error, HasSubstr("unknown loss 'bisquare'"));
   EXPECT_THAT(error, HasSubstr(LossFunctionNames()));
+  EXPECT_FALSE(MakeLossFunction("bisquare", 0.0, &loss, &error));
   for (const double scale :
-       {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(),
+       {-1.0, -1e-300, std::numeric_limits<double>::quiet_NaN(),
         std::numeric_limits<double>::infinity()}) {
     error.clear();
     EXPECT_FALSE(MakeLossFunction("huber", scale, &loss, &error)) << scale;
     EXPECT_THAT(error, HasSubstr("positive"));
   }
+}
+
+// Scale 0 is the loss's default: the loss then acts at s = a^2 of that a
+// (rho'(a^2) = 1/4 for Geman-McClure, 1/2 for Cauchy and Tukey's
+// (1 - s/a^2)^2 = 0).
+TEST(RobustLoss, ScaleZeroIsTheDefaultScale) {
+  EXPECT_EQ(DefaultLossScale("geman_mcclure"), 7.0);
+  EXPECT_EQ(DefaultLossScale("tukey"), 7.0);
+  EXPECT_EQ(DefaultLossScale("cauchy"), 3.0);
+  EXPECT_EQ(DefaultLossScale("bisquare"), 0.0);
+  std::shared_ptr<const ceres::LossFunction> loss;
+  std::string error;
+  double derivative = 0.0;
+  ASSERT_TRUE(MakeLossFunction("geman_mcclure", 0.0, &loss, &error)) << error;
+  EvaluateLoss(loss.get(), 49.0, &derivative);
+  EXPECT_DOUBLE_EQ(derivative, 0.25);
+  ASSERT_TRUE(MakeLossFunction("cauchy", 0.0, &loss, &error)) << error;
+  EvaluateLoss(loss.get(), 9.0, &derivative);
+  EXPECT_DOUBLE_EQ(derivative, 0.5);
+  ASSERT_TRUE(MakeLossFunction("tukey", 0.0, &loss, &error)) << error;
+  EvaluateLoss(loss.get(), 0.999 * 49.0, &derivative);
+  EXPECT_GT(derivative, 0.0);
+  EvaluateLoss(loss.get(), 1.001 * 49.0, &derivative);
+  EXPECT_EQ(derivative, 0.0);
+  ASSERT_TRUE(MakeLossFunction("none", 0.0, &loss, &error)) << error;
+  EXPECT_EQ(loss, nullptr);
 }
 
 // F_rho by hand: Cauchy rho(s) = a^2 log(1 + s / a^2) of s = r^T Omega r.

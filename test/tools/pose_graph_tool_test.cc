@@ -154,7 +154,7 @@ TEST_F(PoseGraphToolTest, RejectsUnknownLossAndBadScale) {
   EXPECT_NE(run.output.find("unknown loss 'l2'"), std::string::npos)
       << run.output;
   EXPECT_NE(run.output.find("huber|cauchy"), std::string::npos) << run.output;
-  for (const std::string scale : {"0", "-2", "nan"}) {
+  for (const std::string scale : {"-2", "nan", "inf"}) {
     run = Tool(kTool3d, "--loss=huber --loss_scale=" + scale);
     EXPECT_EQ(run.exit_code, 1) << run.output;
     EXPECT_NE(run.output.find("--loss_scale"), std::string::npos)
