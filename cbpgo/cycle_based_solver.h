@@ -50,10 +50,11 @@
 // suspects' set cover misses). Both are solved with the shared cycle basis
 // and symbolic factorization (about twice one robust solve) and the one of
 // the lower F_rho, the objective minimized, is kept (SolverSummary::
-// robust_start). Measured on graphs with 5% random loop closures
-// (test/outlier_rejection_test.cc, docs/hardening.md): plain IRLS from the
-// measurements ended 5-290x above the inlier optimum's objective on 4 of 6
-// graphs; with the two starts robust CB is within 1% on every tested graph
+// robust_start; iteration_callback sees every start's iterations, the
+// summary's log is the kept one's). Measured on graphs with 5% random loop
+// closures (test/outlier_rejection_test.cc, docs/hardening.md): plain IRLS
+// from the measurements ended 5-290x above the inlier optimum's objective on
+// 4 of 6 graphs; with the two starts robust CB is within 1% on every tested graph
 // and outlier draw but one (manhattan, draw 8).
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and

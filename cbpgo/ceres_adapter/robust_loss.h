@@ -70,14 +70,14 @@ class GemanMcClureLoss : public ceres::LossFunction {
 const char* LossFunctionNames();
 
 // The scale a loss is used with when none is given (scale 0); 1 for "none"
-// (unused), 0 for an unknown name. Redescending losses (geman_mcclure, tukey): 7, so a^2 = 49
-// lies above consistent edges' s (chi2(3) / chi2(6): 11.3 / 16.8 at 0.99;
-// at most 14 at manhattan's optimum) and below wrong loop closures' (>= 300
-// on the tested graphs): one scale held every tested graph within 1%
-// (docs/hardening.md). Unbounded losses (huber, cauchy, soft_l1, arctan): 3,
-// three standard deviations along one axis, where their growing pull on
-// outliers is smallest without down-weighting inliers (Cauchy 3 measured
-// within 1.5% on the simulated graphs, 5% on intel).
+// (unused), 0 for an unknown name. Redescending losses (geman_mcclure,
+// tukey): 7, so a^2 = 49 lies above consistent edges' s (chi2(3) / chi2(6):
+// 11.3 / 16.8 at 0.99; at most 14 at manhattan's optimum) and below wrong
+// loop closures' (>= 300 on the tested graphs): one scale held every tested
+// graph within 1% (docs/hardening.md). Unbounded losses (huber, cauchy,
+// soft_l1, arctan): 3, three standard deviations along one axis; their pull
+// on outliers grows with the scale (Cauchy 3 measured within 1.5% on the
+// simulated graphs, 5% on intel).
 double DefaultLossScale(const std::string& name);
 
 // The loss `name` of scale `scale` (a Mahalanobis distance, see above; 0:
