@@ -47,6 +47,8 @@ constexpr int kMaxPolishSteps = 10;
 // an inlier of 1e2 and dragged its vertices off (robust CB ended at 3.9x the
 // inlier optimum there instead of 1.006, docs/hardening.md).
 constexpr double kMinWeight = 1e-12;
+// An edge of IRLS weight rho' below this counts as rejected (GM: s > A^2).
+constexpr double kRejectedWeight = 0.25;
 
 template <typename Traits>
 class CycleBasedSolver {
@@ -100,8 +102,22 @@ class CycleBasedSolver {
   bool RobustStarts(const RelativePoses& measurements,
                     std::vector<RelativePoses>* starts,
                     std::vector<int>* num_restarted);
+  // The cycle-consistency report of the robust starts and rehabilitation.
+  CycleConsistencyOptions SeedReportOptions() const {
+    CycleConsistencyOptions report_options;
+    report_options.confidence = options_.robust_seed_confidence;
+    report_options.minimum_cycle_basis =
+        options_.method != Method::kCycleBasedFundamentalBasis;
+    report_options.num_threads = options_.num_threads;
+    return report_options;
+  }
   // The SQP from run->relative until convergence, then polishing.
   void RunSqp(Run* run);
+  // After the robust starts: the edges *best rejects (rho' < 1/4) that the
+  // cycle-consistency report does not suspect once the accepted edges take
+  // *best's relative poses restart at their measurements, and the SQP runs
+  // again from *best; the rerun replaces *best if its F_rho is lower.
+  bool Rehabilitate(Run* best);
   // Residuals r_k, the IRLS weights w_k = rho'(||r_k||^2) (weights_), the
   // blocks W_k = J_k^-1 J_k^-T / w_k and G_ih of the system,
   // q_k = J_k^-1 r_k, beta at `relative`; *edge_cost = sum_k rho(||r_k||^2).
@@ -241,14 +257,10 @@ bool CycleBasedSolver<Traits>::RobustStarts(
   // other measurements, a wrong one has a large residual, and rho' gives it
   // a small weight from the first iteration on. A wrongly restarted inlier
   // only starts off its measurement.
-  CycleConsistencyOptions report_options;
-  report_options.confidence = options_.robust_seed_confidence;
-  report_options.minimum_cycle_basis =
-      options_.method != Method::kCycleBasedFundamentalBasis;
-  report_options.num_threads = options_.num_threads;
   CycleConsistencyReport report;
   std::string error;
-  if (!CheckCycleConsistency(report_options, constraints_, &report, &error)) {
+  if (!CheckCycleConsistency(SeedReportOptions(), constraints_, &report,
+                             &error)) {
     summary_->message = "robust seeding: " + error;
     return false;
   }
@@ -295,6 +307,54 @@ bool CycleBasedSolver<Traits>::RobustStarts(
     starts->push_back(std::move(relative));
     num_restarted->push_back(
         static_cast<int>(std::count(edges.begin(), edges.end(), 1)));
+  }
+  return true;
+}
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::Rehabilitate(Run* best) {
+  // Both starts can end with one stiff inlier loop closure rejected and the
+  // graph bent slightly around it (manhattan, outlier draw 8: one edge with
+  // s = 8e4 at the end, 0.13 at the inlier optimum; F_rho 7996.6 against
+  // 7948.6). Its own Mahalanobis distance says outlier, but its cycles,
+  // closed by the accepted edges at the solution, are consistent within the
+  // cycles' covariance: the report tells it from a wrong one. A wrong edge
+  // stays suspected and keeps its relative pose, so the rerun starts in the
+  // basin *best found.
+  const int num_edges = static_cast<int>(constraints_.size());
+  Constraints check = constraints_;
+  std::vector<char> rejected(num_edges, 0);
+  for (int k = 0; k < num_edges; ++k) {
+    Tangent residual;
+    Jacobian jacobian;
+    if (!edges_[k]->Linearize(best->relative[k], &residual, &jacobian)) {
+      continue;
+    }
+    double rho[3];
+    loss_->Evaluate(residual.squaredNorm(), rho);
+    rejected[k] = rho[1] < kRejectedWeight;
+    if (!rejected[k]) Traits::SetMeasurement(best->relative[k], &check[k]);
+  }
+  CycleConsistencyReport report;
+  std::string error;
+  if (!CheckCycleConsistency(SeedReportOptions(), check, &report, &error)) {
+    summary_->message = "robust rehabilitation: " + error;
+    return false;
+  }
+  for (const SuspectEdge& s : report.suspects) rejected[s.constraint] = 0;
+  if (std::count(rejected.begin(), rejected.end(), 1) == 0) return true;
+  Run run;
+  run.relative = best->relative;
+  run.num_restarted = best->num_restarted;
+  for (int k = 0; k < num_edges; ++k) {
+    if (!rejected[k]) continue;
+    run.relative[k] = Traits::Measurement(constraints_[k]);
+    ++run.num_restarted;
+  }
+  RunSqp(&run);
+  if (run.termination != TerminationType::FAILURE &&
+      run.robust_cost < best->robust_cost) {
+    *best = std::move(run);
   }
   return true;
 }
@@ -486,6 +546,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
       return false;
     }
   }
+  const bool seeded_starts = !starts.empty();
   if (starts.empty()) {
     starts.push_back(std::move(relative));
     num_restarted.push_back(0);
@@ -508,6 +569,11 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
       best = std::move(run);
       best_index = static_cast<int>(i);
     }
+  }
+
+  if (seeded_starts && !Rehabilitate(&best)) {
+    summary_->termination_type = TerminationType::INVALID_INPUT;
+    return false;
   }
 
   for (const auto& [id, pose] : best.poses) (*poses)[id] = pose;

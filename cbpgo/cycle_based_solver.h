@@ -55,7 +55,12 @@
 // closures (test/outlier_rejection_test.cc, docs/hardening.md): plain IRLS
 // from the measurements ended 5-290x above the inlier optimum's objective on
 // 4 of 6 graphs; with the two starts robust CB is within 1% on every tested graph
-// and outlier draw but one (manhattan, draw 8).
+// and outlier draw but one (manhattan, draw 8: both end with one stiff inlier
+// loop closure rejected, 25x). Rehabilitation: the edges the kept run rejects
+// (rho' < 1/4) that the cycle-consistency report does not suspect, with the
+// accepted edges at the run's relative poses, restart at their measurements
+// and the SQP runs once more from that run; the rerun is kept if its F_rho is
+// lower (manhattan draw 8: 1.006). At most three robust solves in all.
 //
 // Stopping: converged when the SQP step ||xi|| < options.step_tolerance and
 // max_i ||beta_i|| < options.constraint_tolerance; at most

@@ -185,7 +185,8 @@ struct SolverSummary {
   // CB robust seeding (robust_seed_confidence): the starts solved from
   // (0 without seeding), the kept one (lowest F_rho; 0: the report's
   // suspects restarted, 1: also the flagged cycles' loop closures) and the
-  // edges it restarted.
+  // edges it restarted, plus those the rehabilitation restarted if its rerun
+  // was kept (cycle_based_solver.h).
   int num_robust_starts = 0;
   int robust_start = 0;
   int num_robust_restarts = 0;

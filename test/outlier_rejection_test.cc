@@ -164,10 +164,6 @@ struct DatasetCase {
   unsigned seed = 7;  // outlier draw
   bool full = true;   // also plain CB and robust VB (MeasureRatios)
   bool vb_too = true;  // robust VB from odometry reaches the bound as well
-  // Robust CB-MCB is known to end above 1.01 on this draw (both robust
-  // starts end in a wrong minimum): the test checks that it still does, so
-  // a fix shows up and docs/hardening.md gets updated.
-  bool known_failure = false;
 };
 
 // Names the dataset in test output instead of dumping its bytes.
@@ -201,12 +197,6 @@ TEST_P(OutlierRejectionDataset, RobustCbStaysAtTheInlierOptimum) {
   const DatasetCase& c = GetParam();
   CBPGO_REQUIRE_DATASET(c.name);
   const Ratios ratios = MeasureOnDataset(c);
-  if (c.known_failure) {
-    std::printf("[ known    ] %s seed %u: robust CB-MCB %.4g > 1.01\n", c.name,
-                c.seed, ratios.robust_cb);
-    EXPECT_GT(ratios.robust_cb, 1.01) << "fixed: update docs/hardening.md";
-    return;
-  }
   ExpectRobust(ratios, c.full, c.vb_too);
 }
 
@@ -228,14 +218,15 @@ INSTANTIATE_TEST_SUITE_P(
                       DatasetCase{"manhattan.g2o", 7, true, false}),
     CaseName);
 
-// Slow (~5-12 s each): run with --gtest_also_run_disabled_tests. sphere2500
-// passes (robust CB-MCB 1.0002, mostly non-robust solves), manhattan draw 9
-// passes (1.006), manhattan draw 8 does not (25x, docs/hardening.md).
+// Slow (~2-15 s each): run with --gtest_also_run_disabled_tests. sphere2500
+// (robust CB-MCB 1.0002, mostly non-robust solves), manhattan draws 9
+// (1.006) and 8 (1.006: both starts end with one stiff inlier rejected, at
+// 25x; the rehabilitation of cycle_based_solver.h brings it back).
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_Slow, OutlierRejectionDataset,
     ::testing::Values(DatasetCase{"sphere2500.g2o"},
                       DatasetCase{"manhattan.g2o", 9, false},
-                      DatasetCase{"manhattan.g2o", 8, false, false, true}),
+                      DatasetCase{"manhattan.g2o", 8, false}),
     CaseName);
 
 }  // namespace

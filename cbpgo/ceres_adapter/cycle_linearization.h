@@ -55,6 +55,9 @@ struct CycleTraits3d {
   static Group ToGroup(const Pose& pose) { return ToSE3(pose); }
   static Pose ToPose(const Group& group) { return ToPose3d(group); }
   static Group Measurement(const Constraint& c) { return MeasurementSE3(c); }
+  static void SetMeasurement(const Group& t, Constraint* c) {
+    c->t_be = ToPose3d(t);
+  }
 };
 
 struct CycleTraits2d {
@@ -71,6 +74,12 @@ struct CycleTraits2d {
   static Group ToGroup(const Pose& pose) { return ToSE2(pose); }
   static Pose ToPose(const Group& group) { return ToPose2d(group); }
   static Group Measurement(const Constraint& c) { return MeasurementSE2(c); }
+  static void SetMeasurement(const Group& t, Constraint* c) {
+    const Pose2d z = ToPose2d(t);
+    c->x = z.x;
+    c->y = z.y;
+    c->yaw_radians = z.yaw_radians;
+  }
 };
 
 // T^direction for direction +1 / -1.
