@@ -102,16 +102,19 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   for (const SuspectEdge& suspect : report.suspects) {
     hits += wrong.count(suspect.constraint);
   }
+  char others[96] = "robust VB and plain CB-MCB not run";
+  if (full) {
+    std::snprintf(others, sizeof(others), "robust VB %.6f, plain CB-MCB %.4g",
+                  ratios.robust_vb, ratios.plain_cb);
+  }
   std::printf(
       "[ measured ] %s: %zu wrong of %zu edges, f*_in %.6g; f_in / f*_in: "
       "robust CB-MCB %.6f (F_rho %.6g, %d it%s, start %d of %d, %d "
-      "restarted), robust VB %.6f, plain CB-MCB %.4g (%s %g); report "
-      "precision %.3f recall %.3f\n",
+      "restarted), %s (%s %g); report precision %.3f recall %.3f\n",
       name.c_str(), wrong.size(), corrupted.size(), f_star_in,
       ratios.robust_cb, cb.final_robust_cost, cb.iterations,
       cb.converged() ? "" : ", not converged", cb.robust_start,
-      cb.num_robust_starts, cb.num_robust_restarts, ratios.robust_vb,
-      ratios.plain_cb, kLoss, kScale,
+      cb.num_robust_starts, cb.num_robust_restarts, others, kLoss, kScale,
       report.suspects.empty() ? 0.0 : double(hits) / report.suspects.size(),
       double(hits) / wrong.size());
   return ratios;
@@ -215,18 +218,19 @@ INSTANTIATE_TEST_SUITE_P(
                       DatasetCase{"kitti_00.g2o", 8, false},
                       DatasetCase{"kitti_00.g2o", 9, false},
                       // VB from odometry: 56x (its basin).
-                      DatasetCase{"manhattan.g2o", 7, true, false}),
+                      DatasetCase{"manhattan.g2o", 7, true, false},
+                      // Both robust starts end with one stiff inlier
+                      // rejected (25x); only the rehabilitation of
+                      // cycle_based_solver.h brings it back (1.006).
+                      DatasetCase{"manhattan.g2o", 8, false}),
     CaseName);
 
 // Slow (~2-15 s each): run with --gtest_also_run_disabled_tests. sphere2500
-// (robust CB-MCB 1.0002, mostly non-robust solves), manhattan draws 9
-// (1.006) and 8 (1.006: both starts end with one stiff inlier rejected, at
-// 25x; the rehabilitation of cycle_based_solver.h brings it back).
+// (robust CB-MCB 1.0002, mostly non-robust solves), manhattan draw 9 (1.006).
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_Slow, OutlierRejectionDataset,
     ::testing::Values(DatasetCase{"sphere2500.g2o"},
-                      DatasetCase{"manhattan.g2o", 9, false},
-                      DatasetCase{"manhattan.g2o", 8, false}),
+                      DatasetCase{"manhattan.g2o", 9, false}),
     CaseName);
 
 }  // namespace
