@@ -752,7 +752,7 @@ def main():
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
                    "cb-fcb")
-    p.add_argument("--mc_max_minutes", type=float, default=12,
+    p.add_argument("--mc_max_minutes", type=float, default=15,
                    help="stop each Monte Carlo after this (it then has fewer "
                    "graphs, the same at every level; the table says how many)"
                    "; 0 = no limit")
