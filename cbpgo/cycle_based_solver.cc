@@ -49,6 +49,12 @@ constexpr int kMaxPolishSteps = 10;
 constexpr double kMinWeight = 1e-12;
 // An edge of IRLS weight rho' below this counts as rejected (GM: s > A^2).
 constexpr double kRejectedWeight = 0.25;
+// Iterative refinement of the QP step: at most this many corrections, until
+// the linearized constraints G xi = -beta hold to this fraction of beta (or
+// to the absolute floor).
+constexpr int kMaxRefinements = 3;
+constexpr double kRefinementFraction = 1e-3;
+constexpr double kRefinementFloor = 1e-12;
 
 template <typename Traits>
 class CycleBasedSolver {
@@ -136,6 +142,10 @@ class CycleBasedSolver {
   // The minimum-norm correction xi = -W G^T (G W G^T)^-1 beta with the last
   // factorization (second-order correction, polishing).
   Eigen::VectorXd Projection(const Eigen::VectorXd& beta) const;
+  // Iterative refinement of the QP step xi with the last factorization until
+  // G xi = -beta holds (kRefinementFraction); returns G xi + beta.
+  Eigen::VectorXd RefineStep(const Eigen::VectorXd& beta,
+                             Eigen::VectorXd* xi) const;
   // Poses composed along the tree from the anchor, their objective f (the
   // result) and their robust cost F_rho.
   double Recover(const RelativePoses& relative, Poses* poses,
@@ -149,6 +159,19 @@ class CycleBasedSolver {
       max_norm = std::max(max_norm, v.template segment<kDim>(kDim * i).norm());
     }
     return max_norm;
+  }
+  // d/dalpha sum_i ||beta_i + alpha (G xi)_i|| at alpha = 0, with
+  // G xi = error - beta (-sum_i ||beta_i|| for an exact QP step).
+  static double L1Slope(const Eigen::VectorXd& beta,
+                        const Eigen::VectorXd& error) {
+    double slope = 0.0;
+    for (int i = 0; i < beta.size() / kDim; ++i) {
+      const Tangent b = beta.template segment<kDim>(kDim * i);
+      const Tangent direction = error.template segment<kDim>(kDim * i) - b;
+      const double norm = b.norm();
+      slope += norm > 0.0 ? b.dot(direction) / norm : direction.norm();
+    }
+    return slope;
   }
   static double SumBlockNorms(const Eigen::VectorXd& v) {
     double sum = 0.0;
@@ -465,6 +488,33 @@ Eigen::VectorXd CycleBasedSolver<Traits>::Projection(
 }
 
 template <typename Traits>
+Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
+    const Eigen::VectorXd& beta, Eigen::VectorXd* xi) const {
+  // With a redescending loss the IRLS weights span 1e-12..1, so N = G W G^T
+  // is ill-conditioned and the step from its Cholesky factor misses the
+  // linearized constraints by ~1e-3 (manhattan with 5% wrong loop closures),
+  // more than beta itself near convergence: the l1 merit then rises along xi
+  // and the line search stalls. Each correction xi += -W G^T N^-1 e projects
+  // the error e back out; kept only while e shrinks. Without a loss e is at
+  // roundoff (~1e-14) and nothing is done.
+  Eigen::VectorXd error = system_->MultiplyG(*xi) + beta;
+  const double target =
+      std::max(kRefinementFloor, kRefinementFraction * MaxBlockNorm(beta));
+  double error_norm = MaxBlockNorm(error);
+  for (int refinement = 0;
+       refinement < kMaxRefinements && error_norm > target; ++refinement) {
+    Eigen::VectorXd refined = *xi + Projection(error);
+    Eigen::VectorXd refined_error = system_->MultiplyG(refined) + beta;
+    const double refined_norm = MaxBlockNorm(refined_error);
+    if (!(refined_norm < error_norm)) break;
+    xi->swap(refined);
+    error.swap(refined_error);
+    error_norm = refined_norm;
+  }
+  return error;
+}
+
+template <typename Traits>
 double CycleBasedSolver<Traits>::Recover(const RelativePoses& relative,
                                          Poses* poses,
                                          double* robust_cost) const {
@@ -650,7 +700,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       break;
     }
     const Eigen::VectorXd lambda = system_->Solve(system_->MultiplyG(q) - beta);
-    const Eigen::VectorXd xi = system_->MultiplyWGTranspose(lambda) - q;
+    Eigen::VectorXd xi = system_->MultiplyWGTranspose(lambda) - q;
+    const Eigen::VectorXd linearized_error = RefineStep(beta, &xi);
     summary_->AddStageTime("factorization", SecondsSince(stage));
     if (!xi.allFinite()) {
       termination = TerminationType::FAILURE;
@@ -673,7 +724,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       // variables). With a loss, lambda comes from the reweighted system,
       // whose objective has F_rho's gradient 2 w_k J_k^T r_k at xi = 0, so the
       // bound needs no extra weight. The Armijo slope is that of the
-      // linearized model, dF_rho - mu sum ||beta||, negative for the QP step.
+      // linearized model, dF_rho + mu d(sum ||beta_i + alpha G_i xi||), i.e.
+      // dF_rho - mu sum ||beta|| when G xi = -beta exactly (RefineStep).
       mu = std::max(mu, kPenaltyMargin * 2.0 * MaxBlockNorm(lambda));
       double slope = 0.0;
       for (int k = 0; k < num_edges; ++k) {
@@ -681,7 +733,7 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
                  r.template segment<kDim>(kDim * k).dot(
                      jacobians[k] * xi.template segment<kDim>(kDim * k));
       }
-      slope -= mu * SumBlockNorms(beta);
+      slope += mu * L1Slope(beta, linearized_error);
       const double merit = edge_cost + mu * SumBlockNorms(beta);
       bool accepted = false;
       double alpha = 1.0;

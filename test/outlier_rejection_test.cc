@@ -88,6 +88,9 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   ratios.robust_cb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
                                         &summary);
   const SolverSummary cb = summary;
+  // Converged, not only usable: an ill-conditioned robust step used to stall
+  // the line search (manhattan draw 8, cycle_based_solver.cc RefineStep).
+  EXPECT_TRUE(cb.converged()) << cb.FullReport();
   if (full) {
     options.method = Method::kVertexBased;
     ratios.robust_vb = InlierRatio<Poses>(options, corrupted, inliers,
