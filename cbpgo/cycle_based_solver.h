@@ -36,7 +36,10 @@
 // drops the rho'' term of its Hessian (as Ceres' corrector would keep it),
 // which keeps the QP convex for any loss. The line search's merit uses
 // F = F_rho, the multipliers come from the reweighted QP, and the stopping
-// rule is unchanged. Without a loss, w_k = 1: the iterates are the
+// rule is unchanged. The weights make G W G^T ill-conditioned, so the QP
+// step is refined (at most 3 corrections with the same factor) until it
+// meets G xi = -beta to 1e-3 ||beta||; otherwise the l1 merit can rise along
+// it near convergence and the line search stalls. Without a loss, w_k = 1: the iterates are the
 // non-robust ones exactly.
 //
 // Robust start (SolverOptions::robust_seed_confidence, from the measurements
