@@ -47,8 +47,6 @@ constexpr int kMaxPolishSteps = 10;
 // an inlier of 1e2 and dragged its vertices off (robust CB ended at 3.9x the
 // inlier optimum there instead of 1.006, docs/hardening.md).
 constexpr double kMinWeight = 1e-12;
-// An edge of IRLS weight rho' below this counts as rejected (GM: s > A^2).
-constexpr double kRejectedWeight = 0.25;
 // Iterative refinement of the QP step: at most this many corrections, until
 // the linearized constraints G xi = -beta hold to this fraction of beta (or
 // to the absolute floor).
@@ -97,6 +95,7 @@ class CycleBasedSolver {
     double robust_cost = 0.0;
     int iterations = 0;
     int num_restarted = 0;
+    int num_rehabilitated = 0;
     TerminationType termination = TerminationType::NO_CONVERGENCE;
     std::string message;
     std::vector<IterationSummary> log;
@@ -355,7 +354,7 @@ bool CycleBasedSolver<Traits>::Rehabilitate(Run* best) {
     }
     double rho[3];
     loss_->Evaluate(residual.squaredNorm(), rho);
-    rejected[k] = rho[1] < kRejectedWeight;
+    rejected[k] = rho[1] < kRejectedLossDerivative;
     if (!rejected[k]) Traits::SetMeasurement(best->relative[k], &check[k]);
   }
   CycleConsistencyReport report;
@@ -373,6 +372,7 @@ bool CycleBasedSolver<Traits>::Rehabilitate(Run* best) {
     if (!rejected[k]) continue;
     run.relative[k] = Traits::Measurement(constraints_[k]);
     ++run.num_restarted;
+    ++run.num_rehabilitated;
   }
   RunSqp(&run);
   if (run.termination != TerminationType::FAILURE &&
@@ -636,6 +636,7 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
   summary_->iterations = best.iterations;
   summary_->iterations_log = std::move(best.log);
   summary_->num_robust_restarts = best.num_restarted;
+  summary_->num_rehabilitated = best.num_rehabilitated;
   summary_->num_robust_starts = static_cast<int>(starts.size());
   summary_->robust_start = best_index;
   summary_->initial_cost = best.initial_cost;

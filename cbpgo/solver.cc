@@ -6,6 +6,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/ceres_adapter/vertex_based_solver.h"
 #include "cbpgo/chordal_initialization.h"
 #include "cbpgo/cycle_based_solver.h"
@@ -159,6 +160,8 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   if (summary->IsSolutionUsable() ||
       summary->termination_type == TerminationType::FAILURE) {
     for (const auto& [id, pose] : initial) (*poses)[id] = pose;
+    summary->rejected_edges =
+        RejectedEdges(initial, constraints, options.loss_function.get());
   }
   return true;
 }
@@ -319,7 +322,9 @@ std::string SolverSummary::FullReport() const {
       row("Robust starts (kept)", std::to_string(num_robust_starts) + " (" +
                                       std::to_string(robust_start) + ")");
       row("Suspect edges restarted", std::to_string(num_robust_restarts));
+      row("Rehabilitated edges", std::to_string(num_rehabilitated));
     }
+    row("Rejected edges (rho' < 1/4)", std::to_string(rejected_edges.size()));
   }
   if (method != Method::kVertexBased) {
     row("Max cycle residual", Format("%.3e", max_constraint_residual));

@@ -190,6 +190,14 @@ struct SolverSummary {
   int num_robust_starts = 0;
   int robust_start = 0;
   int num_robust_restarts = 0;
+  // CB rehabilitation: the rejected edges it restarted at their measurements
+  // when its rerun was kept (0: no rerun, or not kept).
+  int num_rehabilitated = 0;
+  // With a loss: the constraints the loss rejects at the result, indices into
+  // the constraint vector (for a file, the order of its edge lines),
+  // increasing: rho'(s_k) < 1/4, for Geman-McClure s_k > a^2
+  // (ceres_adapter/robust_loss.h). Empty without a loss.
+  std::vector<int> rejected_edges;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   std::vector<IterationSummary> iterations_log;
 

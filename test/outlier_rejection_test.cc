@@ -97,6 +97,18 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
                                           f_star_in, &summary);
   }
 
+  // The edges the loss rejects at the result are the wrong ones, exactly
+  // (measured on every graph and draw here).
+  EXPECT_EQ(std::set<int>(cb.rejected_edges.begin(), cb.rejected_edges.end()),
+            wrong);
+  int rejected_wrong = 0;
+  for (const int k : cb.rejected_edges) rejected_wrong += wrong.count(k);
+  const double rejected_precision =
+      cb.rejected_edges.empty()
+          ? 0.0
+          : double(rejected_wrong) / cb.rejected_edges.size();
+  const double rejected_recall = double(rejected_wrong) / wrong.size();
+
   CycleConsistencyReport report;
   EXPECT_TRUE(CheckCycleConsistency(CycleConsistencyOptions(), corrupted,
                                     &report, &error))
@@ -113,11 +125,14 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   std::printf(
       "[ measured ] %s: %zu wrong of %zu edges, f*_in %.6g; f_in / f*_in: "
       "robust CB-MCB %.6f (F_rho %.6g, %d it%s, start %d of %d, %d "
-      "restarted), %s (%s %g); report precision %.3f recall %.3f\n",
+      "restarted, %d rehabilitated; rejects %zu: precision %.3f recall "
+      "%.3f), %s (%s %g); report precision %.3f recall %.3f\n",
       name.c_str(), wrong.size(), corrupted.size(), f_star_in,
       ratios.robust_cb, cb.final_robust_cost, cb.iterations,
       cb.converged() ? "" : ", not converged", cb.robust_start,
-      cb.num_robust_starts, cb.num_robust_restarts, others, kLoss, kScale,
+      cb.num_robust_starts, cb.num_robust_restarts, cb.num_rehabilitated,
+      cb.rejected_edges.size(), rejected_precision, rejected_recall, others,
+      kLoss, kScale,
       report.suspects.empty() ? 0.0 : double(hits) / report.suspects.size(),
       double(hits) / wrong.size());
   return ratios;

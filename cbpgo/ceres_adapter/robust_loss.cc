@@ -43,7 +43,42 @@ double SumOfLosses(const Constraints& constraints,
   return sum;
 }
 
+// The k with rho'(r_k^T Omega_k r_k) < kRejectedLossDerivative.
+template <typename Group, typename Poses, typename Constraints,
+          typename ToGroup>
+std::vector<int> RejectedAt(const Poses& poses, const Constraints& constraints,
+                            const ceres::LossFunction* loss,
+                            const ToGroup& to_group) {
+  std::vector<int> rejected;
+  if (loss == nullptr) return rejected;
+  const std::vector<Group> relative =
+      ImpliedRelativePoses<Group>(poses, constraints, to_group);
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    const auto r = RelativePoseResidual(relative[k], constraints[k]);
+    double derivative = 1.0;
+    EvaluateLoss(loss, r.dot(constraints[k].information * r), &derivative);
+    if (derivative < kRejectedLossDerivative) {
+      rejected.push_back(static_cast<int>(k));
+    }
+  }
+  return rejected;
+}
+
 }  // namespace
+
+std::vector<int> RejectedEdges(const MapOfPoses& poses,
+                               const VectorOfConstraints& constraints,
+                               const ceres::LossFunction* loss) {
+  return RejectedAt<SE3<double>>(poses, constraints, loss,
+                                 [](const Pose3d& p) { return ToSE3(p); });
+}
+
+std::vector<int> RejectedEdges(const MapOfPoses2d& poses,
+                               const VectorOfConstraints2d& constraints,
+                               const ceres::LossFunction* loss) {
+  return RejectedAt<SE2<double>>(poses, constraints, loss,
+                                 [](const Pose2d& p) { return ToSE2(p); });
+}
 
 void GemanMcClureLoss::Evaluate(double s, double rho[3]) const {
   const double d = a2_ + s;

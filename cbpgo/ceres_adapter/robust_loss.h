@@ -52,6 +52,22 @@ double RobustRelativePoseObjective(
     const std::vector<SE2<double>>& relative_poses,
     const ceres::LossFunction* loss);
 
+// An edge whose IRLS weight rho'(s_k) is below this counts as rejected by
+// the loss: it pulls with less than a quarter of an inlier's weight.
+// Geman-McClure: s > a^2; Cauchy: s > 3 a^2; Huber: s > 16 a^2.
+constexpr double kRejectedLossDerivative = 0.25;
+
+// The constraints (indices into `constraints`, increasing) that `loss`
+// rejects at `poses`: rho'(r_k^T Omega_k r_k) < kRejectedLossDerivative, with
+// r_k as in RobustObjective(). Empty for a null loss (CHECK: every endpoint
+// in `poses`).
+std::vector<int> RejectedEdges(const MapOfPoses& poses,
+                               const VectorOfConstraints& constraints,
+                               const ceres::LossFunction* loss);
+std::vector<int> RejectedEdges(const MapOfPoses2d& poses,
+                               const VectorOfConstraints2d& constraints,
+                               const ceres::LossFunction* loss);
+
 // Geman-McClure: rho(s) = a^2 s / (a^2 + s). Quadratic for s << a^2 and
 // bounded by a^2 (redescending: rho'(s) = a^4 / (a^2 + s)^2 ~ a^4 / s^2), so
 // an outlier adds at most a^2 and nearly no pull, unlike Cauchy's

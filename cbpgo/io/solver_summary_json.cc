@@ -25,6 +25,10 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("robust_starts").Int(summary.num_robust_starts);
   json.Key("robust_start").Int(summary.robust_start);
   json.Key("robust_restarts").Int(summary.num_robust_restarts);
+  json.Key("rehabilitated").Int(summary.num_rehabilitated);
+  json.Key("rejected_edges").BeginArray();
+  for (const int k : summary.rejected_edges) json.Int(k);
+  json.EndArray();
   json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
   json.Key("converged").Bool(summary.converged());
   json.Key("termination")

@@ -3,6 +3,7 @@
 
 #include "cbpgo/ceres_adapter/robust_loss.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -148,18 +149,58 @@ void ExpectHandSum(const Poses& poses, const Constraints& constraints) {
                    Objective(poses, constraints));
 }
 
-TEST(RobustLoss, RobustObjectiveIsTheSumOfLosses) {
+// `check(poses, constraints)` on a noisy random 3D and 2D graph at the truth.
+template <typename Check>
+void OnNoisyRandomGraphs(const Check& check) {
   testing::RandomGraphOptions options;
   options.translation_noise = 0.3;
   options.rotation_noise = 0.2;
   MapOfPoses truth3d;
   VectorOfConstraints constraints3d;
   testing::RandomPoseGraph(options, &truth3d, &constraints3d);
-  ExpectHandSum(truth3d, constraints3d);
+  check(truth3d, constraints3d);
   MapOfPoses2d truth2d;
   VectorOfConstraints2d constraints2d;
   testing::RandomPoseGraph(options, &truth2d, &constraints2d);
-  ExpectHandSum(truth2d, constraints2d);
+  check(truth2d, constraints2d);
+}
+
+TEST(RobustLoss, RobustObjectiveIsTheSumOfLosses) {
+  OnNoisyRandomGraphs([](const auto& poses, const auto& constraints) {
+    ExpectHandSum(poses, constraints);
+  });
+}
+
+// Geman-McClure's rho'(s) = a^4 / (a^2 + s)^2 falls below 1/4 exactly where
+// s > a^2: RejectedEdges() is that threshold on each edge's own term of f.
+template <typename Poses, typename Constraints>
+void ExpectRejectedBeyondScale(const Poses& poses,
+                               const Constraints& constraints) {
+  std::vector<double> terms;
+  for (const auto& c : constraints) {
+    terms.push_back(Objective(poses, Constraints{c}));
+  }
+  // a^2 between the two middle terms: about half the edges on either side,
+  // none at the threshold itself.
+  std::vector<double> sorted = terms;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t half = sorted.size() / 2;
+  ASSERT_LT(sorted[half - 1], sorted[half]);
+  const double a2 = 0.5 * (sorted[half - 1] + sorted[half]);
+  const GemanMcClureLoss loss(std::sqrt(a2));
+  std::vector<int> expected;
+  for (size_t k = 0; k < terms.size(); ++k) {
+    if (terms[k] > a2) expected.push_back(static_cast<int>(k));
+  }
+  EXPECT_EQ(expected.size(), terms.size() - half);
+  EXPECT_EQ(RejectedEdges(poses, constraints, &loss), expected);
+  EXPECT_TRUE(RejectedEdges(poses, constraints, nullptr).empty());
+}
+
+TEST(RobustLoss, RejectedEdgesAreThoseBeyondTheQuarterWeight) {
+  OnNoisyRandomGraphs([](const auto& poses, const auto& constraints) {
+    ExpectRejectedBeyondScale(poses, constraints);
+  });
 }
 
 }  // namespace

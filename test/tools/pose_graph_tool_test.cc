@@ -91,7 +91,7 @@ TEST_F(PoseGraphToolTest, SolvesAndWritesTheCeresExampleOutputs) {
     EXPECT_EQ(lines, 4);
     EXPECT_TRUE(Exists("poses_original.txt"));
     const std::string json = Read("summary.json");
-    for (const std::string key :
+    for (const std::string& key :
          {"\"method\":\"" + method + "\"", std::string("\"nu\":2"),
           std::string("\"vertices\":4"), std::string("\"edges\":5"),
           std::string("\"converged\":true"), std::string("\"iterations_log\""),
@@ -222,6 +222,11 @@ TEST_F(PoseGraphToolTest, CauchyLossRejectsAWrongLoopClosure) {
   EXPECT_NE(json.find("\"robust_loss\":true"), std::string::npos) << json;
   EXPECT_NE(json.find("\"final_robust_cost\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"robust_cost\""), std::string::npos) << json;
+  // Edge lines: 24 odometry, then the loop closures 0->2, 2->4, 4->6, 6->8.
+  EXPECT_NE(json.find("\"rejected_edges\":[27]"), std::string::npos) << json;
+  EXPECT_NE(run.output.find("Rejected edges (rho' < 1/4)       1"),
+            std::string::npos)
+      << run.output;
 
   run = Tool(kTool2d, "--input='" + input + "'");
   ASSERT_EQ(run.exit_code, 0) << run.output;
