@@ -50,6 +50,7 @@ struct Ratios {
   double robust_cb = 0.0;
   double robust_vb = 0.0;  // 0 if not measured
   double plain_cb = 0.0;   // 0 if not measured
+  int num_rehabilitated = 0;  // robust CB-MCB's SolverSummary field
 };
 
 // f_in of the poses `options` finds on `corrupted`, over f*_in.
@@ -88,6 +89,7 @@ Ratios MeasureRatios(const std::string& name, const Constraints& corrupted,
   ratios.robust_cb = InlierRatio<Poses>(options, corrupted, inliers, f_star_in,
                                         &summary);
   const SolverSummary cb = summary;
+  ratios.num_rehabilitated = cb.num_rehabilitated;
   // Converged, not only usable: an ill-conditioned robust step used to stall
   // the line search (manhattan draw 8, cycle_based_solver.cc RefineStep).
   EXPECT_TRUE(cb.converged()) << cb.FullReport();
@@ -185,6 +187,7 @@ struct DatasetCase {
   unsigned seed = 7;  // outlier draw
   bool full = true;   // also plain CB and robust VB (MeasureRatios)
   bool vb_too = true;  // robust VB from odometry reaches the bound as well
+  bool needs_rehabilitation = false;  // only the rehabilitation's rerun does
 };
 
 // Names the dataset in test output instead of dumping its bytes.
@@ -219,6 +222,9 @@ TEST_P(OutlierRejectionDataset, RobustCbStaysAtTheInlierOptimum) {
   CBPGO_REQUIRE_DATASET(c.name);
   const Ratios ratios = MeasureOnDataset(c);
   ExpectRobust(ratios, c.full, c.vb_too);
+  if (c.needs_rehabilitation) {
+    EXPECT_GT(ratios.num_rehabilitated, 0);
+  }
 }
 
 std::string CaseName(const ::testing::TestParamInfo<DatasetCase>& info) {
@@ -238,9 +244,10 @@ INSTANTIATE_TEST_SUITE_P(
                       // VB from odometry: 56x (its basin).
                       DatasetCase{"manhattan.g2o", 7, true, false},
                       // Both robust starts end with one stiff inlier
-                      // rejected (25x); only the rehabilitation of
-                      // cycle_based_solver.h brings it back (1.006).
-                      DatasetCase{"manhattan.g2o", 8, false}),
+                      // rejected (25x); the rehabilitation of
+                      // cycle_based_solver.h brings it back (1.006): its
+                      // rerun must be the one kept.
+                      DatasetCase{"manhattan.g2o", 8, false, true, true}),
     CaseName);
 
 // Slow (~2-15 s each): run with --gtest_also_run_disabled_tests. sphere2500
