@@ -39,8 +39,8 @@
 // rule is unchanged. The weights make G W G^T ill-conditioned, so the QP
 // step is refined (at most 3 corrections with the same factor) until it
 // meets G xi = -beta to 1e-3 ||beta||; otherwise the l1 merit can rise along
-// it near convergence and the line search stalls. Without a loss, w_k = 1: the iterates are the
-// non-robust ones exactly.
+// it near convergence and the line search stalls. Without a loss, w_k = 1:
+// the iterates are the non-robust ones exactly.
 //
 // Robust start (SolverOptions::robust_seed_confidence, from the measurements
 // only): there every r_k = 0, so w_k = 1 and the first step would be the
