@@ -44,6 +44,7 @@ target_sources(cbpgo PRIVATE
 
 add_subdirectory(io)
 add_subdirectory(ceres_adapter)
+add_subdirectory(robust)
 
 # H1: pose-graph topology for the cycle-basis tools.
 target_sources(cbpgo PRIVATE

@@ -10,6 +10,7 @@
 #include "cbpgo/ceres_adapter/vertex_based_solver.h"
 #include "cbpgo/chordal_initialization.h"
 #include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/robust/robust_solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
@@ -81,6 +82,9 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   std::string error;
   if (!options.IsValid(&error)) return reject("invalid options: " + error);
   if (constraints.empty()) return reject("the pose graph has no constraints");
+  if (options.robust.enabled) {
+    return SolveRobust(options, constraints, poses, summary, initial_poses);
+  }
 
   Initialization initialization = options.initialization;
   if (initialization == Initialization::kDefault) {
@@ -257,6 +261,7 @@ bool SolverOptions::IsValid(std::string* error) const {
     *error = "num_threads must be >= 0 (0 = all cores)";
     return false;
   }
+  if (!robust.IsValid(error)) return false;
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -318,13 +323,31 @@ std::string SolverSummary::FullReport() const {
   if (has_loss_function) {
     row("Initial robust cost sum rho(s)", Format("%.10e", initial_robust_cost));
     row("Final robust cost sum rho(s)", Format("%.10e", final_robust_cost));
-    if (method != Method::kVertexBased) {
+    if (method != Method::kVertexBased && !robust) {
       row("Robust starts (kept)", std::to_string(num_robust_starts) + " (" +
                                       std::to_string(robust_start) + ")");
       row("Suspect edges restarted", std::to_string(num_robust_restarts));
       row("Rehabilitated edges", std::to_string(num_rehabilitated));
     }
-    row("Rejected edges (rho' < 1/4)", std::to_string(rejected_edges.size()));
+    if (robust) {
+      int trusted = 0, rehabilitated = 0, by_odometry = 0, by_loss = 0;
+      for (const EdgeDecision& d : edge_decisions) {
+        trusted += d.kind == EdgeDecision::Kind::kTrusted;
+        rehabilitated += d.reason == EdgeDecision::Reason::kRehabilitated;
+        by_odometry += d.kind == EdgeDecision::Kind::kRejected &&
+                       d.reason == EdgeDecision::Reason::kOdometryCycle;
+        by_loss += d.kind == EdgeDecision::Kind::kRejected &&
+                   d.reason == EdgeDecision::Reason::kRobustLoss;
+      }
+      row("Trusted (odometry tree) edges", std::to_string(trusted));
+      row("Loop closures", std::to_string(num_edges - trusted));
+      row("  rejected: odometry cycle", std::to_string(by_odometry));
+      row("  rejected: robust loss", std::to_string(by_loss));
+      row("  accepted again (posterior)", std::to_string(rehabilitated));
+      row("Rejected edges", std::to_string(rejected_edges.size()));
+    } else {
+      row("Rejected edges (rho' < 1/4)", std::to_string(rejected_edges.size()));
+    }
   }
   if (method != Method::kVertexBased) {
     row("Max cycle residual", Format("%.3e", max_constraint_residual));

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "cbpgo/robust/robust_options.h"
 #include "cbpgo/types.h"
 
 namespace ceres {
@@ -140,6 +141,11 @@ struct SolverOptions {
   // over its cycles by the first step (cycle_based_solver.h). 0: no seeding.
   double robust_seed_confidence = 0.99;
 
+  // The robust back end for graphs with wrong loop closures
+  // (robust/robust_solver.h): odometry trusted, loop closures screened and
+  // decided, the clean graph solved. Off by default; --robust on the tools.
+  RobustOptions robust;
+
   // Threads for the minimum cycle basis and Ceres; 0 = all cores.
   int num_threads = 0;
   // Abort the minimum cycle basis with a clear message rather than allocate
@@ -198,6 +204,10 @@ struct SolverSummary {
   // increasing: rho'(s_k) < 1/4, for Geman-McClure s_k > a^2
   // (ceres_adapter/robust_loss.h). Empty without a loss.
   std::vector<int> rejected_edges;
+  // With SolverOptions::robust: the decision on every input edge, in input
+  // order, and true. rejected_edges then lists the kRejected ones.
+  bool robust = false;
+  std::vector<EdgeDecision> edge_decisions;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   std::vector<IterationSummary> iterations_log;
 

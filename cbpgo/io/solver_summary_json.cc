@@ -29,6 +29,21 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("rejected_edges").BeginArray();
   for (const int k : summary.rejected_edges) json.Int(k);
   json.EndArray();
+  json.Key("robust").Bool(summary.robust);
+  if (summary.robust) {
+    // Per edge, in input order: the decision, its reason and statistics.
+    json.Key("edge_decisions").BeginArray();
+    for (const EdgeDecision& d : summary.edge_decisions) {
+      json.BeginObject();
+      json.Key("decision").String(EdgeDecisionKindToString(d.kind));
+      json.Key("reason").String(EdgeDecisionReasonToString(d.reason));
+      json.Key("odometry_chi2").Double(d.odometry_chi_square);
+      json.Key("robust_s").Double(d.robust_s);
+      json.Key("posterior_chi2").Double(d.posterior_chi_square);
+      json.EndObject();
+    }
+    json.EndArray();
+  }
   json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
   json.Key("converged").Bool(summary.converged());
   json.Key("termination")

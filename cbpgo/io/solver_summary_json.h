@@ -11,7 +11,11 @@ namespace cbpgo {
 // --summary_json:
 //   {"method", "init", "dimension", "vertices", "edges", "nu",
 //    "reduced_vertices", "reduced_edges", "mcb_total_weight", "iterations",
-//    "initial_cost", "final_cost", "max_constraint_residual", "converged",
+//    "initial_cost", "final_cost", robust fields ("robust_loss",
+//    "initial_robust_cost", "final_robust_cost", "rejected_edges", "robust",
+//    with --robust "edge_decisions": [{"decision", "reason",
+//    "odometry_chi2", "robust_s", "posterior_chi2"}, ...] in edge order),
+//    "max_constraint_residual", "converged",
 //    "termination", "message", "threads",
 //    "seconds": {"total", <stage>...},
 //    "iterations_log": [{"iteration", "cost", "constraint_norm", "step_norm",

@@ -18,11 +18,13 @@
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/cycle_consistency.h"
 #include "cbpgo/io/atomic_file.h"
+#include "cbpgo/io/edge_report.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/io/pose_graph_writer.h"
 #include "cbpgo/io/solver_summary_json.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
+#include "cbpgo/spanning_tree.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -60,6 +62,16 @@ DEFINE_double(loss_scale, 0.0,
               "tested graphs), 3 for huber, cauchy, soft_l1 and arctan "
               "(three standard deviations along one axis: these keep pulling "
               "outliers, more so at a larger scale).");
+DEFINE_bool(robust, false,
+            "For graphs whose loop closures may be wrong (a place-recognition "
+            "front end): odometry trusted, each loop closure tested against "
+            "its odometry cycle, a Geman-McClure solve, the clean graph solved "
+            "again, rejected loop closures given a second chance against the "
+            "posterior (README, Robust back end). --loss (optional) replaces "
+            "the Geman-McClure loss of its robust solve.");
+DEFINE_string(edge_report, "",
+              "With --robust or --loss: write each edge's decision (trusted, "
+              "inlier, rejected) and why as CSV here.");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
 DEFINE_string(output_dir, ".",
               "Where poses_original.txt and poses_optimized.txt go.");
@@ -151,10 +163,16 @@ int Run() {
     return Fail("--loss=" + FLAGS_loss + " --loss_scale=" +
                 std::to_string(FLAGS_loss_scale) + ": " + error);
   }
+  options.robust.enabled = FLAGS_robust;
+  if (!FLAGS_edge_report.empty() && !FLAGS_robust &&
+      options.loss_function == nullptr) {
+    return Fail("--edge_report needs --robust or --loss");
+  }
   if (!options.IsValid(&error)) return Fail(error);
   if (FLAGS_progress) {
     // With a loss, the robust cost sum rho(s) the method minimizes, too.
-    const bool robust = options.loss_function != nullptr;
+    const bool robust =
+        options.loss_function != nullptr || options.robust.enabled;
     options.iteration_callback = [robust](const IterationSummary& iteration) {
       if (iteration.iteration == 0) {
         std::printf("%4s %16s %12s %12s %8s %10s%s\n", "iter", "cost",
@@ -216,6 +234,12 @@ int Run() {
   if (!FLAGS_summary_json.empty() &&
       !WriteFileAtomically(FLAGS_summary_json, SolverSummaryToJson(summary),
                            &error)) {
+    return Fail(error);
+  }
+  if (!FLAGS_edge_report.empty() && summary.IsSolutionUsable() &&
+      !WriteFileAtomically(
+          FLAGS_edge_report,
+          EdgeReportCsv(EdgeEndpoints(graph.constraints), summary), &error)) {
     return Fail(error);
   }
   if (!summary.IsSolutionUsable()) {

@@ -1,0 +1,54 @@
+// Covariances of relative poses T_a^-1 T_b at a solution of a pose graph,
+// from its vertex-based Gauss-Newton information matrix (Sec. IV of the
+// paper): at an optimum the cycle-based and the vertex-based problems
+// describe the same estimate, so this is exact to first order for both.
+//
+// H = sum_k A_k^T Omega_k A_k over the poses other than the anchor (held
+// fixed: the gauge), with the right-perturbation Jacobians of
+// r_k = Log(Z_k^-1 T_i^-1 T_j):  dr/dxi_j = J_r(r)^-1,
+// dr/dxi_i = -J_r(r)^-1 Ad(T_j^-1 T_i). A relative pose moves by
+// eps = xi_b - Ad(T_b^-1 T_a) xi_a = U xi, so Cov(eps) = U H^-1 U^T =
+// Y^T Y with Y = L^-1 P U^T from the sparse Cholesky factor P H P^T = L L^T
+// (AMD ordering): one sparse forward solve per query.
+
+#ifndef CBPGO_ROBUST_RELATIVE_POSE_COVARIANCE_H_
+#define CBPGO_ROBUST_RELATIVE_POSE_COVARIANCE_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
+
+namespace cbpgo {
+
+template <typename Traits>
+class RelativePoseCovariance {
+ public:
+  using Group = typename Traits::Group;
+  using Matrix = typename Traits::Jacobian;
+
+  RelativePoseCovariance();
+  ~RelativePoseCovariance();
+
+  // Builds and factorizes H at `poses` (every endpoint present) with
+  // `anchor_id` fixed. False, with *error, if an information matrix is not
+  // positive definite or H is not (e.g. a disconnected graph).
+  bool Compute(const typename Traits::Constraints& constraints,
+               const typename Traits::Poses& poses, int anchor_id,
+               std::string* error);
+  // Cov(eps) of T_a^-1 T_b Exp(eps) at the poses given to Compute(); both
+  // ids must be among them.
+  Matrix Covariance(int id_a, int id_b) const;
+
+ private:
+  struct Factor;
+  std::unique_ptr<Factor> factor_;
+};
+
+using RelativePoseCovariance3d = RelativePoseCovariance<CycleTraits3d>;
+using RelativePoseCovariance2d = RelativePoseCovariance<CycleTraits2d>;
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_ROBUST_RELATIVE_POSE_COVARIANCE_H_

@@ -1,0 +1,121 @@
+#include "cbpgo/robust/robust_solver.h"
+
+#include <algorithm>
+
+#include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
+#include "cbpgo/solver.h"
+#include "gtest/gtest.h"
+#include "test/robust/robust_test_graphs.h"
+
+namespace cbpgo {
+namespace {
+
+template <typename Simulated>
+Simulated SimulatedGraph(int dimension, unsigned seed) {
+  SimulationOptions simulation;
+  simulation.dimension = dimension;
+  simulation.num_poses = 500;
+  simulation.cycle_ratio = 0.1;
+  simulation.translation_noise = 0.05;
+  simulation.rotation_noise = 0.01;
+  simulation.seed = seed;
+  Simulated graph;
+  std::string error;
+  EXPECT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  return graph;
+}
+
+template <typename Constraints, typename Poses>
+double CleanOptimum(const Constraints& clean, Method method) {
+  SolverOptions options;
+  options.method = method;
+  Poses poses;
+  SolverSummary summary;
+  EXPECT_TRUE(Solve(options, clean, &poses, &summary));
+  EXPECT_TRUE(summary.converged()) << summary.FullReport();
+  return summary.final_cost;
+}
+
+// False loop closures added to a simulated graph are rejected, exactly, and
+// the result is the outlier-free optimum; by CB-MCB and by VB.
+template <typename Simulated, typename Poses>
+void ExpectFalseLoopClosuresRejected(int dimension, Method method) {
+  for (unsigned seed : {1u, 2u}) {
+    const Simulated clean = SimulatedGraph<Simulated>(dimension, seed);
+    auto corrupted = clean.constraints;
+    const std::set<int> wrong =
+        testing::AppendFalseLoopClosures(20, 500, seed, &corrupted);
+    SolverOptions options;
+    options.method = method;
+    options.robust.enabled = true;
+    Poses poses;
+    SolverSummary summary;
+    ASSERT_TRUE(Solve(options, corrupted, &poses, &summary)) << summary.message;
+    EXPECT_TRUE(summary.converged()) << summary.FullReport();
+    EXPECT_TRUE(summary.robust);
+    ASSERT_EQ(summary.edge_decisions.size(), corrupted.size());
+    EXPECT_EQ(std::set<int>(summary.rejected_edges.begin(),
+                            summary.rejected_edges.end()),
+              wrong)
+        << "seed " << seed;
+    const double f_clean = Objective(poses, clean.constraints);
+    const double f_star =
+        CleanOptimum<decltype(clean.constraints), Poses>(clean.constraints,
+                                                         method);
+    EXPECT_NEAR(f_clean / f_star, 1.0, 1e-6) << "seed " << seed;
+    for (const int k : wrong) {
+      EXPECT_EQ(summary.edge_decisions[k].kind, EdgeDecision::Kind::kRejected);
+    }
+  }
+}
+
+TEST(RobustSolver, RejectsAddedFalseLoopClosures2d) {
+  ExpectFalseLoopClosuresRejected<SimulatedGraph2d, MapOfPoses2d>(
+      2, Method::kCycleBasedMinimumBasis);
+  ExpectFalseLoopClosuresRejected<SimulatedGraph2d, MapOfPoses2d>(
+      2, Method::kVertexBased);
+}
+
+TEST(RobustSolver, RejectsAddedFalseLoopClosures3d) {
+  ExpectFalseLoopClosuresRejected<SimulatedGraph3d, MapOfPoses>(
+      3, Method::kCycleBasedMinimumBasis);
+  ExpectFalseLoopClosuresRejected<SimulatedGraph3d, MapOfPoses>(
+      3, Method::kVertexBased);
+}
+
+// Without outliers nothing is rejected, also a true loop closure whose
+// stated information is 1e4 times over-confident.
+TEST(RobustSolver, KeepsEveryEdgeOfACleanGraph) {
+  auto graph = SimulatedGraph<SimulatedGraph2d>(2, 4);
+  for (auto& c : graph.constraints) {
+    if (std::abs(c.id_end - c.id_begin) != 1) {
+      c.information *= 1e4;
+      break;
+    }
+  }
+  SolverOptions options;
+  options.robust.enabled = true;
+  MapOfPoses2d poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, graph.constraints, &poses, &summary));
+  EXPECT_TRUE(summary.rejected_edges.empty()) << summary.FullReport();
+  const double f_star =
+      CleanOptimum<VectorOfConstraints2d, MapOfPoses2d>(
+          graph.constraints, Method::kCycleBasedMinimumBasis);
+  EXPECT_NEAR(summary.final_cost / f_star, 1.0, 1e-6);
+}
+
+TEST(RobustSolver, InvalidOptionsAreRejected) {
+  const auto graph = SimulatedGraph<SimulatedGraph2d>(2, 1);
+  SolverOptions options;
+  options.robust.enabled = true;
+  options.robust.odometry_confidence = 1.0;
+  MapOfPoses2d poses;
+  SolverSummary summary;
+  EXPECT_FALSE(Solve(options, graph.constraints, &poses, &summary));
+  EXPECT_NE(summary.message.find("odometry_confidence"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cbpgo
