@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <unordered_set>
 #include <vector>
 
 #include "cbpgo/geometry/conversions.h"
+#include "cbpgo/internal/random.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -18,48 +18,7 @@ constexpr uint64_t kWalkStream = 0x9E3779B97F4A7C15ull;
 // Requests beyond this many loop closures are refused rather than attempted.
 constexpr double kMaxLoopClosures = 1e7;
 
-// Draws from std::mt19937_64 with samplers of our own, whose output is fixed
-// by the engine's (standardized) sequence alone.
-class Random {
- public:
-  explicit Random(uint64_t seed) : engine_(seed) {}
-
-  // Uniform in [0, 1), 53 random bits.
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-  // Uniform in [0, n), n > 0; rejection removes the bias of engine_() % n.
-  uint64_t Below(uint64_t n) {
-    const uint64_t limit = UINT64_MAX - UINT64_MAX % n;
-    uint64_t value;
-    do {
-      value = engine_();
-    } while (value >= limit);
-    return value % n;
-  }
-
-  // Standard normal (Marsaglia's polar method).
-  double Normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double u, v, s;
-    do {
-      u = 2.0 * Uniform() - 1.0;
-      v = 2.0 * Uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double scale = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * scale;
-    has_spare_ = true;
-    return u * scale;
-  }
-
- private:
-  std::mt19937_64 engine_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
+using internal::Random;
 
 // A pose of the grid walk: its cell and its heading, a rotation of the cube
 // (2D: about z only). The robot moves along its body x axis.
