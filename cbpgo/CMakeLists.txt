@@ -28,6 +28,7 @@ target_sources(cbpgo PRIVATE
 target_sources(cbpgo PRIVATE
   spanning_tree.cc
   simulation.cc
+  false_loop_closures.cc
 )
 
 target_sources(cbpgo PRIVATE
