@@ -13,11 +13,27 @@
 // solve from the ground-truth initialization, as Sec. IX of the paper does to
 // find the global minimum).
 //
+// With --corrupt=IN.g2o it instead adds false loop closures to an existing
+// graph (false_loop_closures.h; the outlier benchmark of Sünderhauf & Protzel):
+//
+//   cbpgo_simulate --corrupt=in.g2o --output=out.g2o --outliers=100
+//       --outlier_mode=random|local|group --group_size=10 --seed=3
+//
+// out.g2o has the input's VERTEX poses (composed along the spanning tree if
+// the input has none), its edges in file order and then the false ones;
+// out.g2o.false.txt lists the false edges, "edge_index id_begin id_end" per
+// line (0-based index among out.g2o's EDGE lines).
+//
 // Exit status: 0 written; 1 bad options or I/O error (message on stderr).
 
+#include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
+#include "cbpgo/false_loop_closures.h"
+#include "cbpgo/io/atomic_file.h"
+#include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/io/pose_graph_writer.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/spanning_tree.h"
@@ -32,10 +48,20 @@ DEFINE_double(cycle_ratio, 0.1,
 DEFINE_double(translation_noise, 0.1, "Translation noise std. dev. (m).");
 DEFINE_double(rotation_noise, 0.01, "Rotation noise std. dev. (rad).");
 DEFINE_uint64(seed, 0, "Random seed; a seed always gives the same graph.");
-DEFINE_string(output, "", "The simulated pose graph (g2o). Required.");
+DEFINE_string(output, "",
+              "The simulated (or, with --corrupt, corrupted) pose graph "
+              "(g2o). Required.");
 DEFINE_string(ground_truth, "",
               "Optional: the true poses (Ceres poses format, or g2o if the "
               "name ends in .g2o).");
+DEFINE_string(corrupt, "",
+              "A g2o/TORO pose graph to add false loop closures to, instead "
+              "of simulating one; its dimension is the file's.");
+DEFINE_int32(outliers, 100, "--corrupt: number of false loop closures.");
+DEFINE_string(outlier_mode, "random",
+              "--corrupt: random (anywhere), local (within 20 vertices) or "
+              "group (groups of --group_size parallel edges).");
+DEFINE_int32(group_size, 10, "--corrupt: edges per group in group mode.");
 
 namespace cbpgo {
 namespace {
@@ -92,9 +118,94 @@ int SimulateAndWrite(const SimulationOptions& options) {
   return kExitWritten;
 }
 
+// The list of false edges: a header, then "edge_index id_begin id_end".
+template <typename Constraints>
+std::string FalseEdgeList(const Constraints& constraints,
+                          const std::vector<int>& false_edges) {
+  std::string out = "# edge_index id_begin id_end\n";
+  for (const int k : false_edges) {
+    out += std::to_string(k) + " " + std::to_string(constraints[k].id_begin) +
+           " " + std::to_string(constraints[k].id_end) + "\n";
+  }
+  return out;
+}
+
+template <typename Graph, typename Poses>
+int CorruptAndWrite(const FalseLoopClosureOptions& options, int dimension,
+                    Graph* graph) {
+  if (!graph->has_vertices) {
+    // As a front end would: the measurements composed along the spanning
+    // tree (which prefers odometry edges, spanning_tree.h) of the input's own
+    // edges, before the false ones can shape the estimate.
+    const SpanningTree tree = BuildSpanningTree(graph->constraints);
+    if (!tree.IsConnected()) {
+      return Fail(FLAGS_corrupt +
+                  ": has no VERTEX lines and is not connected, so there are "
+                  "no initial poses to write");
+    }
+    ComposeAlongTree(tree, Measurements(graph->constraints),
+                     typename Poses::mapped_type(), &graph->poses);
+  }
+  const size_t original = graph->constraints.size();
+  std::vector<int> false_edges;
+  std::string error;
+  if (!AddFalseLoopClosures(options, &graph->constraints, &false_edges,
+                            &error)) {
+    return Fail(FLAGS_corrupt + ": " + error);
+  }
+  const std::string list_file = FLAGS_output + ".false.txt";
+  if (!WriteG2o(FLAGS_output, graph->poses, graph->constraints, &error)) {
+    return Fail(error);
+  }
+  if (!WriteFileAtomically(list_file,
+                           FalseEdgeList(graph->constraints, false_edges),
+                           &error)) {
+    // Nothing written on failure: a graph without its list is of no use.
+    std::remove(FLAGS_output.c_str());
+    return Fail(error);
+  }
+  std::cout << "Added " << false_edges.size() << " "
+            << FalseLoopClosureModeToString(options.mode)
+            << " false loop closures (seed " << options.seed << ") to the "
+            << dimension << "D graph " << FLAGS_corrupt << " (" << original
+            << " edges).\nWrote " << FLAGS_output << " and " << list_file
+            << "." << std::endl;
+  return kExitWritten;
+}
+
+int Corrupt() {
+  if (!FLAGS_ground_truth.empty()) {
+    return Fail("--ground_truth does not apply to --corrupt");
+  }
+  FalseLoopClosureOptions options;
+  options.num_outliers = FLAGS_outliers;
+  options.group_size = FLAGS_group_size;
+  options.seed = FLAGS_seed;
+  if (!StringToFalseLoopClosureMode(FLAGS_outlier_mode, &options.mode)) {
+    return Fail("--outlier_mode must be random, local or group, not '" +
+                FLAGS_outlier_mode + "'");
+  }
+  std::string error;
+  if (!options.IsValid(&error)) return Fail(error);
+  PoseGraphFile file;
+  if (!ReadPoseGraphFile(FLAGS_corrupt, &file, &error)) return Fail(error);
+  if (!gflags::GetCommandLineFlagInfoOrDie("dimension").is_default &&
+      FLAGS_dimension != file.dimension) {
+    return Fail("--dimension=" + std::to_string(FLAGS_dimension) + " but " +
+                FLAGS_corrupt + " is a " + std::to_string(file.dimension) +
+                "D graph");
+  }
+  return file.dimension == 2
+             ? CorruptAndWrite<PoseGraph2d, MapOfPoses2d>(options, 2,
+                                                          &file.graph2d)
+             : CorruptAndWrite<PoseGraph3d, MapOfPoses>(options, 3,
+                                                        &file.graph3d);
+}
+
 int Run(int argc) {
   if (argc > 1) return Fail("unexpected positional arguments; see --help");
   if (FLAGS_output.empty()) return Fail("--output=FILE.g2o is required");
+  if (!FLAGS_corrupt.empty()) return Corrupt();
   SimulationOptions options;
   options.dimension = FLAGS_dimension;
   options.num_poses = FLAGS_poses;
@@ -116,7 +227,9 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "cbpgo_simulate --output=FILE.g2o [--dimension=2|3] [--poses=N] "
       "[--cycle_ratio=R] [--translation_noise=S] [--rotation_noise=S] "
-      "[--seed=K] [--ground_truth=FILE]");
+      "[--seed=K] [--ground_truth=FILE]\n"
+      "  cbpgo_simulate --corrupt=IN.g2o --output=OUT.g2o [--outliers=N] "
+      "[--outlier_mode=random|local|group] [--group_size=G] [--seed=K]");
   gflags::ParseCommandLineFlags(&argc, &argv, true);
   google::InitGoogleLogging(argv[0]);
   return cbpgo::Run(argc);

@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/spanning_tree.h"
@@ -40,6 +43,12 @@ class SimulateToolTest : public ::testing::Test {
   bool Exists(const std::string& name) const {
     struct stat info;
     return stat(Path(name).c_str(), &info) == 0;
+  }
+  std::string Read(const std::string& name) const {
+    std::ifstream in(Path(name));
+    std::stringstream contents;
+    contents << in.rdbuf();
+    return contents.str();
   }
 
   std::string directory_;
@@ -120,6 +129,121 @@ TEST_F(SimulateToolTest, BadOptionsFailAndWriteNothing) {
       RunCommand(kTool + " --output=/nonexistent/directory/x.g2o");
   EXPECT_EQ(unwritable.exit_code, 1);
   EXPECT_THAT(unwritable.output, HasSubstr("/nonexistent/directory/x.g2o"));
+}
+
+// The lines of OUT.false.txt after its header: (edge_index, id_begin, id_end).
+struct FalseEdge {
+  int index, id_begin, id_end;
+};
+std::vector<FalseEdge> ParseFalseList(const std::string& contents) {
+  std::istringstream in(contents);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "# edge_index id_begin id_end");
+  std::vector<FalseEdge> edges;
+  FalseEdge edge;
+  while (in >> edge.index >> edge.id_begin >> edge.id_end) {
+    edges.push_back(edge);
+  }
+  return edges;
+}
+
+TEST_F(SimulateToolTest, CorruptAppendsListedFalseLoopClosures2d) {
+  ASSERT_EQ(RunCommand(kTool + " --poses=200 --cycle_ratio=0.1 --seed=2 "
+                               "--output='" +
+                       Path("sim.g2o") + "'")
+                .exit_code,
+            0);
+  const std::string corrupt = kTool + " --corrupt='" + Path("sim.g2o") +
+                              "' --outliers=20 --outlier_mode=group "
+                              "--group_size=5 --seed=3 --output=";
+  const auto run = RunCommand(corrupt + "'" + Path("out.g2o") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("Added 20 group false loop closures"));
+
+  PoseGraph2d input, output;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(Path("sim.g2o"), &input, &error)) << error;
+  ASSERT_TRUE(ReadPoseGraph2d(Path("out.g2o"), &output, &error)) << error;
+  const size_t e = input.constraints.size();
+  ASSERT_EQ(output.constraints.size(), e + 20);
+  // The input's edges first, in order, with the same values (%.17g round
+  // trips doubles exactly); the input's VERTEX poses kept.
+  for (size_t k = 0; k < e; ++k) {
+    const Constraint2d& a = input.constraints[k];
+    const Constraint2d& b = output.constraints[k];
+    EXPECT_TRUE(a.id_begin == b.id_begin && a.id_end == b.id_end &&
+                a.x == b.x && a.y == b.y && a.yaw_radians == b.yaw_radians &&
+                a.information == b.information)
+        << k;
+  }
+  ASSERT_EQ(output.poses.size(), input.poses.size());
+  for (const auto& [id, pose] : input.poses) {
+    EXPECT_EQ(output.poses.at(id).x, pose.x);
+    EXPECT_EQ(output.poses.at(id).yaw_radians, pose.yaw_radians);
+  }
+  // The list names exactly the last 20 edges.
+  const auto listed = ParseFalseList(Read("out.g2o.false.txt"));
+  ASSERT_EQ(listed.size(), 20u);
+  for (size_t f = 0; f < listed.size(); ++f) {
+    EXPECT_EQ(listed[f].index, static_cast<int>(e + f));
+    EXPECT_EQ(listed[f].id_begin, output.constraints[e + f].id_begin);
+    EXPECT_EQ(listed[f].id_end, output.constraints[e + f].id_end);
+  }
+  // A seed gives the same files.
+  ASSERT_EQ(RunCommand(corrupt + "'" + Path("again.g2o") + "'").exit_code, 0);
+  EXPECT_EQ(Read("again.g2o"), Read("out.g2o"));
+  EXPECT_EQ(Read("again.g2o.false.txt"), Read("out.g2o.false.txt"));
+}
+
+TEST_F(SimulateToolTest, CorruptComposesPosesForAnEdgesOnlyInput3d) {
+  // A chain of 6 poses, one meter apart, without VERTEX lines.
+  std::string edges;
+  for (int i = 0; i < 5; ++i) {
+    edges += "EDGE_SE3:QUAT " + std::to_string(i) + " " +
+             std::to_string(i + 1) +
+             " 1 0 0 0 0 0 1 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n";
+  }
+  std::ofstream(Path("chain.g2o")) << edges;
+  const auto run = RunCommand(kTool + " --corrupt='" + Path("chain.g2o") +
+                              "' --outliers=7 --outlier_mode=local --output='" +
+                              Path("out3.g2o") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  PoseGraph3d output;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph3d(Path("out3.g2o"), &output, &error)) << error;
+  ASSERT_TRUE(output.has_vertices);
+  ASSERT_EQ(output.poses.size(), 6u);
+  EXPECT_NEAR(output.poses.at(5).p.x(), 5.0, 1e-12);
+  ASSERT_EQ(output.constraints.size(), 12u);
+  const auto listed = ParseFalseList(Read("out3.g2o.false.txt"));
+  ASSERT_EQ(listed.size(), 7u);
+  for (size_t f = 0; f < listed.size(); ++f) {
+    EXPECT_EQ(listed[f].index, static_cast<int>(5 + f));
+    EXPECT_EQ(listed[f].id_begin, output.constraints[5 + f].id_begin);
+    EXPECT_EQ(listed[f].id_end, output.constraints[5 + f].id_end);
+  }
+}
+
+TEST_F(SimulateToolTest, CorruptBadOptionsFailAndWriteNothing) {
+  std::ofstream(Path("in.g2o"))
+      << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
+         "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\n";
+  const std::string in = " --corrupt='" + Path("in.g2o") + "'";
+  for (const std::string& options :
+       {in + " --outlier_mode=grouped", in + " --outlier_mode=group",
+        in + " --outliers=-1", in + " --outliers=3 --outlier_mode=group "
+        "--group_size=2", in + " --dimension=3",
+        in + " --ground_truth=t.txt",
+        std::string(" --corrupt=/nonexistent/in.g2o")}) {
+    SCOPED_TRACE(options);
+    const auto run =
+        RunCommand(kTool + options + " --output='" + Path("x.g2o") + "'");
+    EXPECT_EQ(run.exit_code, 1) << run.output;
+    EXPECT_THAT(run.output, HasSubstr("ERROR: "));
+    EXPECT_FALSE(Exists("x.g2o"));
+    EXPECT_FALSE(Exists("x.g2o.false.txt"));
+  }
 }
 
 }  // namespace
