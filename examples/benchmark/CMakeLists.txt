@@ -1,12 +1,12 @@
 add_executable(mcb_benchmark mcb_benchmark.cc)
 target_compile_options(mcb_benchmark PRIVATE -Wall -Wextra)
-target_link_libraries(mcb_benchmark PRIVATE cbpgo::cbpgo gflags glog::glog)
+target_link_libraries(mcb_benchmark PRIVATE cbpgo::cbpgo cbpgo_tool_flags gflags glog::glog)
 
 # --- H5: end-to-end benchmark harness (run_benchmarks.sh, README.md) ---
 # cbpgo_monte_carlo: Fig. 5 (success rate vs rotation noise), in-process.
 add_executable(cbpgo_monte_carlo monte_carlo.cc)
 target_compile_options(cbpgo_monte_carlo PRIVATE -Wall -Wextra)
-target_link_libraries(cbpgo_monte_carlo PRIVATE cbpgo::cbpgo gflags glog::glog)
+target_link_libraries(cbpgo_monte_carlo PRIVATE cbpgo::cbpgo cbpgo_tool_flags gflags glog::glog)
 
 # Smoke test of the harness (seconds; no network, no apt, no stock Ceres):
 # run_benchmarks.sh --quick, then checks of its output. Skips (77) without

@@ -28,6 +28,7 @@
 #include "cbpgo/mcb/peak_memory.h"
 #include "cbpgo/mcb/simplify_graph.h"
 #include "cbpgo/pose_graph_topology.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -173,7 +174,7 @@ void Benchmark(const std::string& name, const Graph& graph, int threads) {
 
 int main(int argc, char** argv) {
   gflags::SetUsageMessage("mcb_benchmark [flags] FILE...");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   google::InitGoogleLogging(argv[0]);
   const int threads = cbpgo::mcb::ResolveNumThreads(FLAGS_threads);
   std::printf("# machine: %s, threads: %d, repetitions: %d (medians)\n",

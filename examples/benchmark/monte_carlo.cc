@@ -31,6 +31,7 @@
 #include "cbpgo/objective.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -275,7 +276,7 @@ int MonteCarlo(const Poses& dataset_poses, const Constraints& dataset) {
 int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "cbpgo_monte_carlo --input=G.g2o [--graphs=20] [--json=FILE]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   google::InitGoogleLogging(argv[0]);
   if (FLAGS_input.empty() || FLAGS_graphs < 1) {
     std::fprintf(stderr, "ERROR: --input is required and --graphs >= 1\n");

@@ -22,6 +22,7 @@
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/mcb/peak_memory.h"
 #include "cbpgo/pose_graph_topology.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "cbpgo_mcb --input=FILE [--basis=mcb|fcb] [--cycles_out=FILE] "
       "[--json=FILE] [--threads=N]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   google::InitGoogleLogging(argv[0]);
   if (FLAGS_input.empty()) {
     std::fprintf(stderr, "cbpgo_mcb: --input=FILE is required\n");

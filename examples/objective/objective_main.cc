@@ -13,6 +13,7 @@
 
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/objective.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -73,6 +74,9 @@ int Run() {
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  // What --help prints above the flags (the file comment's first line).
+  gflags::SetUsageMessage(
+      "cbpgo_objective --input=GRAPH.g2o [--poses=poses_optimized.txt]");
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   return cbpgo::Run();
 }

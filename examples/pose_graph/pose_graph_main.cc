@@ -23,6 +23,7 @@
 #include "cbpgo/io/solver_summary_json.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -254,7 +255,7 @@ int main(int argc, char** argv) {
       "pose_graph_" +
       std::to_string(CBPGO_TOOL_DIMENSION) + "d example.\n  " +
       std::string(argv[0]) + " --input=FILE.g2o [--method=cb-mcb|cb-fcb|vb]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   if (argc > 1) {
     std::cerr << "ERROR: unexpected argument '" << argv[1]
               << "' (flags are --name=value; see --help)" << std::endl;

@@ -37,6 +37,7 @@
 #include "cbpgo/io/pose_graph_writer.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/spanning_tree.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -230,7 +231,7 @@ int main(int argc, char** argv) {
       "[--seed=K] [--ground_truth=FILE]\n"
       "  cbpgo_simulate --corrupt=IN.g2o --output=OUT.g2o [--outliers=N] "
       "[--outlier_mode=random|local|group] [--group_size=G] [--seed=K]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   google::InitGoogleLogging(argv[0]);
   return cbpgo::Run(argc);
 }

@@ -1,0 +1,6 @@
+# cbpgo_tool_flags: the command-line parsing of every tool here (--help shows
+# the tool's own flags first); see tool_flags.h.
+add_library(cbpgo_tool_flags STATIC tool_flags.cc)
+target_compile_options(cbpgo_tool_flags PRIVATE -Wall -Wextra)
+target_include_directories(cbpgo_tool_flags PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cbpgo_tool_flags PUBLIC gflags)
