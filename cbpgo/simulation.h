@@ -20,8 +20,8 @@
 // geometry/), information = diag(1 / sigma^2).
 //
 // Determinism: everything is drawn from std::mt19937_64 seeded with `seed`
-// and a sampler of this file (no std::normal_distribution), so a seed gives
-// the same graph on every platform.
+// and cbpgo's own samplers (internal/random.h; no std::normal_distribution),
+// so a seed gives the same graph on every platform.
 
 #ifndef CBPGO_SIMULATION_H_
 #define CBPGO_SIMULATION_H_
