@@ -25,6 +25,7 @@
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
+#include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
@@ -278,7 +279,7 @@ int main(int argc, char** argv) {
       "pose_graph_" +
       std::to_string(CBPGO_TOOL_DIMENSION) + "d example.\n  " +
       std::string(argv[0]) + " --input=FILE.g2o [--method=cb-mcb|cb-fcb|vb]");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   if (argc > 1) {
     std::cerr << "ERROR: unexpected argument '" << argv[1]
               << "' (flags are --name=value; see --help)" << std::endl;
