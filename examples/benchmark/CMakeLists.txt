@@ -8,7 +8,7 @@ add_executable(cbpgo_monte_carlo monte_carlo.cc)
 target_compile_options(cbpgo_monte_carlo PRIVATE -Wall -Wextra)
 target_link_libraries(cbpgo_monte_carlo PRIVATE cbpgo::cbpgo gflags glog::glog)
 
-# Smoke test of the harness (seconds; no network, no apt, no stock Ceres):
+# Smoke tests of the harnesses (seconds; no network, no apt, no stock Ceres):
 # run_benchmarks.sh --quick, then checks of its output. Skips (77) without
 # the datasets. The top level enables testing only after adding examples/, so
 # an add_test() here would be dropped; the test goes into a ctest file that
@@ -23,7 +23,15 @@ if(CBPGO_BUILD_TESTS)
          "  --build [==[${PROJECT_BINARY_DIR}]==]\n"
          "  --out [==[${CMAKE_CURRENT_BINARY_DIR}/smoke_results]==])\n"
          "set_tests_properties(benchmark_run_benchmarks_smoke PROPERTIES\n"
-         "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n")
+         "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n"
+         # The robust benchmark (issue #11) on a 200-pose simulated graph with
+         # a few false loop closures: seconds, no datasets, no gtsam.
+         "add_test(benchmark_run_robust_benchmark_smoke [==[${CBPGO_PYTHON3}]==]\n"
+         "  [==[${PROJECT_SOURCE_DIR}/test/benchmark/run_robust_benchmark_smoke_test.py]==]\n"
+         "  --build [==[${PROJECT_BINARY_DIR}]==]\n"
+         "  --out [==[${CMAKE_CURRENT_BINARY_DIR}/robust_smoke_results]==])\n"
+         "set_tests_properties(benchmark_run_robust_benchmark_smoke PROPERTIES\n"
+         "  TIMEOUT 120)\n")
     set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY
                  TEST_INCLUDE_FILES ${smoke_file})
   endif()
