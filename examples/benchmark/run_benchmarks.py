@@ -87,6 +87,31 @@ def fmt(value, digits=4):
     return f"{value:.{digits}g}"
 
 
+def source_commit():
+    """git describe of the checkout the scripts run from ("unknown" outside
+    git)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    return subprocess.run(["git", "-C", here, "describe", "--always",
+                           "--dirty"], capture_output=True,
+                          text=True).stdout.strip() or "unknown"
+
+
+def write_atomically(path, text):
+    with open(path + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
+
+
+def parser(description, repo):
+    """argparse with the flags every harness shares: --build, --data."""
+    p = argparse.ArgumentParser(description=description,
+                                formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--build", default=os.path.join(repo, "build"))
+    p.add_argument("--data", default=os.environ.get(
+        "CBPGO_DATA_DIR", os.path.join(repo, "..", "shared", "datasets")))
+    return p
+
+
 def table(header, rows):
     def cells(row):
         return "| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |"
@@ -96,12 +121,14 @@ def table(header, rows):
 
 
 class Bench:
-    def __init__(self, args):
+    def __init__(self, args, raw=None):
+        """raw: where working files go (default OUT/raw)."""
         self.args = args
         self.bin = os.path.join(args.build, "examples")
         self.out = args.out
-        self.raw = os.path.join(args.out, "raw")
+        self.raw = raw or os.path.join(args.out, "raw")
         os.makedirs(self.raw, exist_ok=True)
+        os.makedirs(self.out, exist_ok=True)
         self.md = {}  # section title -> markdown; written in SECTION_ORDER
         self.figures = []
         self.threads = args.threads if args.threads > 0 else os.cpu_count()
@@ -712,10 +739,7 @@ class Bench:
     # ---- driver ------------------------------------------------------------
     def write(self):
         started = self.args.started
-        here = os.path.dirname(os.path.abspath(__file__))
-        commit = subprocess.run(["git", "-C", here, "describe", "--always",
-                                 "--dirty"], capture_output=True,
-                                text=True).stdout.strip() or "unknown"
+        commit = source_commit()
         text = ["# cbpgo benchmarks\n",
                 f"Run {started:%Y-%m-%d %H:%M} UTC at commit {commit}, "
                 f"{(datetime.datetime.utcnow() - started).total_seconds() / 60:.1f}"
@@ -725,20 +749,14 @@ class Bench:
             text.append(f"\n### {title}\n\n![{title}]({filename})\n")
         text += ["\n" + self.md[k] for k in SECTION_ORDER if k in self.md]
         path = os.path.join(self.out, "results.md")
-        with open(path + ".tmp", "w") as f:
-            f.write("\n".join(text))
-        os.replace(path + ".tmp", path)
+        write_atomically(path, "\n".join(text))
         log(f"wrote {path}")
 
 
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     repo = os.path.dirname(os.path.dirname(here))
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--build", default=os.path.join(repo, "build"))
-    p.add_argument("--data", default=os.environ.get(
-        "CBPGO_DATA_DIR", os.path.join(repo, "..", "shared", "datasets")))
+    p = parser(__doc__, repo)
     p.add_argument("--out", default=os.path.join(repo, "results"))
     p.add_argument("--quick", action="store_true",
                    help="smoke subset: tinyGrid3D + MIT, 1 repetition, Monte "

@@ -21,7 +21,6 @@ Writes OUT/robust.md, OUT/robust.json, OUT/robust.csv and (with matplotlib)
 OUT/robust_success.png. Run through run_robust_benchmark.sh, which makes the
 venv with gtsam; see README.md, "Robust benchmark"."""
 
-import argparse
 import csv
 import datetime
 import json
@@ -32,7 +31,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_benchmarks import Bench, fmt, log, median, run, table  # noqa: E402
+from run_benchmarks import (Bench, fmt, log, median, parser, run,  # noqa
+                            source_commit, table, write_atomically)
 
 # The cbpgo flags that make a solve robust. Today: the Geman-McClure loss;
 # once the --robust mode of issue #11 is in, this becomes ["--robust"].
@@ -134,23 +134,12 @@ def gtsam_available(python):
 
 
 class RobustBench(Bench):
-    """Reuses Bench's tool lookup, machine header, objective scoring and
-    dimension detection; its own working folder instead of OUT/raw."""
+    """Reuses Bench's tool lookup, machine header, objective scoring,
+    dimension detection and figure saving; working files go to --work."""
 
-    def __init__(self, args):  # noqa: super().__init__ would make OUT/raw
-        self.args = args
-        self.bin = os.path.join(args.build, "examples")
-        self.out = args.out
-        self.work = args.work
-        os.makedirs(self.out, exist_ok=True)
-        os.makedirs(self.work, exist_ok=True)
-        self.figures = []
-        self.threads = args.threads if args.threads > 0 else os.cpu_count()
-        self.reference = {}
-        ref = os.path.join(args.data, "reference.json")
-        if os.path.exists(ref):
-            with open(ref) as f:
-                self.reference = json.load(f).get("datasets", {})
+    def __init__(self, args):
+        super().__init__(args, raw=args.work)
+        self.work = self.raw
         self.graphs = {}  # name -> info (path, dimension, f*_clean, ...)
         self.rows = []    # one per (graph, outlier set, seed, method)
 
@@ -316,10 +305,7 @@ class RobustBench(Bench):
     def write(self):
         a = self.args
         methods = self.methods()
-        here = os.path.dirname(os.path.abspath(__file__))
-        commit = subprocess.run(["git", "-C", here, "describe", "--always",
-                                 "--dirty"], capture_output=True,
-                                text=True).stdout.strip() or "unknown"
+        commit = source_commit()
         minutes = (datetime.datetime.utcnow() - a.started).total_seconds() / 60
         robust = " ".join(a.robust_flags)
         text = [
@@ -402,10 +388,7 @@ class RobustBench(Bench):
                 if skipped:
                     text.append("Skipped (too few vertices for the mode): " +
                                 ", ".join(skipped) + "\n")
-        path = os.path.join(self.out, "robust.md")
-        with open(path + ".tmp", "w") as f:
-            f.write("\n".join(text))
-        os.replace(path + ".tmp", path)
+        write_atomically(os.path.join(self.out, "robust.md"), "\n".join(text))
         with open(os.path.join(self.out, "robust.json"), "w") as f:
             json.dump({"command": a.command, "commit": commit,
                        "machine": self.header(), "robust_flags": robust,
@@ -459,11 +442,7 @@ class RobustBench(Bench):
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     repo = os.path.dirname(os.path.dirname(here))
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--build", default=os.path.join(repo, "build"))
-    p.add_argument("--data", default=os.environ.get(
-        "CBPGO_DATA_DIR", os.path.join(repo, "..", "shared", "datasets")))
+    p = parser(__doc__, repo)
     p.add_argument("--out", default=None, help="default: examples/benchmark/"
                    "results (--quick: results/robust_quick, gitignored)")
     p.add_argument("--work", default=None, help="corrupted graphs and solver "

@@ -24,14 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "examples", "benchmark"))
 import run_robust_benchmark as rb  # noqa: E402
-
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print("FAIL:", message)
+from run_benchmarks_smoke_test import check, failures  # noqa: E402
 
 
 def edge_lines(path):
