@@ -2,9 +2,10 @@
 # Robust-SLAM benchmark of issue #11 (see examples/benchmark/README.md,
 # "Robust benchmark"):
 #   examples/benchmark/run_robust_benchmark.sh [--quick|--full] [--out=DIR]
-#       [--seeds=0,1,2] [--build=DIR] [--no_venv] [other run_robust_benchmark.py flags]
+#       [--seeds=0,1,2] [--build=DIR] [--venv=DIR] [--no_venv]
+#       [other run_robust_benchmark.py flags]
 # Needs the tools built (cmake --build build). Makes a Python venv in
-# BUILD/robust_venv and pip-installs gtsam (the GNC peer, for comparison only),
+# BUILD/robust_venv (or --venv=DIR) and pip-installs gtsam (the GNC peer, for comparison only),
 # numpy and matplotlib there, once; --no_venv uses /usr/bin/python3 as it is
 # (no network; GTSAM GNC and the figure are skipped when their modules are
 # missing, and the output says so).
@@ -14,9 +15,11 @@ REPO=$(cd "$HERE/../.." && pwd)
 BUILD="$REPO/build"
 ARGS=()
 VENV=1
+ENV_DIR=
 for a in "$@"; do
   case "$a" in
     --no_venv) VENV=0 ;;
+    --venv=*) ENV_DIR=${a#--venv=} ;;
     --build=*) BUILD=${a#--build=}; ARGS+=("$a") ;;
     *) ARGS+=("$a") ;;
   esac
@@ -24,7 +27,7 @@ done
 PYTHON=/usr/bin/python3
 [[ -x "$PYTHON" ]] || PYTHON=python3
 if [[ $VENV == 1 ]]; then
-  ENV_DIR="$BUILD/robust_venv"
+  ENV_DIR=${ENV_DIR:-"$BUILD/robust_venv"}
   if [[ ! -x "$ENV_DIR/bin/python" ]]; then
     echo "creating $ENV_DIR" >&2
     "$PYTHON" -m venv "$ENV_DIR" || python3 -m venv "$ENV_DIR"
