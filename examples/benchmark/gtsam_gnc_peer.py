@@ -23,6 +23,14 @@ import sys
 import time
 
 
+def gtsam_version():
+    try:
+        from importlib import metadata
+        return metadata.version("gtsam")
+    except Exception:  # not installed as a distribution (e.g. a source build)
+        return "unknown"
+
+
 def edge_lines(path):
     """(id_begin, id_end) of every EDGE line, in file order, and whether the
     file is 3D."""
@@ -138,7 +146,7 @@ def main():
         "final_cost": 2.0 * graph_without_prior.error(result),
         "seconds": {"total": time.monotonic() - start,
                     "optimize": solve_seconds},
-        "gtsam_version": getattr(gtsam, "__version__", "unknown"),
+        "gtsam_version": gtsam_version(),
     }
     with open(a.json, "w") as f:
         json.dump(summary, f, indent=1)

@@ -219,6 +219,7 @@ class RobustBench(Bench):
                 "f": self.objective(original, poses),
                 "rejected": sorted(s.get("rejected_edges", [])),
                 "converged": s.get("converged", True),
+                "gtsam_version": s.get("gtsam_version"),
                 "solver_seconds": seconds.get("total",
                                               s.get("total_seconds"))}
 
@@ -259,6 +260,7 @@ class RobustBench(Bench):
                     "rejected_true": len(set(r["rejected"]) - set(false)),
                     "success": ratio <= SUCCESS_RATIO,
                     "converged": r["converged"],
+                    "gtsam_version": r["gtsam_version"],
                     "solver_seconds": r["solver_seconds"]})
             else:
                 row["success"] = False
@@ -305,7 +307,7 @@ class RobustBench(Bench):
     def write(self):
         a = self.args
         methods = self.methods()
-        commit = source_commit()
+        commit = a.commit
         minutes = (datetime.datetime.utcnow() - a.started).total_seconds() / 60
         robust = " ".join(a.robust_flags)
         text = [
@@ -330,6 +332,10 @@ class RobustBench(Bench):
         ]
         if a.gnc_note:
             text.append(a.gnc_note + "\n")
+        versions = sorted({r["gtsam_version"] for r in self.rows
+                           if r.get("gtsam_version")})
+        if versions:
+            text.append(f"GTSAM (pip wheel): {', '.join(versions)}.\n")
         if os.path.exists(os.path.join(self.out, "robust_success.png")):
             text.append("![success rate](robust_success.png)\n")
         text.append("## Success rate\n\n" + self.success_table(
@@ -478,6 +484,7 @@ def main():
     a = p.parse_args()
     a.command = " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])
     a.started = datetime.datetime.utcnow()
+    a.commit = source_commit()  # at the start: the code that ran
     a.out = a.out or (os.path.join(repo, "results", "robust_quick") if a.quick
                       else os.path.join(here, "results"))
     a.work = a.work or os.path.join(a.build, "robust_work")

@@ -5,10 +5,10 @@
 #       [--seeds=0,1,2] [--build=DIR] [--venv=DIR] [--no_venv]
 #       [other run_robust_benchmark.py flags]
 # Needs the tools built (cmake --build build). Makes a Python venv in
-# BUILD/robust_venv (or --venv=DIR) and pip-installs gtsam (the GNC peer, for comparison only),
-# numpy and matplotlib there, once; --no_venv uses /usr/bin/python3 as it is
-# (no network; GTSAM GNC and the figure are skipped when their modules are
-# missing, and the output says so).
+# BUILD/robust_venv (or --venv=DIR) and pip-installs gtsam 4.3 (the GNC peer,
+# for comparison only), numpy and matplotlib there, once; --no_venv uses
+# /usr/bin/python3 as it is (no network; GTSAM GNC and the figure are skipped
+# when their modules are missing, and the output says so).
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 REPO=$(cd "$HERE/../.." && pwd)
@@ -33,8 +33,8 @@ if [[ $VENV == 1 ]]; then
     "$PYTHON" -m venv "$ENV_DIR" || python3 -m venv "$ENV_DIR"
   fi
   if ! "$ENV_DIR/bin/python" -c 'import gtsam, numpy, matplotlib' 2>/dev/null; then
-    echo "pip install gtsam numpy matplotlib into $ENV_DIR" >&2
-    "$ENV_DIR/bin/pip" install --quiet gtsam numpy matplotlib ||
+    echo "pip install gtsam 4.3, numpy, matplotlib into $ENV_DIR" >&2
+    "$ENV_DIR/bin/pip" install --quiet "gtsam>=4.3,<4.4" numpy matplotlib ||
       echo "NOTE: pip install failed (offline?): GTSAM GNC and/or the figure" \
            "will be skipped" >&2
   fi
