@@ -38,8 +38,12 @@ from run_benchmarks import (Bench, fmt, log, median, parser, run,  # noqa
 # once the --robust mode of issue #11 is in, this becomes ["--robust"].
 ROBUST_FLAGS = ["--loss=geman_mcclure"]
 
-DATASETS_2D = ["MIT", "intel", "kitti_00", "manhattan", "city10000"]
-DATASETS_3D = ["tinyGrid3D", "smallGrid3D", "sphere2500", "torus3D"]
+# Every dataset of REFERENCE.md (2D: MIT, intel, kitti_00, manhattan,
+# city10000; 3D: tinyGrid3D, smallGrid3D, sphere2500, torus3D) and the two
+# simulated graphs, smallest first, so that a stopped run has the most cases.
+DEFAULT_GRAPHS = ["tinyGrid3D", "smallGrid3D", "MIT", "sim2d", "sim3d",
+                  "intel", "sphere2500", "kitti_00", "manhattan", "torus3D",
+                  "city10000"]
 # Simulated graphs: name -> cbpgo_simulate flags.
 SIMULATED = {
     "sim2d": ["--dimension=2", "--poses=2000", "--cycle_ratio=0.1",
@@ -490,7 +494,7 @@ def main():
     a.work = a.work or os.path.join(a.build, "robust_work")
     if a.graphs is None:
         a.graphs = ("MIT,smallGrid3D,sim2d_small" if a.quick else
-                    ",".join(DATASETS_2D + DATASETS_3D + ["sim2d", "sim3d"]))
+                    ",".join(DEFAULT_GRAPHS))
     a.graphs = [g for g in a.graphs.split(",") if g]
     if a.sets is None:
         a.sets = QUICK_SETS if a.quick else FULL_SETS if a.full else \
@@ -553,10 +557,9 @@ def main():
                 bench.run_case(name, mode, n, group_size, seed)
         if name in SIMULATED and not a.keep:
             os.remove(info["path"])
-        bench.write()  # after every graph: a partial run leaves its tables
-    if plt is not None:
-        bench.figure(plt)
-    bench.write()
+        if plt is not None:
+            bench.figure(plt)
+        bench.write()  # after every graph: a stopped run keeps its results
     log(f"wrote {os.path.join(a.out, 'robust.md')}")
 
 
