@@ -34,9 +34,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_benchmarks import (Bench, fmt, log, median, parser, run,  # noqa
                             source_commit, table, write_atomically)
 
-# The cbpgo flags that make a solve robust. Today: the Geman-McClure loss;
-# once the --robust mode of issue #11 is in, this becomes ["--robust"].
-ROBUST_FLAGS = ["--loss=geman_mcclure"]
+# The cbpgo flags that make a solve robust: the whole pipeline of
+# cbpgo/robust/robust_solver.h.
+ROBUST_FLAGS = ["--robust"]
 
 # Every dataset of REFERENCE.md (2D: MIT, intel, kitti_00, manhattan,
 # city10000; 3D: tinyGrid3D, smallGrid3D, sphere2500, torus3D) and the two
