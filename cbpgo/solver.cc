@@ -320,7 +320,7 @@ std::string SolverSummary::FullReport() const {
   out << "\n";
   row("Initial cost f", Format("%.10e", initial_cost));
   row("Final cost f", Format("%.10e", final_cost));
-  if (has_loss_function) {
+  if (has_loss_function || robust) {
     row("Initial robust cost sum rho(s)", Format("%.10e", initial_robust_cost));
     row("Final robust cost sum rho(s)", Format("%.10e", final_robust_cost));
     if (method != Method::kVertexBased && !robust) {
@@ -330,20 +330,23 @@ std::string SolverSummary::FullReport() const {
       row("Rehabilitated edges", std::to_string(num_rehabilitated));
     }
     if (robust) {
-      int trusted = 0, rehabilitated = 0, by_odometry = 0, by_loss = 0;
+      int trusted = 0, by_odometry = 0, by_posterior = 0, by_loss = 0;
       for (const EdgeDecision& d : edge_decisions) {
         trusted += d.kind == EdgeDecision::Kind::kTrusted;
-        rehabilitated += d.reason == EdgeDecision::Reason::kRehabilitated;
-        by_odometry += d.kind == EdgeDecision::Kind::kRejected &&
-                       d.reason == EdgeDecision::Reason::kOdometryCycle;
-        by_loss += d.kind == EdgeDecision::Kind::kRejected &&
-                   d.reason == EdgeDecision::Reason::kRobustLoss;
+        if (d.kind != EdgeDecision::Kind::kRejected) continue;
+        by_odometry += d.reason == EdgeDecision::Reason::kOdometryCycle;
+        by_posterior += d.reason == EdgeDecision::Reason::kPosterior;
+        by_loss += d.reason == EdgeDecision::Reason::kRobustLoss;
       }
       row("Trusted (odometry tree) edges", std::to_string(trusted));
       row("Loop closures", std::to_string(num_edges - trusted));
+      row("Acceptance rounds (Gauss-Newton)",
+          std::to_string(robust_rounds) + " (" +
+              std::to_string(robust_gauss_newton_iterations) + ")");
+      row("Variance factor (f / dof)", Format("%.4g", robust_variance_factor));
       row("  rejected: odometry cycle", std::to_string(by_odometry));
-      row("  rejected: robust loss", std::to_string(by_loss));
-      row("  accepted again (posterior)", std::to_string(rehabilitated));
+      row("  rejected: posterior", std::to_string(by_posterior));
+      if (by_loss > 0) row("  rejected: loss", std::to_string(by_loss));
       row("Rejected edges", std::to_string(rejected_edges.size()));
     } else {
       row("Rejected edges (rho' < 1/4)", std::to_string(rejected_edges.size()));

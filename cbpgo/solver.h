@@ -208,6 +208,11 @@ struct SolverSummary {
   // order, and true. rejected_edges then lists the kRejected ones.
   bool robust = false;
   std::vector<EdgeDecision> edge_decisions;
+  int robust_rounds = 0;                   // acceptance rounds run
+  int robust_gauss_newton_iterations = 0;  // in all rounds
+  // The a-posteriori variance factor the last tests used (f / degrees of
+  // freedom of the kept graph; robust/robust_solver.cc).
+  double robust_variance_factor = 1.0;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   std::vector<IterationSummary> iterations_log;
 

@@ -29,8 +29,8 @@ std::string EdgeReportCsv(const std::vector<std::pair<int, int>>& endpoints,
     EdgeDecision inlier;
     inlier.kind = EdgeDecision::Kind::kInlier;
     inlier.reason = EdgeDecision::Reason::kConsistent;
-    inlier.odometry_chi_square = inlier.robust_s =
-        inlier.posterior_chi_square = nan;
+    inlier.odometry_chi_square = inlier.posterior_chi_square =
+        inlier.spread = inlier.s = nan;
     decisions.assign(num_edges, inlier);
     for (const int k : summary.rejected_edges) {
       decisions[k].kind = EdgeDecision::Kind::kRejected;
@@ -38,15 +38,16 @@ std::string EdgeReportCsv(const std::vector<std::pair<int, int>>& endpoints,
     }
   }
   std::ostringstream out;
-  out << "edge,id_begin,id_end,decision,reason,odometry_chi2,robust_s,"
-         "posterior_chi2\n";
+  out << "edge,id_begin,id_end,decision,reason,odometry_chi2,"
+         "posterior_chi2,spread,round,s\n";
   for (int k = 0; k < num_edges; ++k) {
     const EdgeDecision& d = decisions[k];
     out << k << ',' << endpoints[k].first << ',' << endpoints[k].second << ','
         << EdgeDecisionKindToString(d.kind) << ','
         << EdgeDecisionReasonToString(d.reason) << ','
-        << Number(d.odometry_chi_square) << ',' << Number(d.robust_s) << ','
-        << Number(d.posterior_chi_square) << '\n';
+        << Number(d.odometry_chi_square) << ','
+        << Number(d.posterior_chi_square) << ',' << Number(d.spread) << ','
+        << d.round << ',' << Number(d.s) << '\n';
   }
   return out.str();
 }

@@ -1,8 +1,10 @@
 // The per-edge decisions of a robust solve as CSV (the tools'
 // --edge_report): one record per input edge, in input order,
-//   edge,id_begin,id_end,decision,reason,odometry_chi2,robust_s,posterior_chi2
+//   edge,id_begin,id_end,decision,reason,odometry_chi2,posterior_chi2,spread,
+//   round,s
 // decision: trusted / inlier / rejected; reason and the statistics as in
-// robust/robust_options.h (EdgeDecision), empty where not computed. Without
+// robust/robust_options.h (EdgeDecision), empty where not computed (round:
+// -1 when never accepted). Without
 // SolverOptions::robust (a --loss only) every edge is "inlier" or, if in
 // SolverSummary::rejected_edges, "rejected" for reason robust_loss.
 

@@ -38,11 +38,17 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
       json.Key("decision").String(EdgeDecisionKindToString(d.kind));
       json.Key("reason").String(EdgeDecisionReasonToString(d.reason));
       json.Key("odometry_chi2").Double(d.odometry_chi_square);
-      json.Key("robust_s").Double(d.robust_s);
       json.Key("posterior_chi2").Double(d.posterior_chi_square);
+      json.Key("spread").Double(d.spread);
+      json.Key("round").Int(d.round);
+      json.Key("s").Double(d.s);
       json.EndObject();
     }
     json.EndArray();
+    json.Key("robust_rounds").Int(summary.robust_rounds);
+    json.Key("robust_variance_factor").Double(summary.robust_variance_factor);
+    json.Key("robust_gauss_newton_iterations")
+        .Int(summary.robust_gauss_newton_iterations);
   }
   json.Key("max_constraint_residual").Double(summary.max_constraint_residual);
   json.Key("converged").Bool(summary.converged());

@@ -14,7 +14,8 @@ namespace cbpgo {
 //    "initial_cost", "final_cost", robust fields ("robust_loss",
 //    "initial_robust_cost", "final_robust_cost", "rejected_edges", "robust",
 //    with --robust "edge_decisions": [{"decision", "reason",
-//    "odometry_chi2", "robust_s", "posterior_chi2"}, ...] in edge order),
+//    "odometry_chi2", "posterior_chi2", "spread", "round", "s"}, ...] in
+//    edge order, "robust_rounds", "robust_gauss_newton_iterations"),
 //    "max_constraint_residual", "converged",
 //    "termination", "message", "threads",
 //    "seconds": {"total", <stage>...},

@@ -18,6 +18,7 @@
 
 #include "Eigen/Cholesky"
 #include "Eigen/Core"
+#include "Eigen/Eigenvalues"
 #include "cbpgo/geometry/se2.h"
 #include "cbpgo/geometry/se3.h"
 
@@ -51,25 +52,53 @@ bool ConstraintCovariance(const Constraint& constraint, int index,
 
 // chi2 of measurement `z` with covariance `z_covariance` against the
 // prediction `prediction` with covariance `prediction_covariance`; +inf when
-// not finite or the covariance is not positive definite.
+// not finite or the covariance is not positive definite. chi2 is also, to
+// first order, the rise of the optimal f when the measurement joins (its
+// cost to the rest of the graph). If `joint_s` is not null it receives the
+// measurement's own term s = r^T Omega r at that joint optimum (the Kalman
+// update's post-fit residual, r = Sigma_z' Sigma_e^-1 e): small for a stiff
+// measurement the rest of the graph can follow.
 template <typename Group, typename Matrix>
 double InnovationChiSquare(const Group& z, const Matrix& z_covariance,
                            const Group& prediction,
-                           const Matrix& prediction_covariance) {
+                           const Matrix& prediction_covariance,
+                           double* joint_s = nullptr) {
   const Group error = z.Inverse() * prediction;
   const auto e = error.Log();
   const Matrix ad = error.Inverse().Adjoint();
   const Matrix j = RightJacobianInverse(e);
+  const Matrix z_part = j * ad * z_covariance * ad.transpose() * j.transpose();
   const Matrix covariance =
-      j * (prediction_covariance + ad * z_covariance * ad.transpose()) *
-      j.transpose();
+      j * prediction_covariance * j.transpose() + z_part;
   const Eigen::LDLT<Matrix> ldlt(covariance);
-  const double chi2 = e.dot(ldlt.solve(e));
+  const auto whitened = ldlt.solve(e);
+  const double chi2 = e.dot(whitened);
   if (ldlt.info() != Eigen::Success || !std::isfinite(chi2) ||
       !ldlt.isPositive()) {
+    if (joint_s != nullptr) *joint_s = std::numeric_limits<double>::infinity();
     return std::numeric_limits<double>::infinity();
   }
+  if (joint_s != nullptr) *joint_s = whitened.dot(z_part * whitened);
   return chi2;
+}
+
+// How loose the prediction is for the test: the largest eigenvalue of
+// Omega Sigma_P (Sigma_P relative to the measurement's own covariance). At
+// spread <= k a loop closure that passes the test at chi2 <= q is within
+// about sqrt(q (1 + k)) of its own standard deviations from the prediction,
+// so a wrong one that passes costs little; at a large spread the test
+// cannot tell a wrong loop closure that drift hides. +inf if not finite.
+template <typename Matrix>
+double PredictionSpread(const Matrix& z_covariance,
+                        const Matrix& prediction_covariance) {
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix> solver(
+      prediction_covariance, z_covariance, Eigen::EigenvaluesOnly);
+  if (solver.info() != Eigen::Success) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double spread = solver.eigenvalues().maxCoeff();
+  return std::isfinite(spread) ? spread
+                               : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace cbpgo

@@ -13,7 +13,7 @@ namespace {
 template <typename Traits>
 bool ChiSquares(const typename Traits::Constraints& constraints,
                 const SpanningTree& tree, std::vector<double>* chi_squares,
-                std::string* error) {
+                std::string* error, std::vector<double>* spreads) {
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   using Matrices = std::vector<Matrix, Eigen::aligned_allocator<Matrix>>;
@@ -78,6 +78,7 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
   };
 
   chi_squares->assign(num_edges, 0.0);
+  if (spreads != nullptr) spreads->assign(num_edges, 0.0);
   for (int k = 0; k < num_edges; ++k) {
     if (is_tree_edge[k]) continue;
     const int a = index_of(constraints[k].id_begin);
@@ -85,9 +86,13 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
     const Matrix v = m[a] + m[b] - 2.0 * m[lca(a, b)];
     const Group inverse_b = poses[b].Inverse();
     const Matrix ad = inverse_b.Adjoint();
+    const Matrix prediction_covariance = ad * v * ad.transpose();
     (*chi_squares)[k] = InnovationChiSquare(
         Traits::Measurement(constraints[k]), covariances[k],
-        poses[a].Inverse() * poses[b], Matrix(ad * v * ad.transpose()));
+        poses[a].Inverse() * poses[b], prediction_covariance);
+    if (spreads != nullptr) {
+      (*spreads)[k] = PredictionSpread(covariances[k], prediction_covariance);
+    }
   }
   return true;
 }
@@ -97,15 +102,17 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
 bool OdometryCycleChiSquares(const VectorOfConstraints& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error) {
-  return ChiSquares<CycleTraits3d>(constraints, tree, chi_squares, error);
+                             std::string* error, std::vector<double>* spreads) {
+  return ChiSquares<CycleTraits3d>(constraints, tree, chi_squares, error,
+                                   spreads);
 }
 
 bool OdometryCycleChiSquares(const VectorOfConstraints2d& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error) {
-  return ChiSquares<CycleTraits2d>(constraints, tree, chi_squares, error);
+                             std::string* error, std::vector<double>* spreads) {
+  return ChiSquares<CycleTraits2d>(constraints, tree, chi_squares, error,
+                                   spreads);
 }
 
 }  // namespace cbpgo

@@ -31,18 +31,21 @@
 
 namespace cbpgo {
 
-// chi2 of every constraint's odometry cycle (0 for the tree's own edges and
-// self-loops' constant is tested against their covariance alone). `tree`
-// spans the connected graph of `constraints`. False, with *error, if an
-// information matrix is not positive definite.
+// chi2 of every constraint's odometry cycle (innovation.h; 0 for the tree's
+// own edges; a self-loop is tested against its covariance alone) and, if
+// `spreads` is not null, the PredictionSpread of each (0 for tree edges).
+// `tree` spans the connected graph of `constraints`. False, with *error, if
+// an information matrix is not positive definite.
 bool OdometryCycleChiSquares(const VectorOfConstraints& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error);
+                             std::string* error,
+                             std::vector<double>* spreads = nullptr);
 bool OdometryCycleChiSquares(const VectorOfConstraints2d& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error);
+                             std::string* error,
+                             std::vector<double>* spreads = nullptr);
 
 }  // namespace cbpgo
 

@@ -1,5 +1,6 @@
 #include "cbpgo/robust/relative_pose_covariance.h"
 
+#include <algorithm>
 #include <unordered_map>
 
 #include "Eigen/SparseCholesky"
@@ -18,6 +19,13 @@ struct RelativePoseCovariance<Traits>::Factor {
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
                        Eigen::AMDOrdering<int>>
       llt;
+  // The elimination tree of L: parent[j] = the first off-diagonal row of
+  // column j (-1 at a root). The forward solve of a right-hand side with
+  // rows R touches only the columns on the tree paths from R to the roots.
+  std::vector<int> parent;
+  // Workspace of the forward solve: n x kDim, zero outside a solve.
+  mutable Eigen::Matrix<double, Eigen::Dynamic, kDim> work;
+  mutable std::vector<char> visited;
 };
 
 template <typename Traits>
@@ -28,7 +36,8 @@ RelativePoseCovariance<Traits>::~RelativePoseCovariance() = default;
 template <typename Traits>
 bool RelativePoseCovariance<Traits>::Compute(
     const typename Traits::Constraints& constraints,
-    const typename Traits::Poses& poses, int anchor_id, std::string* error) {
+    const typename Traits::Poses& poses, int anchor_id, std::string* error,
+    Eigen::VectorXd* gauss_newton_step) {
   constexpr int kDim = Traits::kTangentSize;
   factor_ = std::make_unique<Factor>();
   Factor& f = *factor_;
@@ -39,6 +48,7 @@ bool RelativePoseCovariance<Traits>::Compute(
     f.block.push_back(id == anchor_id ? -1 : columns);
     if (id != anchor_id) columns += kDim;
   }
+  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(columns);
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(constraints.size() * 4 * kDim * kDim);
   auto add = [&triplets](int row, int col, const Matrix& block) {
@@ -69,6 +79,8 @@ bool RelativePoseCovariance<Traits>::Compute(
     add(bj, bj, a_j.transpose() * omega * a_j);
     if (bi > bj) add(bi, bj, a_i.transpose() * omega * a_j);
     if (bj > bi) add(bj, bi, a_j.transpose() * omega * a_i);
+    if (bi >= 0) gradient.segment<kDim>(bi) += a_i.transpose() * omega * r;
+    if (bj >= 0) gradient.segment<kDim>(bj) += a_j.transpose() * omega * r;
   }
   Eigen::SparseMatrix<double> h(columns, columns);
   h.setFromTriplets(triplets.begin(), triplets.end());
@@ -77,7 +89,37 @@ bool RelativePoseCovariance<Traits>::Compute(
     *error = "the information matrix of the poses is not positive definite";
     return false;
   }
+  const Eigen::SparseMatrix<double>& l = f.llt.matrixL().nestedExpression();
+  f.parent.assign(columns, -1);
+  for (int j = 0; j < columns; ++j) {
+    // Rows are sorted within a column, the diagonal first.
+    const int begin = l.outerIndexPtr()[j], end = l.outerIndexPtr()[j + 1];
+    if (end - begin > 1) f.parent[j] = l.innerIndexPtr()[begin + 1];
+  }
+  f.work.setZero(columns, kDim);
+  f.visited.assign(columns, 0);
+  if (gauss_newton_step != nullptr) {
+    *gauss_newton_step = -f.llt.solve(gradient);
+    if (!gauss_newton_step->allFinite()) {
+      *error = "the Gauss-Newton step is not finite";
+      return false;
+    }
+  }
   return true;
+}
+
+template <typename Traits>
+void RelativePoseCovariance<Traits>::Retract(
+    const Eigen::VectorXd& step, typename Traits::Poses* poses) const {
+  constexpr int kDim = Traits::kTangentSize;
+  CHECK(factor_ != nullptr);
+  for (auto& [id, pose] : *poses) {
+    const int column = factor_->block[factor_->index.at(id)];
+    if (column < 0) continue;
+    pose = Traits::ToPose(
+        Traits::ToGroup(pose) *
+        Group::Exp(typename Traits::Tangent(step.segment<kDim>(column))));
+  }
 }
 
 template <typename Traits>
@@ -88,28 +130,44 @@ RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
   const Factor& f = *factor_;
   const int a = f.index.at(id_a);
   const int b = f.index.at(id_b);
-  // U^T: the columns of pose a hold -Ad(T_b^-1 T_a)^T, those of b identity.
-  const Matrix ad = (f.poses[b].Inverse() * f.poses[a]).Adjoint();
-  const int n = static_cast<int>(f.llt.permutationP().size());
-  Eigen::SparseMatrix<double> ut(n, kDim);
-  std::vector<Eigen::Triplet<double>> entries;
+  // U^T: the rows of pose a hold -Ad(T_b^-1 T_a)^T, those of b identity;
+  // permuted into the factor's order (P H P^T = L L^T).
   const auto& permutation = f.llt.permutationP().indices();
-  for (int col = 0; col < kDim; ++col) {
+  Eigen::Matrix<double, Eigen::Dynamic, kDim>& y = f.work;
+  std::vector<int> reach;
+  auto set_rows = [&](int pose, const Matrix& block) {
+    if (f.block[pose] < 0) return;
     for (int row = 0; row < kDim; ++row) {
-      if (f.block[a] >= 0 && a != b) {
-        entries.emplace_back(permutation[f.block[a] + row], col,
-                             -ad(col, row));
-      }
-      if (f.block[b] >= 0 && a != b) {
-        if (row == col) entries.emplace_back(permutation[f.block[b] + row], col, 1.0);
+      const int r = permutation[f.block[pose] + row];
+      y.row(r) += block.row(row);
+      for (int j = r; j >= 0 && !f.visited[j]; j = f.parent[j]) {
+        f.visited[j] = 1;
+        reach.push_back(j);
       }
     }
+  };
+  if (a != b) {
+    set_rows(a, -(f.poses[b].Inverse() * f.poses[a]).Adjoint().transpose());
+    set_rows(b, Matrix::Identity());
   }
-  ut.setFromTriplets(entries.begin(), entries.end());
-  // A sparse right-hand side: the solve touches only the columns the
-  // elimination tree reaches from those of a and b.
-  f.llt.matrixL().solveInPlace(ut);
-  return Matrix(Eigen::MatrixXd(ut.transpose() * ut));
+  // Y = L^-1 P U^T over the reach, in increasing column order (a column's
+  // ancestors come after it), then Cov = Y^T Y.
+  std::sort(reach.begin(), reach.end());
+  const Eigen::SparseMatrix<double>& l = f.llt.matrixL().nestedExpression();
+  Matrix covariance = Matrix::Zero();
+  for (const int j : reach) {
+    const int begin = l.outerIndexPtr()[j], end = l.outerIndexPtr()[j + 1];
+    y.row(j) /= l.valuePtr()[begin];
+    for (int p = begin + 1; p < end; ++p) {
+      y.row(l.innerIndexPtr()[p]) -= l.valuePtr()[p] * y.row(j);
+    }
+    covariance += y.row(j).transpose() * y.row(j);
+  }
+  for (const int j : reach) {
+    y.row(j).setZero();
+    f.visited[j] = 0;
+  }
+  return covariance;
 }
 
 template class RelativePoseCovariance<CycleTraits2d>;

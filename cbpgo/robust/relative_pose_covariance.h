@@ -34,11 +34,19 @@ class RelativePoseCovariance {
   // Builds and factorizes H at `poses` (every endpoint present) with
   // `anchor_id` fixed. False, with *error, if an information matrix is not
   // positive definite or H is not (e.g. a disconnected graph).
+  // With `gauss_newton_step`, also the Gauss-Newton step xi = -H^-1 g of
+  // f at `poses` (for Retract()).
   bool Compute(const typename Traits::Constraints& constraints,
                const typename Traits::Poses& poses, int anchor_id,
-               std::string* error);
+               std::string* error,
+               Eigen::VectorXd* gauss_newton_step = nullptr);
+  // T_i <- T_i Exp(xi_i) for every pose but the anchor; `step` from
+  // Compute() on the same poses.
+  void Retract(const Eigen::VectorXd& step,
+               typename Traits::Poses* poses) const;
   // Cov(eps) of T_a^-1 T_b Exp(eps) at the poses given to Compute(); both
-  // ids must be among them.
+  // ids must be among them. Uses a workspace of the object: not safe to call
+  // from several threads at once.
   Matrix Covariance(int id_a, int id_b) const;
 
  private:

@@ -5,21 +5,25 @@
 namespace cbpgo {
 
 bool RobustOptions::IsValid(std::string* error) const {
-  if (!(odometry_confidence > 0.0 && odometry_confidence < 1.0)) {
-    *error = "robust.odometry_confidence must be in (0, 1)";
+  if (!(confidence > 0.0 && confidence < 1.0)) {
+    *error = "robust.confidence must be in (0, 1)";
     return false;
   }
-  if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) {
-    *error = "robust.loss_scale must be positive and finite";
+  if (!(sharp_spread >= 0.0) || !std::isfinite(sharp_spread)) {
+    *error = "robust.sharp_spread must be >= 0 and finite";
     return false;
   }
-  if (!(posterior_confidence >= 0.0 && posterior_confidence < 1.0)) {
-    *error = "robust.posterior_confidence must be in [0, 1) (0: no second "
-             "chance)";
+  if (max_rounds < 1) {
+    *error = "robust.max_rounds must be >= 1";
     return false;
   }
-  if (max_posterior_rounds < 0) {
-    *error = "robust.max_posterior_rounds must be >= 0";
+  if (max_gauss_newton_iterations < 1) {
+    *error = "robust.max_gauss_newton_iterations must be >= 1";
+    return false;
+  }
+  if (!(gauss_newton_tolerance > 0.0) ||
+      !std::isfinite(gauss_newton_tolerance)) {
+    *error = "robust.gauss_newton_tolerance must be positive and finite";
     return false;
   }
   return true;
@@ -43,8 +47,6 @@ const char* EdgeDecisionReasonToString(EdgeDecision::Reason reason) {
       return "odometry_tree";
     case EdgeDecision::Reason::kConsistent:
       return "consistent";
-    case EdgeDecision::Reason::kRehabilitated:
-      return "posterior_consistent";
     case EdgeDecision::Reason::kOdometryCycle:
       return "odometry_cycle_chi2";
     case EdgeDecision::Reason::kRobustLoss:

@@ -13,25 +13,26 @@ struct RobustOptions {
   bool IsValid(std::string* error) const;
 
   // The whole pipeline of robust_solver.h: odometry trusted, loop closures
-  // screened on their odometry cycles, a robust solve, the clean graph
-  // solved again, rejected edges given a posterior second chance.
+  // accepted from the sharpest prediction to the loosest as each accepted
+  // one tightens the estimate, then the clean graph solved.
   bool enabled = false;
-  // Loop closures whose cycle with the odometry tree fails the chi-square
-  // test at this confidence are rejected before any solve
-  // (odometry_cycles.h). The test covers drift (exact propagated
-  // covariance), so only edges that contradict the odometry fail.
-  double odometry_confidence = 0.9999;
-  // Scale a (Mahalanobis distance) of the Geman-McClure loss of the robust
-  // solve; an edge is rejected there when s = r^T Omega r > a^2.
-  double loss_scale = 7.0;
-  // A rejected loop closure is accepted again when its innovation at the
-  // clean solution passes the chi-square test at this confidence with the
-  // posterior covariance of its relative pose (relative_pose_covariance.h):
-  // consistency with the other edges, not with its own stated information,
-  // so an over-confident true loop closure is kept. 0: no second chance.
-  double posterior_confidence = 0.999;
-  // Rounds of (second chance, re-solve) at most.
-  int max_posterior_rounds = 2;
+  // A loop closure is accepted only while its innovation passes the
+  // chi-square test at this confidence (innovation.h) against the current
+  // estimate: first the odometry (odometry_cycles.h), then the posterior of
+  // the accepted graph (relative_pose_covariance.h). A consistent loop
+  // closure fails with probability 1 - confidence per test.
+  double confidence = 0.9999;
+  // Round r of max_rounds accepts, of the loop closures that pass, those of
+  // PredictionSpread (innovation.h: the prediction's covariance relative to
+  // the loop closure's own) at most sharp_spread and the sharpest
+  // 1 / (max_rounds - r) of the others: the last round takes every passing
+  // one.
+  double sharp_spread = 1.0;
+  int max_rounds = 8;
+  // Gauss-Newton iterations per round on the accepted graph (from the last
+  // round's estimate), and their stop: the largest step component.
+  int max_gauss_newton_iterations = 10;
+  double gauss_newton_tolerance = 1e-6;
 };
 
 // What the pipeline decided for one edge, and why.
@@ -44,19 +45,21 @@ struct EdgeDecision {
   enum class Reason {
     kOdometryTree,      // trusted (kTrusted)
     kConsistent,        // passed every test (kInlier)
-    kRehabilitated,     // rejected, then passed the posterior test (kInlier)
     kOdometryCycle,     // its odometry cycle failed the chi-square test
-    kRobustLoss,        // the robust solve rejected it (s > a^2)
-    kPosterior,         // failed the posterior test at the clean solution
+    kPosterior,         // failed the test against the accepted graph
+    kRobustLoss,        // SolverOptions::loss_function rejects it at the end
   };
   Kind kind = Kind::kTrusted;
   Reason reason = Reason::kOdometryTree;
   // The statistics behind the decision (NaN where not computed): the
-  // odometry-cycle chi-square, s = r^T Omega r at the robust solution, and
-  // the posterior innovation chi-square.
+  // odometry-cycle chi-square, the last chi-square against the accepted
+  // graph, its PredictionSpread, the round that accepted it (-1: never)
+  // and s = r^T Omega r at the result.
   double odometry_chi_square = 0.0;
-  double robust_s = 0.0;
   double posterior_chi_square = 0.0;
+  double spread = 0.0;
+  int round = -1;
+  double s = 0.0;
 };
 
 const char* EdgeDecisionKindToString(EdgeDecision::Kind kind);

@@ -1,5 +1,6 @@
 #include "cbpgo/robust/robust_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -39,49 +40,111 @@ class RobustPipeline {
   bool Run(Poses* poses, Poses* initial_poses);
 
  private:
-  // Solves the graph of the edges with kept_[k] from *poses (the input's
-  // poses on the first call, the last result after), with `loss` or none.
-  bool SolveKept(const std::shared_ptr<const ceres::LossFunction>& loss,
-                 bool warm_start, const char* stage, Poses* poses,
-                 Poses* initial_poses);
-  double EdgeS(const Poses& poses, int k) const {
-    const auto& c = constraints_[k];
-    const auto r = EdgeResidual(poses.at(c.id_begin), poses.at(c.id_end), c);
-    return r.dot(c.information * r);
+  Constraints Kept() const {
+    Constraints kept;
+    for (size_t k = 0; k < constraints_.size(); ++k) {
+      if (kept_[k]) kept.push_back(constraints_[k]);
+    }
+    return kept;
   }
-  void Reject(int k, EdgeDecision::Reason reason) {
-    kept_[k] = 0;
-    decisions_[k].kind = EdgeDecision::Kind::kRejected;
-    decisions_[k].reason = reason;
-  }
+  // Gauss-Newton on the accepted graph from *poses; `posterior` is left
+  // factorized at the result. False, with *error, if H is singular.
+  bool GaussNewton(int anchor_id, Poses* poses,
+                   RelativePoseCovariance<Traits>* posterior,
+                   std::string* error);
+  // The accepted graph solved by the requested method from *poses.
+  bool SolveKept(Poses* poses);
+  // Tests every loop closure not kept against `poses` and `posterior`:
+  // chi2 and spread of innovation.h into the vectors and the decisions.
+  void Retest(const Poses& poses,
+              const RelativePoseCovariance<Traits>& posterior,
+              std::vector<double>* chi2, std::vector<double>* spread,
+              std::vector<EdgeDecision>* decisions,
+              std::vector<double>* joint_s = nullptr) const;
+  // The a-posteriori variance factor of the kept graph at `poses`: f over
+  // its degrees of freedom d (|E_kept| - |V| + 1), the factor by which the
+  // stated covariances are too small (> 1) or too large (< 1) on this graph
+  // (the geodesists' variance of unit weight). The tests divide chi2 by it,
+  // so a graph whose information is uniformly pessimistic (intel: 0.02) or
+  // Only ever stricter: clamped to [1e-4, 1], 1 until 10 loop closures are
+  // kept (an over-confident graph is the second chance's case).
+  double VarianceFactor(const Poses& poses, int num_vertices) const;
 
   const SolverOptions& options_;
   const Constraints& constraints_;
   SolverSummary* summary_;
   std::vector<char> kept_;
-  std::vector<EdgeDecision> decisions_;
-  SolverSummary last_;  // of the last solve
-  int iterations_ = 0;
+  // Omega_k^-1 of every loop closure.
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> covariances_;
+  double scale_ = 1.0;  // VarianceFactor() of the last estimate
+  SolverSummary last_;  // of the method's solve
   std::vector<std::pair<std::string, double>> stages_;
+  int gauss_newton_iterations_ = 0;
 };
 
 template <typename Traits>
-bool RobustPipeline<Traits>::SolveKept(
-    const std::shared_ptr<const ceres::LossFunction>& loss, bool warm_start,
-    const char* stage, Poses* poses, Poses* initial_poses) {
-  const auto start = Clock::now();
-  Constraints kept;
-  for (size_t k = 0; k < constraints_.size(); ++k) {
-    if (kept_[k]) kept.push_back(constraints_[k]);
+bool RobustPipeline<Traits>::GaussNewton(
+    int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
+    std::string* error) {
+  const Constraints kept = Kept();
+  Eigen::VectorXd step;
+  for (int i = 0; i < options_.robust.max_gauss_newton_iterations; ++i) {
+    if (!posterior->Compute(kept, *poses, anchor_id, error, &step)) {
+      return false;
+    }
+    ++gauss_newton_iterations_;
+    if (step.size() == 0 ||
+        step.cwiseAbs().maxCoeff() < options_.robust.gauss_newton_tolerance) {
+      return true;
+    }
+    posterior->Retract(step, poses);
   }
+  // The posterior at the last iterate.
+  return posterior->Compute(kept, *poses, anchor_id, error);
+}
+
+template <typename Traits>
+void RobustPipeline<Traits>::Retest(
+    const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
+    std::vector<double>* chi2, std::vector<double>* spread,
+    std::vector<EdgeDecision>* decisions, std::vector<double>* joint_s) const {
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    if (kept_[k]) continue;
+    const auto& c = constraints_[k];
+    const Matrix prediction_covariance =
+        posterior.Covariance(c.id_begin, c.id_end);
+    (*chi2)[k] = InnovationChiSquare(
+        Traits::Measurement(c), covariances_[k],
+        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+            Traits::ToGroup(poses.at(c.id_end)),
+        prediction_covariance,
+        joint_s != nullptr ? &(*joint_s)[k] : nullptr);
+    (*spread)[k] = PredictionSpread(covariances_[k], prediction_covariance);
+    (*decisions)[k].posterior_chi_square = (*chi2)[k];
+    (*decisions)[k].spread = (*spread)[k];
+    (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
+  }
+}
+
+template <typename Traits>
+double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
+                                              int num_vertices) const {
+  const Constraints kept = Kept();
+  const int loops = static_cast<int>(kept.size()) - num_vertices + 1;
+  if (loops < 10) return 1.0;
+  const double factor = Objective(poses, kept) / (kDof * loops);
+  return std::isfinite(factor) ? std::clamp(factor, 1e-4, 1.0) : 1.0;
+}
+
+template <typename Traits>
+bool RobustPipeline<Traits>::SolveKept(Poses* poses) {
+  const auto start = Clock::now();
   SolverOptions options = options_;
   options.robust.enabled = false;
-  options.loss_function = loss;
-  if (warm_start) options.initialization = Initialization::kInput;
+  options.initialization = Initialization::kInput;
   last_ = SolverSummary();
-  const bool ok = Solve(options, kept, poses, &last_, initial_poses);
-  iterations_ += last_.iterations;
-  stages_.emplace_back(stage, SecondsSince(start));
+  const bool ok = Solve(options, Kept(), poses, &last_, nullptr);
+  stages_.emplace_back("clean_solve", SecondsSince(start));
   return ok;
 }
 
@@ -90,150 +153,193 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   const auto run_start = Clock::now();
   const RobustOptions& robust = options_.robust;
   const int num_edges = static_cast<int>(constraints_.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<int> extra_ids;
   for (const auto& [id, pose] : *poses) extra_ids.push_back(id);
   const SpanningTree tree =
       BuildSpanningTree(EdgeEndpoints(constraints_), extra_ids);
-  kept_.assign(num_edges, 1);
-  decisions_.assign(num_edges, EdgeDecision());
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
-  // 1-2. Trusted tree; loop closures against their odometry cycles.
-  std::string error;
-  std::vector<double> odometry_chi2;
   if (!tree.IsConnected()) {
     // Solve() reports the input error.
-    const bool ok = SolveKept(nullptr, false, "solve", poses, initial_poses);
-    *summary_ = last_;
-    return ok;
+    SolverOptions options = options_;
+    options.robust.enabled = false;
+    return Solve(options, constraints_, poses, summary_, initial_poses);
   }
-  auto stage_start = Clock::now();
-  if (!OdometryCycleChiSquares(constraints_, tree, &odometry_chi2, &error)) {
+  auto fail = [this](const std::string& message) {
     *summary_ = SolverSummary();
     summary_->termination_type = TerminationType::INVALID_INPUT;
-    summary_->message = error;
+    summary_->message = message;
     return false;
+  };
+
+  // 1. The tree trusted, the estimate at the odometry; the first tests
+  // against the odometry cycles.
+  auto stage_start = Clock::now();
+  std::string error;
+  std::vector<double> chi2, spread;
+  if (!OdometryCycleChiSquares(constraints_, tree, &chi2, &error, &spread)) {
+    return fail(error);
   }
-  std::vector<char> is_tree_edge(num_edges, 0);
-  for (const auto& edge : tree.edges) is_tree_edge[edge.constraint] = 1;
-  const double odometry_threshold =
-      ChiSquareQuantile(robust.odometry_confidence, kDof);
+  kept_.assign(num_edges, 0);
+  std::vector<EdgeDecision> decisions(num_edges);
+  covariances_.resize(num_edges);
+  for (const auto& edge : tree.edges) kept_[edge.constraint] = 1;
   for (int k = 0; k < num_edges; ++k) {
-    EdgeDecision& d = decisions_[k];
-    d.robust_s = d.posterior_chi_square = nan;
-    if (is_tree_edge[k]) {
+    EdgeDecision& d = decisions[k];
+    d.posterior_chi_square = d.spread = d.s = nan;
+    if (kept_[k]) {
       d.odometry_chi_square = nan;
       continue;
     }
-    d.kind = EdgeDecision::Kind::kInlier;
-    d.reason = EdgeDecision::Reason::kConsistent;
-    d.odometry_chi_square = odometry_chi2[k];
-    if (!(odometry_chi2[k] <= odometry_threshold)) {
-      Reject(k, EdgeDecision::Reason::kOdometryCycle);
+    if (!ConstraintCovariance(constraints_[k], k, &covariances_[k], &error)) {
+      return fail(error);
     }
+    d.kind = EdgeDecision::Kind::kRejected;
+    d.reason = EdgeDecision::Reason::kOdometryCycle;
+    d.odometry_chi_square = chi2[k];
+    d.spread = spread[k];
   }
+  const auto anchor = poses->find(tree.root_id);
+  const typename Traits::Pose anchor_pose =
+      anchor != poses->end() ? anchor->second : typename Traits::Pose();
+  Poses estimate;
+  ComposeAlongTree(tree, Measurements(constraints_), anchor_pose, &estimate);
+  const Poses start = estimate;
+  if (initial_poses != nullptr) *initial_poses = start;
   stages_.emplace_back("odometry_cycles", SecondsSince(stage_start));
 
-  // 3. Robust solve of the tree and the passing loop closures.
-  std::shared_ptr<const ceres::LossFunction> loss = options_.loss_function;
-  if (loss == nullptr) {
-    loss = std::make_shared<GemanMcClureLoss>(robust.loss_scale);
+  // 2. Rounds of acceptance, sharpest prediction first.
+  const double threshold = ChiSquareQuantile(robust.confidence, kDof);
+  double test_seconds = 0.0, gauss_newton_seconds = 0.0;
+  int rounds = 0;
+  for (int round = 0; round < robust.max_rounds; ++round) {
+    std::vector<std::pair<double, int>> passing;
+    for (int k = 0; k < num_edges; ++k) {
+      if (!kept_[k] && chi2[k] <= threshold * scale_) {
+        passing.emplace_back(spread[k], k);
+      }
+    }
+    if (passing.empty()) break;
+    std::sort(passing.begin(), passing.end());
+    const size_t share = (passing.size() + (robust.max_rounds - round) - 1) /
+                         (robust.max_rounds - round);
+    int accepted = 0;
+    for (size_t i = 0; i < passing.size(); ++i) {
+      if (i >= share && passing[i].first > robust.sharp_spread) break;
+      const int k = passing[i].second;
+      kept_[k] = 1;
+      decisions[k].kind = EdgeDecision::Kind::kInlier;
+      decisions[k].reason = EdgeDecision::Reason::kConsistent;
+      decisions[k].round = round;
+      ++accepted;
+    }
+    rounds = round + 1;
+    VLOG(1) << "robust round " << round << ": accepted " << accepted << " of "
+            << passing.size() << " passing, spread up to "
+            << passing[accepted - 1].first;
+
+    stage_start = Clock::now();
+    RelativePoseCovariance<Traits> posterior;
+    if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
+      return fail("robust: " + error);
+    }
+    gauss_newton_seconds += SecondsSince(stage_start);
+    stage_start = Clock::now();
+    scale_ = VarianceFactor(estimate, static_cast<int>(tree.vertex_ids.size()));
+    Retest(estimate, posterior, &chi2, &spread, &decisions);
+    test_seconds += SecondsSince(stage_start);
   }
-  Poses start;
-  if (!SolveKept(loss, false, "robust_solve", poses, &start)) {
+  stages_.emplace_back("gauss_newton", gauss_newton_seconds);
+  stages_.emplace_back("posterior_tests", test_seconds);
+
+  // 3. The clean graph by the requested method.
+  *poses = estimate;
+  if (!SolveKept(poses)) {
     *summary_ = last_;
     return false;
   }
-  if (last_.IsSolutionUsable()) {
-    for (int k = 0; k < num_edges; ++k) {
-      if (is_tree_edge[k] || !kept_[k]) continue;
-      decisions_[k].robust_s = EdgeS(*poses, k);
-      double derivative = 1.0;
-      EvaluateLoss(loss.get(), decisions_[k].robust_s, &derivative);
-      if (derivative < kRejectedLossDerivative) {
-        Reject(k, EdgeDecision::Reason::kRobustLoss);
-      }
-    }
-
-    // 4. The clean graph from that result.
-    if (!SolveKept(nullptr, true, "clean_solve", poses, nullptr)) {
-      *summary_ = last_;
-      return false;
-    }
-  }
-
-  // 5. Second chance against the posterior of the clean solution.
-  const double posterior_threshold =
-      robust.posterior_confidence > 0.0
-          ? ChiSquareQuantile(robust.posterior_confidence, kDof)
-          : 0.0;
-  for (int round = 0; robust.posterior_confidence > 0.0 &&
-                      round < robust.max_posterior_rounds &&
-                      last_.IsSolutionUsable();
-       ++round) {
+  // Second chance at the optimum of the kept graph, at the stated
+  // information (no variance factor): a loop closure rejected whose cost to
+  // the rest of the graph is moderate (chi2 <= kSecondChance q) and whose
+  // own residual at the joint optimum would be consistent (joint s <= q, the
+  // criterion GNC applies at its solution) joins, and the clean graph is
+  // solved again. It keeps a stiff true loop closure the rounds' tests at
+  // Gauss-Newton iterates found just inconsistent (manhattan: one of
+  // information 1e4 at chi2 30 > q = 21), which costs little to keep and a
+  // lot to drop (its s would be ~6500 at the result without it).
+  constexpr double kSecondChance = 4.0;
+  std::vector<double> joint_s(num_edges, 0.0);
+  for (int again = 0; again < 2 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
-    Constraints kept;
-    for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k]) kept.push_back(constraints_[k]);
-    }
     RelativePoseCovariance<Traits> posterior;
-    if (!posterior.Compute(kept, *poses, tree.root_id, &error)) {
-      LOG(WARNING) << "robust: no posterior second chance: " << error;
-      break;
-    }
-    int num_accepted = 0;
+    if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
+    Retest(*poses, posterior, &chi2, &spread, &decisions, &joint_s);
+    int accepted = 0;
     for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k]) continue;
-      const auto& c = constraints_[k];
-      Matrix covariance;
-      if (!ConstraintCovariance(c, k, &covariance, &error)) continue;
-      const double chi2 = InnovationChiSquare(
-          Traits::Measurement(c), covariance,
-          Traits::ToGroup(poses->at(c.id_begin)).Inverse() *
-              Traits::ToGroup(poses->at(c.id_end)),
-          posterior.Covariance(c.id_begin, c.id_end));
-      decisions_[k].posterior_chi_square = chi2;
-      if (chi2 <= posterior_threshold) {
-        kept_[k] = 1;
-        decisions_[k].kind = EdgeDecision::Kind::kInlier;
-        decisions_[k].reason = EdgeDecision::Reason::kRehabilitated;
-        ++num_accepted;
+      if (kept_[k] || !(chi2[k] <= kSecondChance * threshold) ||
+          !(joint_s[k] <= threshold)) {
+        continue;
       }
+      kept_[k] = 1;
+      decisions[k].kind = EdgeDecision::Kind::kInlier;
+      decisions[k].reason = EdgeDecision::Reason::kConsistent;
+      decisions[k].round = rounds;
+      ++accepted;
     }
-    stages_.emplace_back("posterior_test", SecondsSince(stage_start));
-    if (num_accepted == 0) break;
-    if (!SolveKept(nullptr, true, "clean_solve", poses, nullptr)) {
+    stages_.emplace_back("posterior_tests", SecondsSince(stage_start));
+    if (accepted == 0) break;
+    if (!SolveKept(poses)) {
       *summary_ = last_;
       return false;
     }
   }
 
-  // The summary: the last solve's, on the whole input graph.
+  const ceres::LossFunction* loss = options_.loss_function.get();
+  for (int k = 0; k < num_edges; ++k) {
+    const auto& c = constraints_[k];
+    const auto r = EdgeResidual(poses->at(c.id_begin), poses->at(c.id_end), c);
+    decisions[k].s = r.dot(c.information * r);
+    if (loss == nullptr || !kept_[k] ||
+        decisions[k].kind == EdgeDecision::Kind::kTrusted) {
+      continue;
+    }
+    double derivative = 1.0;
+    EvaluateLoss(loss, decisions[k].s, &derivative);
+    if (derivative < kRejectedLossDerivative) {
+      decisions[k].kind = EdgeDecision::Kind::kRejected;
+      decisions[k].reason = EdgeDecision::Reason::kRobustLoss;
+    }
+  }
+
+  // The summary: the method's, on the whole input graph.
   *summary_ = last_;
   summary_->num_edges = num_edges;
   summary_->nu = num_edges - summary_->num_vertices + 1;
-  summary_->iterations = iterations_;
-  summary_->has_loss_function = true;
-  summary_->initial_cost = Objective(start, constraints_);
-  summary_->initial_robust_cost = RobustObjective(start, constraints_, loss.get());
-  summary_->final_cost = Objective(*poses, constraints_);
-  summary_->final_robust_cost = RobustObjective(*poses, constraints_, loss.get());
   summary_->robust = true;
-  summary_->edge_decisions = decisions_;
+  summary_->robust_rounds = rounds;
+  summary_->robust_gauss_newton_iterations = gauss_newton_iterations_;
+  summary_->robust_variance_factor = scale_;
+  summary_->initial_cost = Objective(start, constraints_);
+  summary_->final_cost = Objective(*poses, constraints_);
+  summary_->has_loss_function = loss != nullptr;
+  summary_->initial_robust_cost = summary_->initial_cost;
+  summary_->final_robust_cost =
+      loss != nullptr ? RobustObjective(*poses, constraints_, loss)
+                      : summary_->final_cost;
+  summary_->edge_decisions = std::move(decisions);
   summary_->rejected_edges.clear();
-  summary_->num_rehabilitated = 0;
   for (int k = 0; k < num_edges; ++k) {
-    if (!kept_[k]) summary_->rejected_edges.push_back(k);
-    if (decisions_[k].reason == EdgeDecision::Reason::kRehabilitated) {
-      ++summary_->num_rehabilitated;
+    if (summary_->edge_decisions[k].kind == EdgeDecision::Kind::kRejected) {
+      summary_->rejected_edges.push_back(k);
     }
   }
   summary_->stage_seconds.clear();
   for (const auto& [stage, seconds] : stages_) {
     summary_->AddStageTime(stage, seconds);
   }
+  for (const auto& [stage, seconds] : last_.stage_seconds) {
+    summary_->AddStageTime("clean_solve/" + stage, seconds);
+  }
   summary_->total_seconds = SecondsSince(run_start);
-  if (initial_poses != nullptr) *initial_poses = std::move(start);
   return true;
 }
 

@@ -5,28 +5,29 @@
 // The pipeline, for either method (CB-MCB or VB):
 //  1. Odometry trusted: the edges of the spanning tree that prefers the
 //     odometry chain (spanning_tree.h) are known inliers; every other edge
-//     is a loop closure to decide.
-//  2. Odometry cycles (odometry_cycles.h): a loop closure whose cycle with
-//     the tree fails the chi-square test at RobustOptions::
-//     odometry_confidence contradicts the odometry and is rejected. No
-//     cycle basis is needed; the test accounts for drift, so only clear
-//     contradictions fail, and wrong loop closures whose error hides in the
-//     drift of a long path pass on.
-//  3. Robust solve of the tree and the passing loop closures with the
-//     Geman-McClure loss of scale RobustOptions::loss_scale (or
-//     SolverOptions::loss_function); a loop closure with s = r^T Omega r >
-//     a^2 at its result is rejected.
-//  4. The clean graph (tree and kept loop closures) is solved again without
-//     a loss from that result: the rejected edges' long cycles no longer
-//     fill the cycle basis, and the result is the optimum of the kept set.
-//  5. Second chance: a rejected loop closure whose innovation at the clean
-//     solution is consistent with the posterior covariance of its relative
-//     pose (relative_pose_covariance.h, chi-square at
-//     RobustOptions::posterior_confidence) is consistent with the other
-//     edges, whatever its own stated information: it is accepted again and
-//     the clean graph re-solved (at most max_posterior_rounds times).
+//     is a loop closure to decide. The estimate starts at the odometry.
+//  2. Rounds of acceptance, sharpest prediction first. Every undecided loop
+//     closure is tested against the current estimate: its innovation and
+//     the covariance of its predicted relative pose, first the odometry
+//     cycle's exactly propagated one (odometry_cycles.h), then the posterior
+//     of the accepted graph (relative_pose_covariance.h). One that fails the
+//     chi-square test at RobustOptions::confidence is rejected for this
+//     round; one that passes is accepted if its prediction is sharp enough
+//     (PredictionSpread <= a bound that starts at initial_spread and grows
+//     by spread_growth per round; the last round takes every passing one),
+//     else it waits. Gauss-Newton on the accepted graph updates the
+//     estimate, and the next round re-tests every loop closure not accepted.
+//     Accepting true loop closures tightens the posterior everywhere they
+//     close loops, so a wrong loop closure whose error first hid in the
+//     odometry's drift meets a sharp prediction and fails, while a true one
+//     whose stated information is over-confident is judged against the
+//     uncertainty of the rest of the graph, not its own.
+//  3. The clean graph (tree and accepted loop closures) is solved by the
+//     requested method from that estimate (with SolverOptions::loss_function
+//     if one is set: an accepted edge it rejects, rho' < 1/4, is reported
+//     rejected). The rejected edges' long cycles never enter the cycle basis.
 // SolverSummary::edge_decisions says, per edge, what was decided and why;
-// rejected_edges lists the rejected ones. final_cost is the shared objective
+// rejected_edges lists the rejected ones; final_cost is the shared objective
 // f of the result on the whole input graph.
 
 #ifndef CBPGO_ROBUST_ROBUST_SOLVER_H_

@@ -65,11 +65,10 @@ DEFINE_double(loss_scale, 0.0,
               "outliers, more so at a larger scale).");
 DEFINE_bool(robust, false,
             "For graphs whose loop closures may be wrong (a place-recognition "
-            "front end): odometry trusted, each loop closure tested against "
-            "its odometry cycle, a Geman-McClure solve, the clean graph solved "
-            "again, rejected loop closures given a second chance against the "
-            "posterior (README, Robust back end). --loss (optional) replaces "
-            "the Geman-McClure loss of its robust solve.");
+            "front end): odometry trusted, loop closures accepted while they "
+            "agree with the estimate (odometry first, then the posterior of "
+            "the accepted graph), the clean graph solved by --method (README, "
+            "Robust back end). With --loss too, the final solve uses it.");
 DEFINE_string(edge_report, "",
               "With --robust or --loss: write each edge's decision (trusted, "
               "inlier, rejected) and why as CSV here.");

@@ -110,11 +110,11 @@ TEST(RobustSolver, InvalidOptionsAreRejected) {
   const auto graph = SimulatedGraph<SimulatedGraph2d>(2, 1);
   SolverOptions options;
   options.robust.enabled = true;
-  options.robust.odometry_confidence = 1.0;
+  options.robust.confidence = 1.0;
   MapOfPoses2d poses;
   SolverSummary summary;
   EXPECT_FALSE(Solve(options, graph.constraints, &poses, &summary));
-  EXPECT_NE(summary.message.find("odometry_confidence"), std::string::npos);
+  EXPECT_NE(summary.message.find("confidence"), std::string::npos);
 }
 
 }  // namespace
