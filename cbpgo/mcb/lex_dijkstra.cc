@@ -92,6 +92,7 @@ void LexDijkstra::Reset(int source) {
   num_tie_breaks_ = 0;
   source_ = source;
   state_[source] = kQueued;
+  num_queued_ = 1;
   label_[source] = Label();
   queue_.Push(0, source);
 }
@@ -133,8 +134,13 @@ bool LexDijkstra::LexicographicallyShorter(int u, int e, int y) const {
   return mine < theirs;
 }
 
-int LexDijkstra::SettleNext() {
+int LexDijkstra::SettleNext(int64_t max_distance) {
   while (!queue_.Empty()) {
+    // Every queued or unreached vertex is at least MinKey() away (stale
+    // entries only overestimate), so stopping here settles the exact ball.
+    if (max_distance != kNoRadius && queue_.MinKey() > max_distance) {
+      return -1;
+    }
     const std::pair<int64_t, int> top = queue_.Pop();
     const int u = top.second;
     const Label& label = label_[u];
@@ -142,6 +148,7 @@ int LexDijkstra::SettleNext() {
       continue;  // stale entry
     }
     state_[u] = kSettled;
+    --num_queued_;
     settled_.push_back(u);
     // Proposition 1 / Theorem 4: every equal-weight path into u has been
     // compared, since each predecessor has a strictly smaller distance and is
@@ -189,6 +196,7 @@ int LexDijkstra::SettleNext() {
     const CompactAdjacency::Arc* end =
         adjacency_.arcs.data() + adjacency_.offset[u + 1];
     const int64_t* arc_key = arc_key_.data() + adjacency_.offset[u];
+    int newly_queued = 0;
     for (; arc != end; ++arc, ++arc_key) {
       const int y = arc->neighbor;
       const State state = states[y];
@@ -197,6 +205,7 @@ int LexDijkstra::SettleNext() {
       const int64_t key = base_key + *arc_key;
       if (state == kUnreached) {
         states[y] = kQueued;
+        ++newly_queued;
       } else if (key > current.key) {
         continue;
       } else if (key == current.key) {
@@ -224,18 +233,20 @@ int LexDijkstra::SettleNext() {
       current.parent_edge = arc->edge;
       queue_.Push(key >> shift, y);
     }
+    num_queued_ += newly_queued;
     return u;
   }
   return -1;
 }
 
-void LexDijkstra::Run(int source) {
+void LexDijkstra::Run(int source, int64_t radius) {
   Reset(source);
-  while (SettleNext() >= 0) {
+  while (SettleNext(radius) >= 0) {
   }
 }
 
-void LexDijkstra::RunUntilSettled(int source, const std::vector<int>& targets) {
+void LexDijkstra::RunUntilSettled(int source, const std::vector<int>& targets,
+                                  int64_t radius) {
   Reset(source);
   int remaining = 0;
   for (const int t : targets) {
@@ -245,7 +256,7 @@ void LexDijkstra::RunUntilSettled(int source, const std::vector<int>& targets) {
     }
   }
   while (remaining > 0) {
-    const int u = SettleNext();
+    const int u = SettleNext(radius);
     if (u < 0) break;
     if (is_target_[u]) --remaining;
   }

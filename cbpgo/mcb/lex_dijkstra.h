@@ -49,6 +49,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "cbpgo/mcb/graph.h"
@@ -82,11 +83,23 @@ class LexDijkstra {
   explicit LexDijkstra(const Graph& graph,
                        const LexDijkstraOptions& options = LexDijkstraOptions());
 
-  // Full shortest-path tree from `source`.
-  void Run(int source);
+  static constexpr int64_t kNoRadius = std::numeric_limits<int64_t>::max();
+
+  // Shortest-path tree from `source`, truncated at `radius`: exactly the
+  // vertices v with d(source, v) <= radius are settled (all of them with the
+  // default), the others report unreached. Inside that ball the tree is the
+  // full run's: a vertex's label is final when it is settled (Proposition 1),
+  // and it depends only on paths through vertices of smaller distance, all
+  // settled before it, and on the tree paths of settled vertices (step 4).
+  void Run(int source, int64_t radius = kNoRadius);
   // Stops as soon as every vertex of `targets` is settled (their queries are
-  // then final); other vertices may be reported unreached.
-  void RunUntilSettled(int source, const std::vector<int>& targets);
+  // then final), or every vertex within `radius` is; other vertices may be
+  // reported unreached.
+  void RunUntilSettled(int source, const std::vector<int>& targets,
+                       int64_t radius = kNoRadius);
+  // False iff the last run left a vertex queued but not settled, i.e. (after
+  // Run()) some vertex of the source's component lies beyond the radius.
+  bool Complete() const { return num_queued_ == 0; }
 
   int source() const { return source_; }
   // Settled by the last run (false for other components). The queries below
@@ -139,8 +152,9 @@ class LexDijkstra {
  private:
   enum State : char { kUnreached = 0, kQueued = 1, kSettled = 2 };
   void Reset(int source);
-  // Settles the top of the heap; returns the settled vertex or -1.
-  int SettleNext();
+  // Settles the top of the heap if its distance is <= max_distance; returns
+  // the settled vertex or -1.
+  int SettleNext(int64_t max_distance);
   // True if the path via (u, e) beats the current one via (Parent(y), f).
   bool LexicographicallyShorter(int u, int e, int y) const;
 
@@ -180,6 +194,7 @@ class LexDijkstra {
   MonotoneQueue queue_;
   std::vector<char> is_target_;
   int64_t num_tie_breaks_ = 0;
+  int num_queued_ = 0;  // vertices in state kQueued
   int key_shift_ = 0;
   int perturbation_shift_ = 63;
   uint64_t index_scale_ = 0;  // 2^h if r_e leads with the edge index, else 0

@@ -33,6 +33,9 @@ class MonotoneQueue {
   inline void Push(int64_t key, int vertex);
   // Requires !Empty().
   inline std::pair<int64_t, int> Pop();
+  // The key the next Pop() returns (stale entries included). Requires
+  // !Empty().
+  inline int64_t MinKey();
 
  private:
   bool use_buckets_;
@@ -72,6 +75,15 @@ inline std::pair<int64_t, int> MonotoneQueue::Pop() {
   const std::pair<int64_t, int> top = heap_.back();
   heap_.pop_back();
   return top;
+}
+
+inline int64_t MonotoneQueue::MinKey() {
+  if (use_buckets_) {
+    const int64_t count = static_cast<int64_t>(buckets_.size());
+    while (buckets_[current_key_ % count].empty()) ++current_key_;
+    return current_key_;
+  }
+  return heap_.front().first;
 }
 
 }  // namespace mcb

@@ -346,6 +346,58 @@ TEST(LexDijkstra, RunUntilSettledAgreesOnTheTargets) {
   }
 }
 
+// Truncated at radius R, a run settles exactly the ball d <= R, with the full
+// run's paths there (the same tie-breaks); one instance serves both runs, so
+// the reset after a truncated run is exercised too.
+TEST(LexDijkstra, TruncatedRunIsTheFullTreeInsideTheBall) {
+  std::mt19937 rng(12);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 40;
+  options.max_edges = 90;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int64_t kMaxWeights[] = {1, 3, int64_t{1} << 40};
+    options.max_weight = kMaxWeights[trial % 3];
+    const Graph graph = testing::RandomGraph(options, &rng);
+    LexDijkstraOptions lex_options;
+    lex_options.perturb = trial % 2 == 0;
+    LexDijkstra full(graph, lex_options), truncated(graph, lex_options);
+    std::uniform_int_distribution<int> vertex(0, graph.NumVertices() - 1);
+    for (int run = 0; run < 5; ++run) {
+      const int s = vertex(rng);
+      full.Run(s);
+      EXPECT_TRUE(full.Complete());
+      int64_t eccentricity = 0;
+      for (int v = 0; v < graph.NumVertices(); ++v) {
+        if (full.Reached(v)) {
+          eccentricity = std::max(eccentricity, full.Distance(v));
+        }
+      }
+      // A radius at a vertex's distance (ties at the boundary), or between.
+      std::uniform_int_distribution<int> pick(0, graph.NumVertices() - 1);
+      const int at = pick(rng);
+      const int64_t radius =
+          (full.Reached(at) ? full.Distance(at) : 0) + (run % 2);
+      truncated.Run(s, radius);
+      for (int v = 0; v < graph.NumVertices(); ++v) {
+        const bool inside = full.Reached(v) && full.Distance(v) <= radius;
+        ASSERT_EQ(truncated.Reached(v), inside) << "trial " << trial;
+        if (!inside) continue;
+        EXPECT_EQ(truncated.Distance(v), full.Distance(v));
+        EXPECT_EQ(truncated.Perturbation(v), full.Perturbation(v));
+        EXPECT_EQ(truncated.ParentEdge(v), full.ParentEdge(v));
+        EXPECT_EQ(truncated.BranchEdge(v), full.BranchEdge(v));
+        EXPECT_EQ(truncated.NumEdges(v), full.NumEdges(v));
+      }
+      // Complete unless vertices beyond the radius were queued.
+      if (radius >= eccentricity) {
+        EXPECT_TRUE(truncated.Complete());
+      } else {
+        EXPECT_FALSE(truncated.Complete());
+      }
+    }
+  }
+}
+
 TEST(ForEachLexDijkstraTree, SameTreesForEveryThreadCount) {
   std::mt19937 rng(6);
   testing::RandomGraphOptions options;
