@@ -46,6 +46,46 @@ void AppendHortonCandidates(const Graph& graph, const LexDijkstra& tree,
   candidates->resize(size);
 }
 
+void AppendHortonCandidatesInBand(const Graph& graph, const LexDijkstra& tree,
+                                  int64_t min_weight_exclusive,
+                                  int64_t max_weight,
+                                  std::vector<HortonCandidate>* candidates) {
+  const int x = tree.source();
+  const size_t begin = candidates->size();
+  // Only edges between settled vertices can qualify: with a truncated tree
+  // this visits the ball's edges instead of all |E| (the point of the band).
+  for (const int a : tree.SettledOrder()) {
+    const int64_t distance_a = tree.Distance(a);
+    for (const Incidence& incidence : graph.Incident(a)) {
+      const int e = incidence.edge;
+      const Edge& edge = graph.edge(e);
+      // Each edge once, from its u end; self-loops give no candidate.
+      if (edge.u != a || edge.v == a || !tree.Reached(edge.v)) continue;
+      const int64_t weight = distance_a + tree.Distance(edge.v) + edge.weight;
+      if (weight <= min_weight_exclusive || weight > max_weight) continue;
+      const int first_u = tree.BranchEdge(a);
+      const int first_v = tree.BranchEdge(edge.v);
+      // The degeneracy tests of AppendHortonCandidates.
+      if (first_u == first_v || tree.ParentEdge(a) == e ||
+          tree.ParentEdge(edge.v) == e) {
+        continue;
+      }
+      HortonCandidate candidate;
+      candidate.source = x;
+      candidate.edge = e;
+      candidate.first_edge_u = first_u;
+      candidate.first_edge_v = first_v;
+      candidate.length = tree.NumEdges(a) + tree.NumEdges(edge.v) + 1;
+      candidate.weight = weight;
+      candidates->push_back(candidate);
+    }
+  }
+  std::sort(candidates->begin() + begin, candidates->end(),
+            [](const HortonCandidate& p, const HortonCandidate& q) {
+              return p.edge < q.edge;
+            });
+}
+
 namespace {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
@@ -58,6 +98,8 @@ std::string MemoryMessage(const char* stage, int64_t bytes, int64_t cap) {
          stage + ": ~" + std::to_string(bytes >> 20) +
          " MiB > max_memory_bytes " + std::to_string(cap >> 20) + " MiB)";
 }
+
+constexpr uint8_t kNotInTree = 255;
 
 // The answer to one Lemma-2 query (x', v): first and last edge of P_x'v.
 struct Answer {
@@ -103,7 +145,12 @@ bool ComputeIsometricCycles(const Graph& graph,
   for (int x = 0; x < n; ++x)
     max_degree = std::max(max_degree, graph.Degree(x));
   const int64_t cache_bytes = int64_t{n} * n * 2;
-  const bool cached = options.max_tree_cache_bytes > 0 && max_degree <= 255 &&
+  // Only for full trees: a truncated tree fills a small part of its row, and
+  // allocating and filling |V|^2 bytes then costs more than pass 2 saves
+  // (city10000, first deepening round: 1.08 s and 188 MB peak with the
+  // cache, 0.56 s and 46 MB without).
+  const bool cached = options.max_weight == LexDijkstra::kNoRadius &&
+                      options.max_tree_cache_bytes > 0 && max_degree <= 255 &&
                       cache_bytes <= options.max_tree_cache_bytes &&
                       base_bytes + cache_bytes <= options.max_memory_bytes;
   statistics->trees_cached = cached;
@@ -124,7 +171,8 @@ bool ComputeIsometricCycles(const Graph& graph,
             static_cast<uint8_t>(k);
       }
     }
-    cached_first.resize(static_cast<size_t>(n) * n);
+    // Positions are <= 254; 255 marks a pair outside the (truncated) tree.
+    cached_first.assign(static_cast<size_t>(n) * n, kNotInTree);
     cached_last.resize(static_cast<size_t>(n) * n);
   }
   const int64_t cache_in_use = cached ? cache_bytes : 0;
@@ -143,10 +191,18 @@ bool ComputeIsometricCycles(const Graph& graph,
       (options.max_memory_bytes - base_bytes - cache_in_use) /
       static_cast<int64_t>(2 * sizeof(HortonCandidate) + 2 * sizeof(Answer) +
                            24);
+  const bool band = options.min_weight_exclusive > 0 ||
+                    options.max_weight != LexDijkstra::kNoRadius;
+  // Enough for every candidate of the band (see the options).
+  const int64_t radius = options.max_weight == LexDijkstra::kNoRadius
+                             ? LexDijkstra::kNoRadius
+                             : options.max_weight / 2;
+  std::atomic<bool> truncated(false);
   ParallelFor(0, n, threads, [&](int thread, int x) {
     if (over_budget.load(std::memory_order_relaxed)) return;
     LexDijkstra& tree = *trees[thread];
-    tree.Run(x);
+    tree.Run(x, radius);
+    if (!tree.Complete()) truncated.store(true, std::memory_order_relaxed);
     if (cached) {
       uint8_t* first = cached_first.data() + static_cast<size_t>(x) * n;
       uint8_t* last = cached_last.data() + static_cast<size_t>(x) * n;
@@ -157,7 +213,12 @@ bool ComputeIsometricCycles(const Graph& graph,
       }
     }
     scratch[thread].clear();
-    AppendHortonCandidates(graph, tree, &scratch[thread]);
+    if (band) {
+      AppendHortonCandidatesInBand(graph, tree, options.min_weight_exclusive,
+                                   options.max_weight, &scratch[thread]);
+    } else {
+      AppendHortonCandidates(graph, tree, &scratch[thread]);
+    }
     per_source[x].assign(scratch[thread].begin(), scratch[thread].end());
     if (total_candidates.fetch_add(per_source[x].size()) +
             static_cast<int64_t>(per_source[x].size()) >
@@ -166,6 +227,7 @@ bool ComputeIsometricCycles(const Graph& graph,
     }
   });
   statistics->pass1_seconds = SecondsSince(start);
+  statistics->trees_truncated = truncated.load();
   const int64_t num_candidates = total_candidates.load();
   statistics->num_candidates = num_candidates;
   const int64_t candidate_bytes =
@@ -244,7 +306,7 @@ bool ComputeIsometricCycles(const Graph& graph,
           wanted.push_back(query_vertex(query_slot[q]));
         }
         LexDijkstra& tree = *trees[thread];
-        tree.RunUntilSettled(x, wanted);
+        tree.RunUntilSettled(x, wanted, radius);
         for (int64_t q = query_offset[x]; q < query_offset[x + 1]; ++q) {
           const int v = query_vertex(query_slot[q]);
           if (!tree.Reached(v)) continue;
@@ -259,8 +321,10 @@ bool ComputeIsometricCycles(const Graph& graph,
   auto answer = [&](int64_t slot, int x_prime, int v) {
     if (!cached) return answers[slot];
     // Queried pairs are distinct vertices of one component (non-degenerate
-    // candidates), so the entry was written in pass 1.
+    // candidates), so the entry was written in pass 1 unless v lies outside
+    // x_prime's truncated tree (then, as in pass 2, no link: case 2c).
     const size_t at = static_cast<size_t>(x_prime) * n + v;
+    if (cached_first[at] == kNotInTree) return Answer();
     return Answer{graph.Incident(x_prime)[cached_first[at]].edge,
                   graph.Incident(v)[cached_last[at]].edge};
   };
@@ -380,10 +444,13 @@ bool ComputeIsometricCycles(const Graph& graph,
     cycles->push_back(std::move(cycle));
   }
 
-  // Self-loops: isometric 1-cycles.
+  // Self-loops: isometric 1-cycles (those of the band).
   for (int e = 0; e < graph.NumEdges(); ++e) {
     const Edge& edge = graph.edge(e);
-    if (edge.u != edge.v) continue;
+    if (edge.u != edge.v || edge.weight <= options.min_weight_exclusive ||
+        edge.weight > options.max_weight) {
+      continue;
+    }
     IsometricCycle cycle;
     cycle.weight = edge.weight;
     cycle.source = edge.u;
@@ -398,6 +465,115 @@ bool ComputeIsometricCycles(const Graph& graph,
                      std::tie(b.weight, b.source, b.edge);
             });
   statistics->pass2_seconds = SecondsSince(start);
+  return true;
+}
+
+bool ComputeHortonCyclesFromSources(const Graph& graph,
+                                    const std::vector<int>& sources,
+                                    const std::vector<char>& relevant_edge,
+                                    const IsometricCyclesOptions& options,
+                                    std::vector<IsometricCycle>* cycles,
+                                    IsometricCyclesStatistics* statistics,
+                                    std::string* error) {
+  CBPGO_MCB_CHECK(options.num_threads >= 1);
+  *statistics = IsometricCyclesStatistics();
+  cycles->clear();
+  const auto start = std::chrono::steady_clock::now();
+  const int n = graph.NumVertices();
+  const int num_sources = static_cast<int>(sources.size());
+  const int64_t work = int64_t{num_sources} * (graph.NumEdges() + 1);
+  const int threads = static_cast<int>(std::max<int64_t>(
+      1, std::min<int64_t>({options.num_threads, work / 1000000 + 1,
+                            std::max(num_sources, 1)})));
+  statistics->num_threads = threads;
+  const int64_t radius = options.max_weight == LexDijkstra::kNoRadius
+                             ? LexDijkstra::kNoRadius
+                             : options.max_weight / 2;
+  std::vector<std::unique_ptr<LexDijkstra>> trees(threads);
+  for (auto& tree : trees) {
+    tree.reset(new LexDijkstra(graph, options.shortest_paths));
+  }
+  // Per thread: whether the tree path to v holds a relevant edge.
+  std::vector<std::vector<char>> on_path(threads, std::vector<char>(n, 0));
+  std::vector<std::vector<IsometricCycle>> per_source(num_sources);
+  std::atomic<bool> truncated(false);
+  std::atomic<int64_t> bytes(0);
+  std::atomic<bool> over_budget(false);
+  ParallelFor(0, num_sources, threads, [&](int thread, int index) {
+    if (over_budget.load(std::memory_order_relaxed)) return;
+    const int x = sources[index];
+    LexDijkstra& tree = *trees[thread];
+    tree.Run(x, radius);
+    if (!tree.Complete()) truncated.store(true, std::memory_order_relaxed);
+    std::vector<char>& relevant_to = on_path[thread];
+    for (const int v : tree.SettledOrder()) {  // parents first
+      relevant_to[v] = v != x && (relevant_to[tree.Parent(v)] ||
+                                  relevant_edge[tree.ParentEdge(v)]);
+    }
+    std::vector<HortonCandidate> band;
+    AppendHortonCandidatesInBand(graph, tree, options.min_weight_exclusive,
+                                 options.max_weight, &band);
+    int64_t added = 0;
+    for (const HortonCandidate& c : band) {
+      const Edge& e = graph.edge(c.edge);
+      if (!relevant_edge[c.edge] && !relevant_to[e.u] && !relevant_to[e.v]) {
+        continue;  // dependent on the accepted cycles, and stays so
+      }
+      IsometricCycle cycle;
+      cycle.weight = c.weight;
+      cycle.source = x;
+      cycle.edge = c.edge;
+      cycle.walk = tree.PathTo(e.u);
+      cycle.walk.push_back(OrientedEdge{c.edge, 1});
+      const Path back = tree.PathTo(e.v);
+      for (auto it = back.rbegin(); it != back.rend(); ++it) {
+        cycle.walk.push_back(OrientedEdge{it->edge, -it->direction});
+      }
+      for (const OrientedEdge& oriented : cycle.walk) {
+        cycle.edges.push_back(oriented.edge);
+      }
+      std::sort(cycle.edges.begin(), cycle.edges.end());
+      added += static_cast<int64_t>(sizeof(IsometricCycle) +
+                                    cycle.walk.size() * 12);
+      per_source[index].push_back(std::move(cycle));
+    }
+    if (bytes.fetch_add(added) + added > options.max_memory_bytes) {
+      over_budget = true;
+    }
+  });
+  statistics->trees_truncated = truncated.load();
+  statistics->peak_memory_estimate_bytes = bytes.load();
+  if (over_budget) {
+    *error = MemoryMessage("Horton candidates of the late rounds",
+                           bytes.load(), options.max_memory_bytes);
+    return false;
+  }
+  for (auto& list : per_source) {
+    statistics->num_candidates += static_cast<int64_t>(list.size());
+    for (IsometricCycle& cycle : list) cycles->push_back(std::move(cycle));
+    std::vector<IsometricCycle>().swap(list);
+  }
+  for (int e = 0; e < graph.NumEdges(); ++e) {
+    const Edge& edge = graph.edge(e);
+    if (edge.u != edge.v || !relevant_edge[e] ||
+        edge.weight <= options.min_weight_exclusive ||
+        edge.weight > options.max_weight) {
+      continue;
+    }
+    IsometricCycle cycle;
+    cycle.weight = edge.weight;
+    cycle.source = edge.u;
+    cycle.edge = e;
+    cycle.walk = {OrientedEdge{e, 1}};
+    cycle.edges = {e};
+    cycles->push_back(std::move(cycle));
+  }
+  std::sort(cycles->begin(), cycles->end(),
+            [](const IsometricCycle& a, const IsometricCycle& b) {
+              return std::tie(a.weight, a.source, a.edge) <
+                     std::tie(b.weight, b.source, b.edge);
+            });
+  statistics->pass1_seconds = SecondsSince(start);
   return true;
 }
 

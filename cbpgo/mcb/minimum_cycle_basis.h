@@ -13,6 +13,17 @@
 //   4. Greedy independence test by support vectors (VI-C, Amaldi et al.).
 //   5. Map the reduced cycles back to the original edges.
 //
+// Iterative deepening (steps 2-4): round k truncates every shortest-path
+// tree at radius R_k = 2^k R_0 and computes only the isometric cycles of
+// weight in (L_{k-1}, L_k], L_k = 2 R_k + 1, which the truncated trees give
+// exactly (IsometricCyclesOptions, weight band); the greedy continues on
+// them. Since the greedy scans cycles in (weight, source, edge) order, the
+// rounds feed it the same sequence as one full computation, so the basis is
+// the same; it stops at the first round that reaches rank ν. The basis
+// cycles are short compared with the graph's diameter (city10000: 46 edges
+// at most), so the trees stay small balls. A round whose trees were all
+// complete is followed by a last one with no bound.
+//
 // Memory: the paper keeps all shortest-path trees as a dense |V̄| x |V̄|
 // matrix. Here they are never needed together: pass 1 runs LexDijkstra from
 // every source and emits its non-degenerate Horton candidates; pass 2 runs
@@ -46,10 +57,18 @@ struct MinimumCycleBasisOptions {
   // Refuse (fail with a message) before any allocation whose estimate would
   // bring the working set above this many bytes.
   int64_t max_memory_bytes = int64_t{16} << 30;
-  // Speed/memory trade-off: when 2 |V̄|^2 bytes (|V̄| = reduced vertices) fit
-  // here, the shortest-path trees of pass 1 are kept and pass 2 becomes a
-  // lookup; above it (or with 0) memory stays O(candidates + threads |V̄|).
+  // Speed/memory trade-off for full trees (truncate_trees = false, or the
+  // last round of the deepening): when 2 |V̄|^2 bytes (|V̄| = reduced
+  // vertices) fit here, the shortest-path trees of pass 1 are kept and pass
+  // 2 becomes a lookup; above it (or with 0) memory stays O(candidates +
+  // threads |V̄|).
   int64_t max_tree_cache_bytes = int64_t{1} << 30;
+  // Iterative deepening (see below): grow the shortest-path trees only to a
+  // radius R, doubled each round. false: one round with full trees (the
+  // same basis, slower).
+  bool truncate_trees = true;
+  // R of the first round; 0 = chosen from the edge weights.
+  int64_t initial_radius = 0;
 
   // False with a reason if an option is out of range.
   bool IsValid(std::string* error) const;
@@ -78,11 +97,17 @@ struct MinimumCycleBasisSummary {
   int num_threads = 0;       // threads actually used (1 on tiny reduced graphs)
   // Largest estimate of the algorithm's working set, in bytes.
   int64_t peak_memory_estimate_bytes = 0;
-  // Whether the shortest-path trees were cached (see the options).
+  // Whether the shortest-path trees were cached in some round (see the
+  // options).
   bool trees_cached = false;
+  // Iterative-deepening rounds run, and the largest cycle weight L the last
+  // one covered (-1: unbounded, full trees).
+  int num_rounds = 0;
+  int64_t max_weight_covered = 0;
 
   // Wall-clock seconds per stage.
   double simplify_seconds = 0.0;
+  // Summed over the rounds:
   double apsp_seconds = 0.0;       // pass 1 (shortest-path trees + candidates)
   double isometric_seconds = 0.0;  // pass 2 queries + Lemma 2 links + select
   double independence_seconds = 0.0;

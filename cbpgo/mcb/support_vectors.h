@@ -45,6 +45,13 @@ class SupportVectorIndependenceTest {
   // ones.
   bool TestAndAdd(const std::vector<int>& cycle_edges);
 
+  // True iff some cycle through edge e could still be accepted: e is new
+  // or in a support vector. A cycle with no such edge is dependent now and
+  // stays dependent; the set of such edges only shrinks.
+  bool CanMakeIndependent(int e) const {
+    return status_[e] == kUnseen || status_[e] == kSupported;
+  }
+
   int num_accepted() const { return num_accepted_; }
   int64_t num_new_edge_shortcuts() const { return num_new_edge_shortcuts_; }
   int64_t num_support_vector_tests() const { return num_support_tests_; }

@@ -107,6 +107,62 @@ TEST(IsometricCycles, MatchBruteForceIsometricCircuits) {
   EXPECT_GT(total, 1000);
 }
 
+// Weight bands with truncated trees: their concatenation is the full list,
+// cycle by cycle and in order, with and without the tree cache.
+TEST(IsometricCycles, WeightBandsConcatenateToTheFullList) {
+  std::mt19937 rng(41);
+  testing::RandomGraphOptions options;
+  options.max_vertices = 14;
+  options.max_edges = 30;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int64_t kMaxWeights[] = {1, 2, 5, int64_t{1} << 40};
+    options.max_weight = kMaxWeights[trial % 4];
+    const Graph graph = testing::RandomGraph(options, &rng);
+    IsometricCyclesOptions isometric_options;
+    isometric_options.num_threads = 1 + trial % 2;
+    isometric_options.max_tree_cache_bytes = trial % 3 == 0 ? 0 : 1 << 20;
+    std::vector<IsometricCycle> full, band;
+    IsometricCyclesStatistics statistics;
+    std::string error;
+    ASSERT_TRUE(ComputeIsometricCycles(graph, isometric_options, &full,
+                                       &statistics, &error));
+    EXPECT_FALSE(statistics.trees_truncated);
+    std::vector<IsometricCycle> concatenated;
+    // Bands (L/2, L] from L = 1 (or a random bound for huge weights).
+    int64_t covered = 0;
+    int64_t bound = trial % 4 == 3 ? int64_t{1} << 38 : 1;
+    bool truncated = true;
+    while (truncated) {
+      isometric_options.min_weight_exclusive = covered;
+      isometric_options.max_weight = bound;
+      ASSERT_TRUE(ComputeIsometricCycles(graph, isometric_options, &band,
+                                         &statistics, &error));
+      for (const IsometricCycle& cycle : band) {
+        EXPECT_GT(cycle.weight, covered);
+        EXPECT_LE(cycle.weight, bound);
+        concatenated.push_back(cycle);
+      }
+      truncated = statistics.trees_truncated;
+      covered = bound;
+      bound = 2 * bound + 1;
+    }
+    // Complete trees: nothing heavier than the last band... except cycles
+    // through heavy edges beyond it, which the caller gets with no bound.
+    isometric_options.min_weight_exclusive = covered;
+    isometric_options.max_weight = LexDijkstra::kNoRadius;
+    ASSERT_TRUE(ComputeIsometricCycles(graph, isometric_options, &band,
+                                       &statistics, &error));
+    concatenated.insert(concatenated.end(), band.begin(), band.end());
+    ASSERT_EQ(concatenated.size(), full.size()) << "trial " << trial;
+    for (size_t i = 0; i < full.size(); ++i) {
+      EXPECT_EQ(concatenated[i].weight, full[i].weight);
+      EXPECT_EQ(concatenated[i].source, full[i].source);
+      EXPECT_EQ(concatenated[i].edge, full[i].edge);
+      EXPECT_EQ(concatenated[i].edges, full[i].edges);
+    }
+  }
+}
+
 TEST(IsometricCycles, HortonCandidatesAreNonDegenerateSimpleCycles) {
   // K4 plus a parallel edge: every candidate C(x, e) must be a simple cycle.
   Graph graph(4);
@@ -120,6 +176,18 @@ TEST(IsometricCycles, HortonCandidatesAreNonDegenerateSimpleCycles) {
     std::vector<HortonCandidate> candidates;
     AppendHortonCandidates(graph, tree, &candidates);
     EXPECT_FALSE(candidates.empty());
+    // The band version with no bound finds the same, in the same order.
+    std::vector<HortonCandidate> band;
+    AppendHortonCandidatesInBand(graph, tree, 0, LexDijkstra::kNoRadius,
+                                 &band);
+    ASSERT_EQ(band.size(), candidates.size());
+    for (size_t i = 0; i < band.size(); ++i) {
+      EXPECT_EQ(band[i].edge, candidates[i].edge);
+      EXPECT_EQ(band[i].weight, candidates[i].weight);
+      EXPECT_EQ(band[i].first_edge_u, candidates[i].first_edge_u);
+      EXPECT_EQ(band[i].first_edge_v, candidates[i].first_edge_v);
+      EXPECT_EQ(band[i].length, candidates[i].length);
+    }
     for (const HortonCandidate& c : candidates) {
       const Edge& e = graph.edge(c.edge);
       Cycle cycle = tree.PathTo(e.u);

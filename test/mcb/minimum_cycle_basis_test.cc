@@ -10,12 +10,14 @@ namespace cbpgo {
 namespace mcb {
 namespace {
 
-// cache_trees = false forces the two-pass (O(candidates) memory) scheme.
+// cache_trees = false forces the two-pass (O(candidates) memory) scheme;
+// truncate_trees = false one round of full trees (no deepening).
 std::vector<Cycle> Mcb(const Graph& graph, int threads,
                        MinimumCycleBasisSummary* summary,
-                       bool cache_trees = true) {
+                       bool cache_trees = true, bool truncate_trees = true) {
   MinimumCycleBasisOptions options;
   options.num_threads = threads;
+  options.truncate_trees = truncate_trees;
   if (!cache_trees) options.max_tree_cache_bytes = 0;
   return MinimumCycleBasis(graph, options, summary);
 }
@@ -103,10 +105,14 @@ TEST(MinimumCycleBasis, MatchesBruteForceOnRandomMultigraphs) {
     options.max_weight = kMaxWeights[trial % 4];
     const Graph graph = testing::RandomGraph(options, &rng);
     MinimumCycleBasisSummary summary;
+    // Full trees (one round, cache or two-pass) and the deepening.
+    const bool truncate = trial % 4 >= 2;
     const std::vector<Cycle> basis =
-        Mcb(graph, 1 + trial % 3, &summary, trial % 2 == 0);
+        Mcb(graph, 1 + trial % 3, &summary, trial % 2 == 0, truncate);
     ASSERT_TRUE(summary.success) << summary.message;
-    EXPECT_EQ(summary.trees_cached, trial % 2 == 0);
+    if (!truncate) {
+      EXPECT_EQ(summary.trees_cached, trial % 2 == 0);
+    }
     const int64_t weight = testing::ExpectCycleBasis(graph, basis);
     EXPECT_EQ(weight, summary.total_weight);
     ASSERT_EQ(weight, testing::BruteForceMinimumCycleBasisWeight(graph))
@@ -163,6 +169,90 @@ TEST(MinimumCycleBasis, ResultDoesNotDependOnThreadCount) {
   }
 }
 
+// Iterative deepening against one round of full trees: the same weight (the
+// late rounds may pick other cycles of equal weight) and a valid basis, on
+// random multigraphs (parallel edges, self-loops, unit, small and huge
+// weights), from several first radii; without late rounds, the same cycles.
+TEST(MinimumCycleBasis, TruncatedTreesGiveTheFullTreesBasis) {
+  std::mt19937 rng(77);
+  int several_rounds = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    testing::RandomGraphOptions graph_options;
+    graph_options.max_vertices = 12;
+    graph_options.max_edges = 24;
+    const int64_t kMaxWeights[] = {1, 3, 9, int64_t{1} << 40};
+    graph_options.max_weight = kMaxWeights[trial % 4];
+    const Graph graph = testing::RandomGraph(graph_options, &rng);
+    MinimumCycleBasisOptions options;
+    options.num_threads = 1 + trial % 2;
+    if (trial % 3 == 0) options.max_tree_cache_bytes = 0;
+    options.truncate_trees = false;
+    MinimumCycleBasisSummary full_summary, summary;
+    const std::vector<Cycle> full =
+        MinimumCycleBasis(graph, options, &full_summary);
+    ASSERT_TRUE(full_summary.success) << full_summary.message;
+    EXPECT_EQ(full_summary.num_rounds, 1);
+    options.truncate_trees = true;
+    options.initial_radius = trial % 5;  // 0: automatic
+    const std::vector<Cycle> basis = MinimumCycleBasis(graph, options, &summary);
+    ASSERT_TRUE(summary.success) << summary.message;
+    EXPECT_EQ(summary.total_weight, full_summary.total_weight);
+    EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), summary.total_weight);
+    ASSERT_EQ(basis.size(), full.size());
+    if (summary.num_rounds == 1) {
+      for (size_t i = 0; i < full.size(); ++i) {
+        EXPECT_EQ(basis[i], full[i]) << "trial " << trial << " cycle " << i;
+      }
+    }
+    several_rounds += summary.num_rounds > 1;
+  }
+  EXPECT_GT(several_rounds, 300);
+}
+
+// A circular ladder C_n x K_2: n squares and one n-cycle, whose weight n
+// only a radius >= n / 2 reaches, so the deepening needs several rounds;
+// and it stops there, at rank nu, with truncated trees.
+TEST(MinimumCycleBasis, LongCycleForcesSeveralDeepeningRounds) {
+  const int n = 64;
+  Graph graph(2 * n);
+  for (int i = 0; i < n; ++i) {
+    graph.AddEdge(i, (i + 1) % n);
+    graph.AddEdge(n + i, n + (i + 1) % n);
+    graph.AddEdge(i, n + i);
+  }
+  MinimumCycleBasisOptions options;
+  options.num_threads = 2;
+  options.initial_radius = 1;
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = MinimumCycleBasis(graph, options, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 4 * n + n);
+  EXPECT_EQ(summary.total_weight, 4 * n + n);
+  // R = 1, 2, 4, ..., 32: L = 3, 5, 9, 17, 33, 65 >= 64.
+  EXPECT_EQ(summary.num_rounds, 6);
+  EXPECT_EQ(summary.max_weight_covered, 65);
+}
+
+// K4 with a parallel edge of weight 100: the trees are complete at radius 1
+// but the 2-cycle weighs 101 > L = 3, so a last round without a bound must
+// follow.
+TEST(MinimumCycleBasis, HeavyCycleBeyondCompleteTreesNeedsTheLastRound) {
+  Graph graph(4);
+  for (int a = 0; a < 4; ++a) {
+    for (int b = a + 1; b < 4; ++b) graph.AddEdge(a, b);
+  }
+  graph.AddEdge(0, 1, 100);
+  MinimumCycleBasisOptions options;
+  options.num_threads = 1;
+  options.initial_radius = 1;
+  MinimumCycleBasisSummary summary;
+  const std::vector<Cycle> basis = MinimumCycleBasis(graph, options, &summary);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, basis), 3 * 3 + 101);
+  EXPECT_EQ(summary.num_rounds, 2);
+  EXPECT_EQ(summary.max_weight_covered, -1);
+}
+
 TEST(MinimumCycleBasisSummary, ReportsNameTheNumbers) {
   Graph graph(3);
   graph.AddEdge(0, 1);
@@ -176,8 +266,9 @@ TEST(MinimumCycleBasisSummary, ReportsNameTheNumbers) {
   EXPECT_NE(summary.BriefReport().find("nu=2"), std::string::npos);
   EXPECT_NE(summary.BriefReport().find("total_weight=5"), std::string::npos);
   const std::string full = summary.FullReport();
-  for (const char* field : {"reduced vertices", "candidates", "isometric",
-                            "independence", "reconstruct", "total weight"}) {
+  for (const char* field :
+       {"reduced vertices", "candidates", "isometric", "independence",
+        "reconstruct", "total weight", "deepening rounds"}) {
     EXPECT_NE(full.find(field), std::string::npos) << field;
   }
   MinimumCycleBasisOptions bad;
