@@ -93,6 +93,35 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// Appends the self-loops of the weight band (and of `relevant_edge` if not
+// null) as 1-cycles, then sorts every candidate by (weight, source, edge).
+void AppendSelfLoopsAndSort(const Graph& graph,
+                            const IsometricCyclesOptions& options,
+                            const std::vector<char>* relevant_edge,
+                            std::vector<IsometricCycle>* cycles) {
+  for (int e = 0; e < graph.NumEdges(); ++e) {
+    const Edge& edge = graph.edge(e);
+    if (edge.u != edge.v ||
+        (relevant_edge != nullptr && !(*relevant_edge)[e]) ||
+        edge.weight <= options.min_weight_exclusive ||
+        edge.weight > options.max_weight) {
+      continue;
+    }
+    IsometricCycle cycle;
+    cycle.weight = edge.weight;
+    cycle.source = edge.u;
+    cycle.edge = e;
+    cycle.walk = {OrientedEdge{e, 1}};
+    cycle.edges = {e};
+    cycles->push_back(std::move(cycle));
+  }
+  std::sort(cycles->begin(), cycles->end(),
+            [](const IsometricCycle& a, const IsometricCycle& b) {
+              return std::tie(a.weight, a.source, a.edge) <
+                     std::tie(b.weight, b.source, b.edge);
+            });
+}
+
 std::string MemoryMessage(const char* stage, int64_t bytes, int64_t cap) {
   return std::string("minimum cycle basis needs more memory than allowed (") +
          stage + ": ~" + std::to_string(bytes >> 20) +
@@ -445,25 +474,7 @@ bool ComputeIsometricCycles(const Graph& graph,
   }
 
   // Self-loops: isometric 1-cycles (those of the band).
-  for (int e = 0; e < graph.NumEdges(); ++e) {
-    const Edge& edge = graph.edge(e);
-    if (edge.u != edge.v || edge.weight <= options.min_weight_exclusive ||
-        edge.weight > options.max_weight) {
-      continue;
-    }
-    IsometricCycle cycle;
-    cycle.weight = edge.weight;
-    cycle.source = edge.u;
-    cycle.edge = e;
-    cycle.walk = {OrientedEdge{e, 1}};
-    cycle.edges = {e};
-    cycles->push_back(std::move(cycle));
-  }
-  std::sort(cycles->begin(), cycles->end(),
-            [](const IsometricCycle& a, const IsometricCycle& b) {
-              return std::tie(a.weight, a.source, a.edge) <
-                     std::tie(b.weight, b.source, b.edge);
-            });
+  AppendSelfLoopsAndSort(graph, options, nullptr, cycles);
   statistics->pass2_seconds = SecondsSince(start);
   return true;
 }
@@ -553,26 +564,7 @@ bool ComputeHortonCyclesFromSources(const Graph& graph,
     for (IsometricCycle& cycle : list) cycles->push_back(std::move(cycle));
     std::vector<IsometricCycle>().swap(list);
   }
-  for (int e = 0; e < graph.NumEdges(); ++e) {
-    const Edge& edge = graph.edge(e);
-    if (edge.u != edge.v || !relevant_edge[e] ||
-        edge.weight <= options.min_weight_exclusive ||
-        edge.weight > options.max_weight) {
-      continue;
-    }
-    IsometricCycle cycle;
-    cycle.weight = edge.weight;
-    cycle.source = edge.u;
-    cycle.edge = e;
-    cycle.walk = {OrientedEdge{e, 1}};
-    cycle.edges = {e};
-    cycles->push_back(std::move(cycle));
-  }
-  std::sort(cycles->begin(), cycles->end(),
-            [](const IsometricCycle& a, const IsometricCycle& b) {
-              return std::tie(a.weight, a.source, a.edge) <
-                     std::tie(b.weight, b.source, b.edge);
-            });
+  AppendSelfLoopsAndSort(graph, options, &relevant_edge, cycles);
   statistics->pass1_seconds = SecondsSince(start);
   return true;
 }

@@ -1,0 +1,100 @@
+// The robust back end on the benchmark protocol (issue #11): false loop
+// closures added to a dataset by AddFalseLoopClosures, solved with
+// SolverOptions::robust, judged on the original graph against the
+// outlier-free CB-MCB optimum. Only the cases the pipeline meets today are
+// asserted (README, Robust back end, lists those it does not).
+
+#include <set>
+#include <string>
+
+#include "cbpgo/false_loop_closures.h"
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/solver.h"
+#include "gtest/gtest.h"
+#include "test/test_data.h"
+
+namespace cbpgo {
+namespace {
+
+struct Case {
+  const char* dataset;
+  FalseLoopClosureOptions::Mode mode;
+  int num_outliers;  // 0: the clean graph
+  uint64_t seed;
+};
+
+std::string Name(const ::testing::TestParamInfo<Case>& info) {
+  std::string name = info.param.dataset;
+  name = name.substr(0, name.find('.'));
+  if (info.param.num_outliers == 0) return name + "_clean";
+  return name + "_" + FalseLoopClosureModeToString(info.param.mode) +
+         std::to_string(info.param.num_outliers) + "_seed" +
+         std::to_string(info.param.seed);
+}
+
+class RobustSolverDataset : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RobustSolverDataset, EndsAtTheCleanOptimum) {
+  const Case& test = GetParam();
+  CBPGO_REQUIRE_DATASET(test.dataset);
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath(test.dataset), &graph,
+                              &error))
+      << error;
+  SolverOptions options;
+  MapOfPoses2d clean_poses;
+  SolverSummary clean;
+  ASSERT_TRUE(Solve(options, graph.constraints, &clean_poses, &clean));
+  ASSERT_TRUE(clean.converged());
+
+  VectorOfConstraints2d corrupted = graph.constraints;
+  std::vector<int> false_edges;
+  if (test.num_outliers > 0) {
+    FalseLoopClosureOptions corruption;
+    corruption.mode = test.mode;
+    corruption.num_outliers = test.num_outliers;
+    corruption.seed = test.seed;
+    ASSERT_TRUE(
+        AddFalseLoopClosures(corruption, &corrupted, &false_edges, &error))
+        << error;
+  }
+  options.robust.enabled = true;
+  MapOfPoses2d poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, corrupted, &poses, &summary)) << summary.message;
+  EXPECT_TRUE(summary.converged()) << summary.FullReport();
+
+  const double ratio = Objective(poses, graph.constraints) / clean.final_cost;
+  const std::set<int> rejected(summary.rejected_edges.begin(),
+                               summary.rejected_edges.end());
+  const std::set<int> wrong(false_edges.begin(), false_edges.end());
+  int caught = 0;
+  for (const int k : rejected) caught += wrong.count(k);
+  if (test.num_outliers == 0) {
+    EXPECT_TRUE(rejected.empty()) << rejected.size() << " true edges rejected";
+    EXPECT_NEAR(ratio, 1.0, 1e-4);
+    return;
+  }
+  EXPECT_LE(ratio, 1.01);
+  EXPECT_GE(caught, 0.99 * wrong.size()) << "recall";
+  EXPECT_GE(caught, 0.99 * rejected.size()) << "precision";
+}
+
+using Mode = FalseLoopClosureOptions::Mode;
+INSTANTIATE_TEST_SUITE_P(
+    Datasets, RobustSolverDataset,
+    ::testing::Values(Case{"manhattan.g2o", Mode::kRandom, 0, 0},
+                      Case{"kitti_00.g2o", Mode::kRandom, 0, 0},
+                      Case{"intel.g2o", Mode::kRandom, 0, 0},
+                      Case{"MIT.g2o", Mode::kRandom, 0, 0},
+                      Case{"manhattan.g2o", Mode::kRandom, 100, 1},
+                      Case{"manhattan.g2o", Mode::kGroup, 100, 1},
+                      Case{"kitti_00.g2o", Mode::kRandom, 100, 1},
+                      Case{"kitti_00.g2o", Mode::kLocal, 100, 1},
+                      Case{"kitti_00.g2o", Mode::kGroup, 100, 1}),
+    Name);
+
+}  // namespace
+}  // namespace cbpgo
