@@ -82,6 +82,29 @@ double InnovationChiSquare(const Group& z, const Matrix& z_covariance,
   return chi2;
 }
 
+// The same test for a measurement that is already part of the estimate
+// (Baarda's data snooping): its residual e at the joint estimate `joint`
+// with the joint posterior covariance `joint_covariance` of that relative
+// pose has covariance Q = Sigma_z' - Sigma_joint', and e^T Q^-1 e is its
+// innovation chi2 against the other measurements (leave one out), without
+// re-solving. 0 when Q is not positive definite: the measurement alone
+// determines its relative pose, nothing else tests it.
+template <typename Group, typename Matrix>
+double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
+                            const Group& joint,
+                            const Matrix& joint_covariance) {
+  const Group error = z.Inverse() * joint;
+  const auto e = error.Log();
+  const Matrix ad = error.Inverse().Adjoint();
+  const Matrix j = RightJacobianInverse(e);
+  const Matrix q = j * (ad * z_covariance * ad.transpose() - joint_covariance) *
+                   j.transpose();
+  const Eigen::LLT<Matrix> llt(q);
+  if (llt.info() != Eigen::Success) return 0.0;
+  const double chi2 = e.dot(llt.solve(e));
+  return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
+}
+
 // How loose the prediction is for the test: the largest eigenvalue of
 // Omega Sigma_P (Sigma_P relative to the measurement's own covariance). At
 // spread <= k a loop closure that passes the test at chi2 <= q is within

@@ -21,6 +21,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The band of the second chance and of data snooping, in units of the
+// test's threshold: a rejected loop closure may join at the end while its
+// chi2 (its cost to the rest of the graph) is within it, and an accepted
+// one leaves only beyond it, so the two never trade a loop closure back and
+// forth.
+constexpr double kSecondChance = 4.0;
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -209,6 +216,24 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   // 2. Rounds of acceptance, sharpest prediction first.
   const double threshold = ChiSquareQuantile(robust.confidence, kDof);
+  // Before any loop closure is kept the variance factor comes from the
+  // odometry cycles themselves: their median chi2 over chi2(d)'s median,
+  // at most 1. Robust to fewer than half wrong loop closures; on intel
+  // (pessimistic information, odometry-cycle chi2 ~0.01) it keeps the
+  // first round from accepting wrong loop closures on short cycles, which
+  // pass the test at the stated information.
+  {
+    std::vector<double> odometry;
+    for (int k = 0; k < num_edges; ++k) {
+      if (!kept_[k]) odometry.push_back(chi2[k]);
+    }
+    if (odometry.size() >= 10) {
+      std::nth_element(odometry.begin(),
+                       odometry.begin() + odometry.size() / 2, odometry.end());
+      const double median = odometry[odometry.size() / 2];
+      scale_ = std::clamp(median / ChiSquareQuantile(0.5, kDof), 1e-4, 1.0);
+    }
+  }
   double test_seconds = 0.0, gauss_newton_seconds = 0.0;
   int rounds = 0;
   for (int round = 0; round < robust.max_rounds; ++round) {
@@ -245,6 +270,38 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     gauss_newton_seconds += SecondsSince(stage_start);
     stage_start = Clock::now();
     scale_ = VarianceFactor(estimate, static_cast<int>(tree.vertex_ids.size()));
+    // Data snooping: an accepted loop closure that the others now contradict
+    // (leave-one-out chi2 beyond the second chance's band, below, at the
+    // stated information: the variance factor of a graph with a few wrong
+    // loop closures kept is no guide to drop true ones) leaves the kept set
+    // and is
+    // tested again with the rest; a wrong one accepted early cannot then bend
+    // the estimate against the true ones that follow.
+    int dropped = 0;
+    for (int k = 0; k < num_edges; ++k) {
+      if (!kept_[k] || decisions[k].kind == EdgeDecision::Kind::kTrusted) {
+        continue;
+      }
+      const auto& c = constraints_[k];
+      const double loo = LeaveOneOutChiSquare(
+          Traits::Measurement(c), covariances_[k],
+          Traits::ToGroup(estimate.at(c.id_begin)).Inverse() *
+              Traits::ToGroup(estimate.at(c.id_end)),
+          posterior.Covariance(c.id_begin, c.id_end));
+      if (loo > kSecondChance * threshold) {
+        kept_[k] = 0;
+        decisions[k].kind = EdgeDecision::Kind::kRejected;
+        decisions[k].reason = EdgeDecision::Reason::kPosterior;
+        decisions[k].round = -1;
+        ++dropped;
+      }
+    }
+    if (dropped > 0) {
+      VLOG(1) << "robust round " << round << ": dropped " << dropped;
+      if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
+        return fail("robust: " + error);
+      }
+    }
     Retest(estimate, posterior, &chi2, &spread, &decisions);
     test_seconds += SecondsSince(stage_start);
   }
@@ -257,8 +314,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     *summary_ = last_;
     return false;
   }
-  // Second chance at the optimum of the kept graph, at the stated
-  // information (no variance factor): a loop closure rejected whose cost to
+  // Second chance at the optimum of the kept graph (tests scaled by its
+  // variance factor, as in the rounds): a loop closure rejected whose cost to
   // the rest of the graph is moderate (chi2 <= kSecondChance q) and whose
   // own residual at the joint optimum would be consistent (joint s <= q, the
   // criterion GNC applies at its solution) joins, and the clean graph is
@@ -266,17 +323,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // Gauss-Newton iterates found just inconsistent (manhattan: one of
   // information 1e4 at chi2 30 > q = 21), which costs little to keep and a
   // lot to drop (its s would be ~6500 at the result without it).
-  constexpr double kSecondChance = 4.0;
   std::vector<double> joint_s(num_edges, 0.0);
   for (int again = 0; again < 2 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
     RelativePoseCovariance<Traits> posterior;
     if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
+    scale_ = VarianceFactor(*poses, static_cast<int>(tree.vertex_ids.size()));
     Retest(*poses, posterior, &chi2, &spread, &decisions, &joint_s);
     int accepted = 0;
     for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k] || !(chi2[k] <= kSecondChance * threshold) ||
-          !(joint_s[k] <= threshold)) {
+      if (kept_[k] || !(chi2[k] <= kSecondChance * threshold * scale_) ||
+          !(joint_s[k] <= threshold * scale_)) {
         continue;
       }
       kept_[k] = 1;
