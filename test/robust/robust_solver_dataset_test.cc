@@ -93,7 +93,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"manhattan.g2o", Mode::kGroup, 100, 1},
                       Case{"kitti_00.g2o", Mode::kRandom, 100, 1},
                       Case{"kitti_00.g2o", Mode::kLocal, 100, 1},
-                      Case{"kitti_00.g2o", Mode::kGroup, 100, 1}),
+                      Case{"kitti_00.g2o", Mode::kGroup, 100, 1},
+                      Case{"intel.g2o", Mode::kRandom, 100, 1},
+                      Case{"intel.g2o", Mode::kLocal, 100, 1},
+                      Case{"intel.g2o", Mode::kGroup, 100, 1}),
     Name);
 
 }  // namespace
