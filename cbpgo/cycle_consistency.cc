@@ -11,6 +11,7 @@
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/chi_square.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/robust/innovation.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
@@ -116,16 +117,9 @@ bool Check(const CycleConsistencyOptions& options,
       num_edges);
   std::vector<Group> measurements(num_edges);
   for (int k = 0; k < num_edges; ++k) {
-    const Jacobian information = constraints[k].information;
-    Eigen::LLT<Jacobian> llt(information);
-    if (llt.info() != Eigen::Success || !information.allFinite()) {
-      *error = "constraint " + std::to_string(k) + " (" +
-               std::to_string(constraints[k].id_begin) + " -> " +
-               std::to_string(constraints[k].id_end) +
-               "): information matrix is not positive definite";
+    if (!ConstraintCovariance(constraints[k], k, &covariances[k], error)) {
       return false;
     }
-    covariances[k] = llt.solve(Jacobian::Identity());
     measurements[k] = Traits::Measurement(constraints[k]);
   }
 
