@@ -23,6 +23,11 @@ struct RelativePoseCovariance<Traits>::Factor {
   // column j (-1 at a root). The forward solve of a right-hand side with
   // rows R touches only the columns on the tree paths from R to the roots.
   std::vector<int> parent;
+  // The pattern of H at the last analyzePattern(): while it is the same
+  // (the same poses, anchor and edges: Gauss-Newton iterations on one
+  // accepted graph), the ordering and symbolic analysis are reused.
+  std::vector<int> outer, inner;
+  bool analyzed = false;
   // Workspace of the forward solve: n x kDim, zero outside a solve.
   mutable Eigen::Matrix<double, Eigen::Dynamic, kDim> work;
   mutable std::vector<char> visited;
@@ -39,8 +44,11 @@ bool RelativePoseCovariance<Traits>::Compute(
     const typename Traits::Poses& poses, int anchor_id, std::string* error,
     Eigen::VectorXd* gauss_newton_step) {
   constexpr int kDim = Traits::kTangentSize;
-  factor_ = std::make_unique<Factor>();
+  if (factor_ == nullptr) factor_ = std::make_unique<Factor>();
   Factor& f = *factor_;
+  f.index.clear();
+  f.poses.clear();
+  f.block.clear();
   int columns = 0;
   for (const auto& [id, pose] : poses) {
     f.index.emplace(id, static_cast<int>(f.poses.size()));
@@ -84,7 +92,19 @@ bool RelativePoseCovariance<Traits>::Compute(
   }
   Eigen::SparseMatrix<double> h(columns, columns);
   h.setFromTriplets(triplets.begin(), triplets.end());
-  f.llt.compute(h);
+  h.makeCompressed();
+  const bool same_pattern =
+      f.analyzed && f.outer.size() == static_cast<size_t>(h.outerSize()) + 1 &&
+      f.inner.size() == static_cast<size_t>(h.nonZeros()) &&
+      std::equal(f.outer.begin(), f.outer.end(), h.outerIndexPtr()) &&
+      std::equal(f.inner.begin(), f.inner.end(), h.innerIndexPtr());
+  if (!same_pattern) {
+    f.llt.analyzePattern(h);
+    f.outer.assign(h.outerIndexPtr(), h.outerIndexPtr() + h.outerSize() + 1);
+    f.inner.assign(h.innerIndexPtr(), h.innerIndexPtr() + h.nonZeros());
+    f.analyzed = true;
+  }
+  f.llt.factorize(h);
   if (f.llt.info() != Eigen::Success) {
     *error = "the information matrix of the poses is not positive definite";
     return false;

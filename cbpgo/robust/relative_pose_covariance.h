@@ -32,7 +32,8 @@ class RelativePoseCovariance {
   ~RelativePoseCovariance();
 
   // Builds and factorizes H at `poses` (every endpoint present) with
-  // `anchor_id` fixed. False, with *error, if an information matrix is not
+  // `anchor_id` fixed. Called again with the same poses, anchor and edges
+  // (other values), it reuses the ordering and symbolic analysis. False, with *error, if an information matrix is not
   // positive definite or H is not (e.g. a disconnected graph).
   // With `gauss_newton_step`, also the Gauss-Newton step xi = -H^-1 g of
   // f at `poses` (for Retract()).

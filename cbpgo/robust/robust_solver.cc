@@ -87,6 +87,9 @@ class RobustPipeline {
   SolverSummary last_;  // of the method's solve
   std::vector<std::pair<std::string, double>> stages_;
   int gauss_newton_iterations_ = 0;
+  // One for the whole pipeline: it keeps its symbolic analysis while the
+  // accepted graph does not change (relative_pose_covariance.h).
+  RelativePoseCovariance<Traits> posterior_;
 };
 
 template <typename Traits>
@@ -263,7 +266,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
             << passing[accepted - 1].first;
 
     stage_start = Clock::now();
-    RelativePoseCovariance<Traits> posterior;
+    RelativePoseCovariance<Traits>& posterior = posterior_;
     if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
       return fail("robust: " + error);
     }
@@ -326,7 +329,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   std::vector<double> joint_s(num_edges, 0.0);
   for (int again = 0; again < 2 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
-    RelativePoseCovariance<Traits> posterior;
+    RelativePoseCovariance<Traits>& posterior = posterior_;
     if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
     scale_ = VarianceFactor(*poses, static_cast<int>(tree.vertex_ids.size()));
     Retest(*poses, posterior, &chi2, &spread, &decisions, &joint_s);
