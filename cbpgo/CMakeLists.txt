@@ -47,6 +47,11 @@ add_subdirectory(io)
 add_subdirectory(ceres_adapter)
 add_subdirectory(robust)
 
+# H14: fixed vertices and priors contracted into a ground vertex.
+target_sources(cbpgo PRIVATE
+  ground_contraction.cc
+)
+
 # H1: pose-graph topology for the cycle-basis tools.
 target_sources(cbpgo PRIVATE
   pose_graph_topology.cc

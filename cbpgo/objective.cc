@@ -68,6 +68,33 @@ double Objective(const MapOfPoses2d& poses,
   });
 }
 
+Eigen::Matrix<double, 6, 1> PriorResidual(const Pose3d& pose,
+                                          const PosePrior3d& prior) {
+  return (MeasurementSE3(prior).Inverse() * ToSE3(pose)).Log();
+}
+
+Eigen::Vector3d PriorResidual(const Pose2d& pose, const PosePrior2d& prior) {
+  return (MeasurementSE2(prior).Inverse() * ToSE2(pose)).Log();
+}
+
+double Objective(const MapOfPoses& poses,
+                 const VectorOfConstraints& constraints,
+                 const VectorOfPosePriors& priors) {
+  return Objective(poses, constraints) +
+         SumOfSquaredMahalanobis(priors, [&](size_t p) {
+           return PriorResidual(PoseOrDie(poses, priors[p].id), priors[p]);
+         });
+}
+
+double Objective(const MapOfPoses2d& poses,
+                 const VectorOfConstraints2d& constraints,
+                 const VectorOfPosePriors2d& priors) {
+  return Objective(poses, constraints) +
+         SumOfSquaredMahalanobis(priors, [&](size_t p) {
+           return PriorResidual(PoseOrDie(poses, priors[p].id), priors[p]);
+         });
+}
+
 double RelativePoseObjective(const VectorOfConstraints& constraints,
                              const std::vector<SE3<double>>& relative_poses) {
   CHECK_EQ(constraints.size(), relative_poses.size());

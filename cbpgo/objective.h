@@ -7,7 +7,8 @@
 // information matrix Omega_k; Log is the exact SE(3) / SE(2) logarithm of
 // cbpgo/geometry (tangent order translation first, rotation second), and
 // there is no factor 1/2 (Ceres' cost is f / 2 with the weighting of
-// ceres_adapter/pose_graph_cost_functions.h).
+// ceres_adapter/pose_graph_cost_functions.h). A unary prior on vertex i with
+// measurement Z adds r^T Omega r with r = Log(Z^-1 T_i) (types.h).
 
 #ifndef CBPGO_OBJECTIVE_H_
 #define CBPGO_OBJECTIVE_H_
@@ -41,6 +42,20 @@ double Objective(const MapOfPoses& poses,
                  const VectorOfConstraints& constraints);
 double Objective(const MapOfPoses2d& poses,
                  const VectorOfConstraints2d& constraints);
+
+// r = Log(Z^-1 T), the residual of a prior at the pose T of its vertex.
+Eigen::Matrix<double, 6, 1> PriorResidual(const Pose3d& pose,
+                                          const PosePrior3d& prior);
+Eigen::Vector3d PriorResidual(const Pose2d& pose, const PosePrior2d& prior);
+
+// f with the prior terms: Objective(poses, constraints) plus
+// sum_p r_p^T Omega_p r_p over the priors (CHECK: every prior's id in poses).
+double Objective(const MapOfPoses& poses,
+                 const VectorOfConstraints& constraints,
+                 const VectorOfPosePriors& priors);
+double Objective(const MapOfPoses2d& poses,
+                 const VectorOfConstraints2d& constraints,
+                 const VectorOfPosePriors2d& priors);
 
 // The edge-space cost of CB-PGO, Eq. (4): sum_k r_k^T Omega_k r_k with
 // r_k = Log(Z_k^-1 T_k), where relative_poses[k] = T_k is the estimate of

@@ -336,7 +336,74 @@ bool SimulateGraph(const SimulationOptions& options, int dimension,
   return true;
 }
 
+PosePrior3d GpsPrior(int id, const Pose3d& truth, const Eigen::Vector3d& noise,
+                     double sigma) {
+  PosePrior3d prior;
+  prior.id = id;
+  prior.t_w = truth;
+  prior.t_w.p += noise;
+  Vector6<double> diagonal;
+  diagonal << Eigen::Vector3d::Constant(1.0 / (sigma * sigma)),
+      Eigen::Vector3d::Constant(GpsPriorOptions::kRotationInformation);
+  prior.information = diagonal.asDiagonal();
+  return prior;
+}
+
+PosePrior2d GpsPrior(int id, const Pose2d& truth, const Eigen::Vector3d& noise,
+                     double sigma) {
+  PosePrior2d prior;
+  prior.id = id;
+  prior.x = truth.x + noise.x();
+  prior.y = truth.y + noise.y();
+  prior.yaw_radians = truth.yaw_radians;
+  prior.information =
+      Eigen::Vector3d(1.0 / (sigma * sigma), 1.0 / (sigma * sigma),
+                      GpsPriorOptions::kRotationInformation)
+          .asDiagonal();
+  return prior;
+}
+
+template <typename Priors, typename Poses>
+Priors MakeGpsPriors(const Poses& truth, const GpsPriorOptions& options,
+                     int dimension) {
+  std::string error;
+  CHECK(options.IsValid(&error)) << error;
+  Priors priors;
+  if (options.every == 0) return priors;
+  Random random(options.seed);
+  for (const auto& [id, pose] : truth) {
+    if (id % options.every != 0) continue;
+    Eigen::Vector3d noise = Eigen::Vector3d::Zero();
+    for (int a = 0; a < dimension; ++a) noise[a] = options.sigma * random.Normal();
+    priors.push_back(GpsPrior(id, pose, noise, options.sigma));
+  }
+  return priors;
+}
+
 }  // namespace
+
+bool GpsPriorOptions::IsValid(std::string* error) const {
+  if (every < 0) {
+    *error = "the GPS prior interval must be >= 0 (0 = none), not " +
+             std::to_string(every);
+    return false;
+  }
+  if (!(sigma > 0.0 && std::isfinite(sigma))) {
+    *error = "the GPS sigma must be positive and finite";
+    return false;
+  }
+  return true;
+}
+
+VectorOfPosePriors GpsPriors(const MapOfPoses& truth,
+                             const GpsPriorOptions& options) {
+  return MakeGpsPriors<VectorOfPosePriors>(truth, options, 3);
+}
+
+VectorOfPosePriors2d GpsPriors(const MapOfPoses2d& truth,
+                               const GpsPriorOptions& options) {
+  return MakeGpsPriors<VectorOfPosePriors2d>(truth, options, 2);
+}
 
 bool SimulationOptions::IsValid(std::string* error) const {
   if (dimension != 2 && dimension != 3) {

@@ -79,6 +79,28 @@ void Renoise(const MapOfPoses& truth, const SimulationOptions& noise,
 void Renoise(const MapOfPoses2d& truth, const SimulationOptions& noise,
              VectorOfConstraints2d* constraints);
 
+// Simulated GPS: a prior on every `every`-th pose (ids 0, every, 2 every, ...
+// of `truth`), measuring its true position plus N(0, sigma^2 I) noise, with
+// information 1 / sigma^2 on the translation. GPS measures no orientation:
+// the rotation is stated as the true one with information
+// kRotationInformation (a standard deviation of 1000 rad), so that it adds
+// nothing to f in practice while the information stays positive definite,
+// as g2o's prior lines need.
+struct GpsPriorOptions {
+  int every = 0;       // 0: no priors
+  double sigma = 1.0;  // meters, > 0
+  uint64_t seed = 0;
+  static constexpr double kRotationInformation = 1e-6;
+
+  bool IsValid(std::string* error) const;
+};
+
+// CHECKs options.IsValid().
+VectorOfPosePriors GpsPriors(const MapOfPoses& truth,
+                             const GpsPriorOptions& options);
+VectorOfPosePriors2d GpsPriors(const MapOfPoses2d& truth,
+                               const GpsPriorOptions& options);
+
 }  // namespace cbpgo
 
 #endif  // CBPGO_SIMULATION_H_

@@ -3,13 +3,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
+#include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/ceres_adapter/vertex_based_solver.h"
 #include "cbpgo/chordal_initialization.h"
 #include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/ground_contraction.h"
 #include "cbpgo/robust/robust_solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
@@ -55,11 +59,14 @@ std::string DescribeComponents(const std::vector<int>& sizes) {
 }
 
 // One implementation for 2D and 3D: everything dimension-specific is reached
-// through overloads on the constraint and pose types.
-template <typename Constraints, typename Poses>
+// through overloads on the constraint and pose types. With fixed vertices or
+// priors the graph is first contracted into a ground vertex (the anchor of
+// the contracted graph, ground_contraction.h); the methods see that graph,
+// except VB, which solves the input graph with the fixed vertices constant.
+template <typename Constraints, typename Priors, typename Poses>
 bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
-               Poses* poses, SolverSummary* summary, Poses* initial_poses,
-               int dimension) {
+               const Priors& priors, Poses* poses, SolverSummary* summary,
+               Poses* initial_poses, int dimension) {
   using Pose = typename Poses::mapped_type;
   const auto start = std::chrono::steady_clock::now();
   CHECK(poses != nullptr);
@@ -82,8 +89,58 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   std::string error;
   if (!options.IsValid(&error)) return reject("invalid options: " + error);
   if (constraints.empty()) return reject("the pose graph has no constraints");
+  for (size_t p = 0; p < priors.size(); ++p) {
+    std::decay_t<decltype(priors[p].information)> sqrt_information;
+    if (!SqrtInformation(priors[p].information, &sqrt_information)) {
+      return reject("prior " + std::to_string(p) + " (on vertex " +
+                    std::to_string(priors[p].id) +
+                    "): the information matrix is not symmetric positive "
+                    "definite");
+    }
+  }
+
+  const bool grounded_graph = !priors.empty() || !options.fixed_ids.empty();
+  GroundedGraph<Constraints> grounded;
+  const Constraints* graph = &constraints;
+  Poses work = *poses;
+  if (grounded_graph) {
+    if (!ContractToGround(constraints, priors, options.fixed_ids, *poses,
+                          &grounded, &error)) {
+      return reject(error);
+    }
+    graph = &grounded.constraints;
+    work = ToGrounded(grounded, *poses);
+  }
+  // Sizes of the input graph, and nu of the graph solved.
+  const auto count = [&](const SpanningTree& tree) {
+    summary->num_vertices = static_cast<int>(tree.vertex_ids.size());
+    summary->num_edges = static_cast<int>(graph->size());
+    summary->nu = summary->num_edges - summary->num_vertices + 1;
+    if (!grounded_graph) return;
+    summary->num_vertices += static_cast<int>(grounded.fixed_ids.size()) - 1;
+    summary->num_edges = static_cast<int>(constraints.size());
+    summary->num_fixed_vertices = static_cast<int>(grounded.fixed_ids.size());
+    summary->num_priors = static_cast<int>(priors.size());
+  };
+  // The contracted graph's poses back to the input's vertices.
+  const auto expand = [&](const Poses& solved) {
+    return grounded_graph ? FromGrounded(grounded, solved, *poses) : solved;
+  };
+
   if (options.robust.enabled) {
-    return SolveRobust(options, constraints, poses, summary, initial_poses);
+    // Priors are loop closures there: tested, not trusted. The contracted
+    // graph has no fixed vertices left.
+    SolverOptions graph_options = options;
+    graph_options.fixed_ids.clear();
+    Poses robust_initial;
+    const bool ok = SolveRobust(graph_options, *graph, &work, summary,
+                                initial_poses ? &robust_initial : nullptr);
+    if (ok && grounded_graph) {
+      count(BuildSpanningTree(EdgeEndpoints(*graph), KeysOf(work)));
+    }
+    if (ok) *poses = expand(work);
+    if (ok && initial_poses != nullptr) *initial_poses = expand(robust_initial);
+    return ok;
   }
 
   Initialization initialization = options.initialization;
@@ -101,53 +158,67 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   summary->initialization = initialization;
 
   const SpanningTree tree =
-      BuildSpanningTree(EdgeEndpoints(constraints), KeysOf(*poses));
-  summary->num_vertices = static_cast<int>(tree.vertex_ids.size());
-  summary->num_edges = static_cast<int>(constraints.size());
-  summary->nu = summary->num_edges - summary->num_vertices + 1;
+      BuildSpanningTree(EdgeEndpoints(*graph), KeysOf(work));
+  count(tree);
   if (tree.component_sizes.size() > 1) {
+    if (grounded_graph) {
+      return reject(
+          "the graph is disconnected and " +
+          std::to_string(tree.component_sizes.size() - 1) +
+          " of its connected components have neither a fixed vertex nor a "
+          "prior (their frame would be undetermined)");
+    }
     return reject(DescribeComponents(tree.component_sizes));
   }
 
   // The anchor keeps the pose it was given (identity if none): Remark 2, the
-  // gauge freedom of PGO is fixed by holding the first pose.
-  const auto anchor = poses->find(tree.root_id);
-  const Pose anchor_pose = anchor != poses->end() ? anchor->second : Pose();
+  // gauge freedom of PGO is fixed by holding the first pose. With fixed
+  // vertices or priors the anchor is the ground, at the identity.
+  const auto anchor = work.find(tree.root_id);
+  const Pose anchor_pose = anchor != work.end() ? anchor->second : Pose();
 
   const auto init_start = std::chrono::steady_clock::now();
   Poses initial;
   switch (initialization) {
     case Initialization::kMeasurements:
     case Initialization::kOdometry:
-      ComposeAlongTree(tree, Measurements(constraints), anchor_pose, &initial);
+      ComposeAlongTree(tree, Measurements(*graph), anchor_pose, &initial);
       break;
     case Initialization::kChordal:
-      if (!ChordalInitialization(constraints, tree, anchor_pose, &initial,
+      if (!ChordalInitialization(*graph, tree, anchor_pose, &initial,
                                  &error)) {
         return reject("chordal initialization failed: " + error);
       }
       break;
     case Initialization::kInput:
       for (const int id : tree.vertex_ids) {
-        if (poses->count(id) == 0) {
+        if (work.count(id) == 0) {
           return reject("initialization 'input' needs a pose for every "
                         "vertex; vertex " +
                         std::to_string(id) + " has none");
         }
       }
-      initial = *poses;
+      initial = work;
       break;
     case Initialization::kDefault:
       LOG(FATAL) << "unreachable";
   }
   summary->AddStageTime("initialization", SecondsSince(init_start));
-  if (initial_poses != nullptr) *initial_poses = initial;
+  if (initial_poses != nullptr) *initial_poses = expand(initial);
 
   bool ok = false;
   if (IsCycleBased(options.method)) {
-    ok = SolveCycleBased(options, constraints, tree,
+    ok = SolveCycleBased(options, *graph, tree,
                          initialization == Initialization::kMeasurements,
                          &initial, summary);
+    count(tree);  // the solver counts the graph it solved
+  } else if (grounded_graph) {
+    Poses input_graph_poses = expand(initial);
+    ok = SolveVertexBased(
+        options, constraints, priors,
+        std::set<int>(grounded.fixed_ids.begin(), grounded.fixed_ids.end()),
+        &input_graph_poses, summary);
+    initial = ToGrounded(grounded, input_graph_poses);
   } else {
     ok = SolveVertexBased(options, constraints, tree.root_id, &initial,
                           summary);
@@ -163,9 +234,9 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   }
   if (summary->IsSolutionUsable() ||
       summary->termination_type == TerminationType::FAILURE) {
-    for (const auto& [id, pose] : initial) (*poses)[id] = pose;
+    for (const auto& [id, pose] : expand(initial)) (*poses)[id] = pose;
     summary->rejected_edges =
-        RejectedEdges(initial, constraints, options.loss_function.get());
+        RejectedEdges(initial, *graph, options.loss_function.get());
   }
   return true;
 }
@@ -311,6 +382,13 @@ std::string SolverSummary::FullReport() const {
   row("Vertices |V|", std::to_string(num_vertices));
   row("Edges |E|", std::to_string(num_edges));
   row("Cycle space dimension nu", std::to_string(nu));
+  if (num_fixed_vertices > 0 || num_priors > 0) {
+    row("Fixed vertices", std::to_string(num_fixed_vertices));
+    row("Priors", std::to_string(num_priors));
+  }
+  for (const auto& [tag, lines] : skipped_constraint_lines) {
+    row("Skipped " + tag + " lines", std::to_string(lines) + " (unsupported)");
+  }
   if (method != Method::kVertexBased) {
     row("Reduced graph |V'| / |E'|", std::to_string(reduced_vertices) + " / " +
                                          std::to_string(reduced_edges));
@@ -371,13 +449,30 @@ std::string SolverSummary::FullReport() const {
 bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
            MapOfPoses* poses, SolverSummary* summary,
            MapOfPoses* initial_poses) {
-  return SolveImpl(options, constraints, poses, summary, initial_poses, 3);
+  return Solve(options, constraints, VectorOfPosePriors(), poses, summary,
+               initial_poses);
 }
 
 bool Solve(const SolverOptions& options,
            const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
            SolverSummary* summary, MapOfPoses2d* initial_poses) {
-  return SolveImpl(options, constraints, poses, summary, initial_poses, 2);
+  return Solve(options, constraints, VectorOfPosePriors2d(), poses, summary,
+               initial_poses);
+}
+
+bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
+           const VectorOfPosePriors& priors, MapOfPoses* poses,
+           SolverSummary* summary, MapOfPoses* initial_poses) {
+  return SolveImpl(options, constraints, priors, poses, summary, initial_poses,
+                   3);
+}
+
+bool Solve(const SolverOptions& options,
+           const VectorOfConstraints2d& constraints,
+           const VectorOfPosePriors2d& priors, MapOfPoses2d* poses,
+           SolverSummary* summary, MapOfPoses2d* initial_poses) {
+  return SolveImpl(options, constraints, priors, poses, summary, initial_poses,
+                   2);
 }
 
 }  // namespace cbpgo

@@ -15,6 +15,15 @@
 // (the anchor, or a full initial guess for Initialization::kInput); on output
 // it holds every vertex of the graph. The anchor — the vertex with the
 // smallest id — keeps its input pose (identity if absent) in every method.
+//
+// Fixed vertices and priors (issue #14): the vertices of
+// SolverOptions::fixed_ids keep their input poses (bit for bit) in every
+// method and initialization, and the overloads with priors add unary terms
+// r = Log(Z^-1 T_i) to f (types.h). With either there is no anchor: the
+// fixed vertices and the priors' world frame fix the gauge, and a graph is
+// solvable when each connected component of it has a fixed vertex or a
+// prior. CB contracts them into one ground vertex (ground_contraction.h), VB
+// holds the fixed blocks constant and adds a unary residual per prior.
 
 #ifndef CBPGO_SOLVER_H_
 #define CBPGO_SOLVER_H_
@@ -146,6 +155,11 @@ struct SolverOptions {
   // decided, the clean graph solved. Off by default; --robust on the tools.
   RobustOptions robust;
 
+  // Vertices held at their input pose (g2o's FIX): each must be a key of the
+  // poses passed to Solve(). Empty: the anchor is held, unless there are
+  // priors (then nothing is held).
+  std::vector<int> fixed_ids;
+
   // Threads for the minimum cycle basis and Ceres; 0 = all cores.
   int num_threads = 0;
   // Abort the minimum cycle basis with a clear message rather than allocate
@@ -168,8 +182,17 @@ struct SolverSummary {
 
   int dimension = 0;  // 2 or 3
   int num_vertices = 0;
-  int num_edges = 0;
-  int nu = 0;  // |E| - |V| + 1: dimension of the cycle space
+  int num_edges = 0;  // constraints, without the priors
+  // |E| - |V| + 1: dimension of the cycle space. With fixed vertices or
+  // priors, of the graph with them contracted into one ground vertex
+  // (ground_contraction.h): each prior is an edge, the fixed vertices one.
+  int nu = 0;
+  int num_fixed_vertices = 0;  // SolverOptions::fixed_ids, without duplicates
+  int num_priors = 0;
+  // Not set by Solve(): the tools copy the reader's count of skipped lines
+  // whose tag looks like a constraint (EDGE_*), per tag, so the report says
+  // which measurements the solve did not see.
+  std::vector<std::pair<std::string, int>> skipped_constraint_lines;
 
   // CB only: size of the graph after smoothing degree-2 chains, and the
   // total length of the cycle basis.
@@ -200,12 +223,12 @@ struct SolverSummary {
   // when its rerun was kept (0: no rerun, or not kept).
   int num_rehabilitated = 0;
   // With a loss: the constraints the loss rejects at the result, indices into
-  // the constraint vector (for a file, the order of its edge lines),
-  // increasing: rho'(s_k) < 1/4, for Geman-McClure s_k > a^2
+  // the constraint vector (for a file, the order of its edge lines), then
+  // constraints.size() + p for prior p, increasing: rho'(s_k) < 1/4, for Geman-McClure s_k > a^2
   // (ceres_adapter/robust_loss.h). Empty without a loss.
   std::vector<int> rejected_edges;
   // With SolverOptions::robust: the decision on every input edge, in input
-  // order, and true. rejected_edges then lists the kRejected ones.
+  // order (then every prior, as rejected_edges numbers them), and true. rejected_edges then lists the kRejected ones.
   bool robust = false;
   std::vector<EdgeDecision> edge_decisions;
   int robust_rounds = 0;                   // acceptance rounds run
@@ -252,6 +275,17 @@ bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
            MapOfPoses* initial_poses = nullptr);
 bool Solve(const SolverOptions& options,
            const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
+           SolverSummary* summary, MapOfPoses2d* initial_poses = nullptr);
+
+// The same with unary priors (types.h). Also rejected: a prior whose
+// information matrix is not positive definite, a component of the graph with
+// neither a fixed vertex nor a prior.
+bool Solve(const SolverOptions& options, const VectorOfConstraints& constraints,
+           const VectorOfPosePriors& priors, MapOfPoses* poses,
+           SolverSummary* summary, MapOfPoses* initial_poses = nullptr);
+bool Solve(const SolverOptions& options,
+           const VectorOfConstraints2d& constraints,
+           const VectorOfPosePriors2d& priors, MapOfPoses2d* poses,
            SolverSummary* summary, MapOfPoses2d* initial_poses = nullptr);
 
 }  // namespace cbpgo

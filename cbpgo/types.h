@@ -16,6 +16,9 @@
 //    r_k = Log(Z_k^-1 T_i^-1 T_j), the exact SE(2)/SE(3) logarithm, and no
 //    factor 1/2 (Eq. (2) of the paper). See objective.h.
 //  - Quaternions are Eigen::Quaterniond, stored (x, y, z, w) in memory.
+//  - A unary prior on pose i with measurement Z has the residual
+//    r = Log(Z^-1 T_i) (g2o's EDGE_SE2_PRIOR / EDGE_SE3_PRIOR with a zero
+//    offset) and adds r^T Omega r to f.
 
 #ifndef CBPGO_TYPES_H_
 #define CBPGO_TYPES_H_
@@ -51,8 +54,21 @@ struct Constraint2d {
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
 };
 
+// A measurement of the pose of `id` in the world frame, and its information
+// matrix in the order (x, y, yaw).
+struct PosePrior2d {
+  int id = 0;
+
+  double x = 0.0;
+  double y = 0.0;
+  double yaw_radians = 0.0;
+
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+};
+
 using MapOfPoses2d = std::map<int, Pose2d>;
 using VectorOfConstraints2d = std::vector<Constraint2d>;
+using VectorOfPosePriors2d = std::vector<PosePrior2d>;
 
 // ---------------------------------------------------------------------------
 // 3D (SE(3)).
@@ -78,11 +94,26 @@ struct Constraint3d {
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
+// A measurement of the pose of `id` in the world frame, and its information
+// matrix in the order (x, y, z, rotation x, y, z).
+struct PosePrior3d {
+  int id = 0;
+
+  Pose3d t_w;  // world <- id
+
+  Eigen::Matrix<double, 6, 6> information =
+      Eigen::Matrix<double, 6, 6>::Identity();
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
 using MapOfPoses =
     std::map<int, Pose3d, std::less<int>,
              Eigen::aligned_allocator<std::pair<const int, Pose3d>>>;
 using VectorOfConstraints =
     std::vector<Constraint3d, Eigen::aligned_allocator<Constraint3d>>;
+using VectorOfPosePriors =
+    std::vector<PosePrior3d, Eigen::aligned_allocator<PosePrior3d>>;
 
 }  // namespace cbpgo
 

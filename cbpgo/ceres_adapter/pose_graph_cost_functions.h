@@ -13,6 +13,8 @@
 //        S Log(Z^-1 T_a^-1 T_b)                               (Eq. (2))
 //  - RelativePose3dErrorTerm / 2d: cycle-based edge, param T_k:
 //        S Log(Z_k^-1 T_k)                                    (Eq. (4))
+//  - PosePrior3dErrorTerm / 2d: vertex-based unary prior, param T_i:
+//        S Log(Z^-1 T_i)
 //  - CycleEdge3dTerm / 2d: one (cycle, edge) block of the CB constraint, param
 //    T_k, with the rest of the cycle held constant:
 //        Log(prefix * T_k^direction * suffix),  direction = +1 or -1.
@@ -176,6 +178,11 @@ class RelativePoseErrorTerm {
 
 using RelativePose3dErrorTerm = RelativePoseErrorTerm<SE3<double>>;
 using RelativePose2dErrorTerm = RelativePoseErrorTerm<SE2<double>>;
+
+// Vertex-based unary prior: S Log(Z^-1 T_i), param T_i — the same function
+// of its one parameter as the cycle-based edge term (types.h).
+using PosePrior3dErrorTerm = RelativePoseErrorTerm<SE3<double>>;
+using PosePrior2dErrorTerm = RelativePoseErrorTerm<SE2<double>>;
 
 // ---------------------------------------------------------------------------
 // One (cycle, edge) block: Log(prefix * T_k^direction * suffix), one param

@@ -119,6 +119,26 @@ double RobustObjective(const MapOfPoses2d& poses,
       loss);
 }
 
+double RobustObjective(const MapOfPoses& poses,
+                       const VectorOfConstraints& constraints,
+                       const VectorOfPosePriors& priors,
+                       const ceres::LossFunction* loss) {
+  return RobustObjective(poses, constraints, loss) +
+         SumOfLosses(priors, loss, [&](size_t p) {
+           return PriorResidual(poses.at(priors[p].id), priors[p]);
+         });
+}
+
+double RobustObjective(const MapOfPoses2d& poses,
+                       const VectorOfConstraints2d& constraints,
+                       const VectorOfPosePriors2d& priors,
+                       const ceres::LossFunction* loss) {
+  return RobustObjective(poses, constraints, loss) +
+         SumOfLosses(priors, loss, [&](size_t p) {
+           return PriorResidual(poses.at(priors[p].id), priors[p]);
+         });
+}
+
 double RobustRelativePoseObjective(
     const VectorOfConstraints& constraints,
     const std::vector<SE3<double>>& relative_poses,

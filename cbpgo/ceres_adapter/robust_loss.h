@@ -41,6 +41,17 @@ double RobustObjective(const MapOfPoses2d& poses,
                        const VectorOfConstraints2d& constraints,
                        const ceres::LossFunction* loss);
 
+// F_rho with the prior terms: plus sum_p rho(r_p^T Omega_p r_p),
+// r_p = Log(Z_p^-1 T_id) (objective.h; CHECK: every id in `poses`).
+double RobustObjective(const MapOfPoses& poses,
+                       const VectorOfConstraints& constraints,
+                       const VectorOfPosePriors& priors,
+                       const ceres::LossFunction* loss);
+double RobustObjective(const MapOfPoses2d& poses,
+                       const VectorOfConstraints2d& constraints,
+                       const VectorOfPosePriors2d& priors,
+                       const ceres::LossFunction* loss);
+
 // The same with r_k = Log(Z_k^-1 T_k), one relative pose per constraint: the
 // robust counterpart of RelativePoseObjective(), the cost CB minimizes.
 double RobustRelativePoseObjective(

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <thread>
@@ -31,6 +32,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 struct Traits3d {
   using Poses = MapOfPoses;
   using Constraints = VectorOfConstraints;
+  using Priors = VectorOfPosePriors;
   using Constraint = Constraint3d;
   using Manifold = SE3Manifold;
   using Information = Eigen::Matrix<double, 6, 6>;
@@ -38,11 +40,16 @@ struct Traits3d {
                                    const Information& sqrt_information) {
     return PoseGraph3dErrorTerm::Create(c.t_be, sqrt_information);
   }
+  static ceres::CostFunction* Cost(const PosePrior3d& p,
+                                   const Information& sqrt_information) {
+    return PosePrior3dErrorTerm::Create(MeasurementSE3(p), sqrt_information);
+  }
 };
 
 struct Traits2d {
   using Poses = MapOfPoses2d;
   using Constraints = VectorOfConstraints2d;
+  using Priors = VectorOfPosePriors2d;
   using Constraint = Constraint2d;
   using Manifold = SE2Manifold;
   using Information = Eigen::Matrix3d;
@@ -50,6 +57,10 @@ struct Traits2d {
                                    const Information& sqrt_information) {
     return PoseGraph2dErrorTerm::Create(Pose2d{c.x, c.y, c.yaw_radians},
                                         sqrt_information);
+  }
+  static ceres::CostFunction* Cost(const PosePrior2d& p,
+                                   const Information& sqrt_information) {
+    return PosePrior2dErrorTerm::Create(MeasurementSE2(p), sqrt_information);
   }
 };
 
@@ -124,10 +135,45 @@ class StepRuleCallback : public ceres::IterationCallback {
   bool step_rule_fired_ = false;
 };
 
+// "constraint 3 (0 -> 1)" / "prior 2 (on 5)": the term an error names.
+std::string TermName(size_t k, const Constraint3d& c) {
+  return "constraint " + std::to_string(k) + " (" + std::to_string(c.id_begin) +
+         " -> " + std::to_string(c.id_end) + ")";
+}
+std::string TermName(size_t k, const Constraint2d& c) {
+  return "constraint " + std::to_string(k) + " (" + std::to_string(c.id_begin) +
+         " -> " + std::to_string(c.id_end) + ")";
+}
+std::string TermName(size_t k, const PosePrior3d& p) {
+  return "prior " + std::to_string(k) + " (on " + std::to_string(p.id) + ")";
+}
+std::string TermName(size_t k, const PosePrior2d& p) {
+  return "prior " + std::to_string(k) + " (on " + std::to_string(p.id) + ")";
+}
+
+// S with S^T S = Omega for every term, or false with the term named.
+template <typename Terms, typename Information>
+bool SqrtInformations(
+    const Terms& terms,
+    std::vector<Information, Eigen::aligned_allocator<Information>>* result,
+    std::string* error) {
+  result->resize(terms.size());
+  for (size_t k = 0; k < terms.size(); ++k) {
+    if (!SqrtInformation(terms[k].information, &(*result)[k])) {
+      *error = TermName(k, terms[k]) +
+               ": the information matrix is not symmetric positive definite";
+      return false;
+    }
+  }
+  return true;
+}
+
 template <typename Traits>
 bool SolveVertexBasedImpl(const SolverOptions& options,
                           const typename Traits::Constraints& constraints,
-                          int anchor_id, typename Traits::Poses* poses,
+                          const typename Traits::Priors& priors,
+                          const std::set<int>& fixed_ids,
+                          typename Traits::Poses* poses,
                           SolverSummary* summary) {
   CHECK(poses != nullptr);
   CHECK(summary != nullptr);
@@ -140,23 +186,35 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
     summary->message = message;
     return false;
   };
-  if (poses->count(anchor_id) == 0) {
-    return reject("vertex-based solver: the anchor " +
-                  std::to_string(anchor_id) + " has no initial pose");
+  for (const int id : fixed_ids) {
+    if (poses->count(id) == 0) {
+      return reject("vertex-based solver: the fixed vertex " +
+                    std::to_string(id) + " has no initial pose");
+    }
   }
 
   // One contiguous block of kAmbient doubles per vertex, in id order.
   std::map<int, int> block_of;
+  const auto add_vertex = [&](int id) {
+    if (poses->count(id) == 0) return false;
+    block_of.emplace(id, 0);
+    return true;
+  };
   for (const auto& c : constraints) {
     for (const int id : {c.id_begin, c.id_end}) {
-      if (poses->count(id) == 0) {
+      if (!add_vertex(id)) {
         return reject("vertex-based solver: vertex " + std::to_string(id) +
                       " has no initial pose");
       }
-      block_of.emplace(id, 0);
     }
   }
-  block_of.emplace(anchor_id, 0);
+  for (const auto& p : priors) {
+    if (!add_vertex(p.id)) {
+      return reject("vertex-based solver: vertex " + std::to_string(p.id) +
+                    " of a prior has no initial pose");
+    }
+  }
+  for (const int id : fixed_ids) add_vertex(id);
   std::vector<double> parameters(kAmbient * block_of.size());
   int next_block = 0;
   for (auto& [id, block] : block_of) {
@@ -167,17 +225,13 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
     return parameters.data() + kAmbient * block_of.at(id);
   };
 
-  std::vector<typename Traits::Information,
-              Eigen::aligned_allocator<typename Traits::Information>>
-      sqrt_informations(constraints.size());
-  for (size_t k = 0; k < constraints.size(); ++k) {
-    if (!SqrtInformation(constraints[k].information, &sqrt_informations[k])) {
-      return reject("constraint " + std::to_string(k) + " (" +
-                    std::to_string(constraints[k].id_begin) + " -> " +
-                    std::to_string(constraints[k].id_end) +
-                    "): the information matrix is not symmetric positive "
-                    "definite");
-    }
+  using Information = typename Traits::Information;
+  std::vector<Information, Eigen::aligned_allocator<Information>>
+      sqrt_informations, prior_sqrt_informations;
+  std::string error;
+  if (!SqrtInformations(constraints, &sqrt_informations, &error) ||
+      !SqrtInformations(priors, &prior_sqrt_informations, &error)) {
+    return reject(error);
   }
 
   Manifold manifold;  // outlives `problem`, which does not own it
@@ -188,11 +242,15 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   const ceres::LossFunction* loss = options.loss_function.get();
   ceres::Problem problem(problem_options);
   double constant_cost = 0.0;
-  typename Traits::Constraints self_loops;
+  // Terms of fixed vertices only, and self-loops (Ceres forbids a block twice
+  // in a term), do not depend on the variables: constants of F_rho.
+  typename Traits::Constraints constant_edges;
+  typename Traits::Priors constant_priors;
   for (size_t k = 0; k < constraints.size(); ++k) {
     const auto& c = constraints[k];
-    if (c.id_begin == c.id_end) {  // Ceres forbids a block twice in a term.
-      self_loops.push_back(c);
+    if (c.id_begin == c.id_end ||
+        (fixed_ids.count(c.id_begin) > 0 && fixed_ids.count(c.id_end) > 0)) {
+      constant_edges.push_back(c);
       continue;
     }
     // Ceres takes a mutable pointer but only calls the const Evaluate().
@@ -201,16 +259,27 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
                              block_pointer(c.id_begin),
                              block_pointer(c.id_end));
   }
-  // Self-loops do not depend on the poses: a constant term of F_rho.
-  if (!self_loops.empty()) {
-    constant_cost = RobustObjective(*poses, self_loops, loss);
+  for (size_t p = 0; p < priors.size(); ++p) {
+    if (fixed_ids.count(priors[p].id) > 0) {
+      constant_priors.push_back(priors[p]);
+      continue;
+    }
+    problem.AddResidualBlock(Traits::Cost(priors[p], prior_sqrt_informations[p]),
+                             const_cast<ceres::LossFunction*>(loss),
+                             block_pointer(priors[p].id));
+  }
+  if (!constant_edges.empty() || !constant_priors.empty()) {
+    constant_cost =
+        RobustObjective(*poses, constant_edges, constant_priors, loss);
   }
   for (const auto& [id, block] : block_of) {
     double* x = parameters.data() + kAmbient * block;
     if (!problem.HasParameterBlock(x)) problem.AddParameterBlock(x, kAmbient);
     problem.SetManifold(x, &manifold);
   }
-  problem.SetParameterBlockConstant(block_pointer(anchor_id));
+  for (const int id : fixed_ids) {
+    problem.SetParameterBlockConstant(block_pointer(id));
+  }
 
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -239,7 +308,7 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
       for (const auto& [id, block] : block_of) {
         current[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
       }
-      return Objective(current, constraints);
+      return Objective(current, constraints, priors);
     };
   }
   StepRuleCallback callback(options, manifold, &parameters, constant_cost,
@@ -248,16 +317,20 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
 
   summary->iterations_log.clear();
   summary->num_threads = solver_options.num_threads;
-  summary->initial_cost = Objective(*poses, constraints);
-  summary->initial_robust_cost = RobustObjective(*poses, constraints, loss);
+  summary->initial_cost = Objective(*poses, constraints, priors);
+  summary->initial_robust_cost =
+      RobustObjective(*poses, constraints, priors, loss);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem, &ceres_summary);
 
   for (const auto& [id, block] : block_of) {
+    // Fixed vertices keep their input bits (Pack/Unpack may round them).
+    if (fixed_ids.count(id) > 0) continue;
     (*poses)[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
   }
-  summary->final_cost = Objective(*poses, constraints);
-  summary->final_robust_cost = RobustObjective(*poses, constraints, loss);
+  summary->final_cost = Objective(*poses, constraints, priors);
+  summary->final_robust_cost =
+      RobustObjective(*poses, constraints, priors, loss);
   summary->iterations =
       std::max(0, static_cast<int>(summary->iterations_log.size()) - 1);
   switch (ceres_summary.termination_type) {
@@ -293,15 +366,33 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints& constraints, int anchor_id,
                       MapOfPoses* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits3d>(options, constraints, anchor_id, poses,
-                                        summary);
+  return SolveVertexBasedImpl<Traits3d>(options, constraints, {}, {anchor_id},
+                                        poses, summary);
 }
 
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints2d& constraints, int anchor_id,
                       MapOfPoses2d* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits2d>(options, constraints, anchor_id, poses,
-                                        summary);
+  return SolveVertexBasedImpl<Traits2d>(options, constraints, {}, {anchor_id},
+                                        poses, summary);
+}
+
+bool SolveVertexBased(const SolverOptions& options,
+                      const VectorOfConstraints& constraints,
+                      const VectorOfPosePriors& priors,
+                      const std::set<int>& fixed_ids, MapOfPoses* poses,
+                      SolverSummary* summary) {
+  return SolveVertexBasedImpl<Traits3d>(options, constraints, priors,
+                                        fixed_ids, poses, summary);
+}
+
+bool SolveVertexBased(const SolverOptions& options,
+                      const VectorOfConstraints2d& constraints,
+                      const VectorOfPosePriors2d& priors,
+                      const std::set<int>& fixed_ids, MapOfPoses2d* poses,
+                      SolverSummary* summary) {
+  return SolveVertexBasedImpl<Traits2d>(options, constraints, priors,
+                                        fixed_ids, poses, summary);
 }
 
 }  // namespace cbpgo

@@ -38,10 +38,19 @@
 // options.iteration_callback is called for every log entry.
 //
 // Self-loops (id_begin == id_end) have a constant residual Log(Z^-1); they
-// are not given to Ceres but their constant is included in every cost.
+// are not given to Ceres but their constant is included in every cost, as
+// are edges between two held vertices and priors on a held vertex.
+//
+// Fixed vertices and priors (solver.h): every vertex of `fixed_ids` is a
+// constant parameter block and keeps its input pose bit for bit; a prior is
+// a unary PosePrior3dErrorTerm / 2d residual block (no anchor is added: the
+// priors and the fixed vertices fix the gauge), and every cost is
+// Objective(poses, constraints, priors).
 
 #ifndef CBPGO_CERES_ADAPTER_VERTEX_BASED_SOLVER_H_
 #define CBPGO_CERES_ADAPTER_VERTEX_BASED_SOLVER_H_
+
+#include <set>
 
 #include "cbpgo/solver.h"
 #include "cbpgo/types.h"
@@ -60,6 +69,19 @@ bool SolveVertexBased(const SolverOptions& options,
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints2d& constraints, int anchor_id,
                       MapOfPoses2d* poses, SolverSummary* summary);
+// With priors and the held vertices `fixed_ids` (the anchor overloads above
+// are fixed_ids = {anchor_id}, no priors); as above, a vertex of a prior or
+// of fixed_ids without an initial pose is rejected.
+bool SolveVertexBased(const SolverOptions& options,
+                      const VectorOfConstraints& constraints,
+                      const VectorOfPosePriors& priors,
+                      const std::set<int>& fixed_ids, MapOfPoses* poses,
+                      SolverSummary* summary);
+bool SolveVertexBased(const SolverOptions& options,
+                      const VectorOfConstraints2d& constraints,
+                      const VectorOfPosePriors2d& priors,
+                      const std::set<int>& fixed_ids, MapOfPoses2d* poses,
+                      SolverSummary* summary);
 
 }  // namespace cbpgo
 

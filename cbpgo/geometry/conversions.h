@@ -1,5 +1,5 @@
 // Conversions between the Ceres-example types of cbpgo/types.h and the Lie
-// groups of se2.h / se3.h, and the measurement Z_k of a constraint.
+// groups of se2.h / se3.h, and the measurement Z_k of a constraint or prior.
 
 #ifndef CBPGO_GEOMETRY_CONVERSIONS_H_
 #define CBPGO_GEOMETRY_CONVERSIONS_H_
@@ -40,6 +40,14 @@ inline SE3<double> MeasurementSE3(const Constraint3d& constraint) {
 inline SE2<double> MeasurementSE2(const Constraint2d& constraint) {
   return SE2<double>(constraint.yaw_radians,
                      Eigen::Vector2d(constraint.x, constraint.y));
+}
+
+// The measured pose Z of a prior (world <- id).
+inline SE3<double> MeasurementSE3(const PosePrior3d& prior) {
+  return ToSE3(prior.t_w);
+}
+inline SE2<double> MeasurementSE2(const PosePrior2d& prior) {
+  return SE2<double>(prior.yaw_radians, Eigen::Vector2d(prior.x, prior.y));
 }
 
 }  // namespace cbpgo

@@ -6,7 +6,8 @@
 // robust/robust_options.h (EdgeDecision), empty where not computed (round:
 // -1 when never accepted). Without
 // SolverOptions::robust (a --loss only) every edge is "inlier" or, if in
-// SolverSummary::rejected_edges, "rejected" for reason robust_loss.
+// SolverSummary::rejected_edges, "rejected" for reason robust_loss. With
+// priors, their records follow the edges' (the tools write id_begin = -1).
 
 #ifndef CBPGO_IO_EDGE_REPORT_H_
 #define CBPGO_IO_EDGE_REPORT_H_

@@ -21,7 +21,16 @@
 namespace cbpgo {
 namespace {
 
-enum class Kind { kVertex2d, kEdge2d, kVertex3d, kEdge3d, kFix };
+enum class Kind {
+  kVertex2d,
+  kEdge2d,
+  kVertex3d,
+  kEdge3d,
+  kFix,
+  kPrior2d,
+  kPrior3d,
+  kOffset3d,
+};
 
 struct TagInfo {
   const char* name;
@@ -31,7 +40,8 @@ struct TagInfo {
 };
 
 // Field counts: 2D edge = 2 ids + 3 pose + 6 information; 3D g2o edge = 2 ids
-// + 7 pose + 21; TORO 3D edge = 2 ids + 6 pose + 21.
+// + 7 pose + 21; TORO 3D edge = 2 ids + 6 pose + 21; 2D prior = id + 3 + 6;
+// 3D prior = id + offset id + 7 + 21; offset = id + 7.
 constexpr TagInfo kTags[] = {
     {"VERTEX_SE2", Kind::kVertex2d, false, 4},
     {"EDGE_SE2", Kind::kEdge2d, false, 11},
@@ -42,6 +52,9 @@ constexpr TagInfo kTags[] = {
     {"VERTEX3", Kind::kVertex3d, true, 7},
     {"EDGE3", Kind::kEdge3d, true, 29},
     {"FIX", Kind::kFix, false, -1},
+    {"EDGE_SE2_PRIOR", Kind::kPrior2d, false, 10},
+    {"EDGE_SE3_PRIOR", Kind::kPrior3d, false, 30},
+    {"PARAMS_SE3OFFSET", Kind::kOffset3d, false, 8},
 };
 
 const TagInfo* FindTag(std::string_view name) {
@@ -115,6 +128,10 @@ class Parser {
   int dimension_line_ = 0;
   std::map<int, int> vertex_lines_;         // id -> line of its VERTEX record
   std::vector<std::pair<int, int>> fixed_;  // (id, line)
+  // PARAMS_SE3OFFSET id -> (line, is the identity); the 3D priors' offset
+  // ids and lines, checked at the end (the offset may follow its prior).
+  std::map<int, std::pair<int, bool>> offsets_;
+  std::vector<std::pair<int, int>> prior_offsets_;  // (offset id, line)
 };
 
 bool Parser::ParseId(std::string_view token, int* id) {
@@ -331,6 +348,51 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
       file->graph3d.constraint_lines.push_back(line_);
       return true;
     }
+    case Kind::kPrior2d: {
+      PosePrior2d prior;
+      if (!SetDimension(2, tag) || !ParseId(tokens_[1], &prior.id) ||
+          !ParseDoubles(2, 3, values) ||
+          !ParseInformation(5, false, 3, values + 3, &information)) {
+        return false;
+      }
+      prior.x = values[0];
+      prior.y = values[1];
+      prior.yaw_radians = values[2];
+      prior.information = information;
+      file->graph2d.priors.push_back(prior);
+      file->graph2d.prior_lines.push_back(line_);
+      return true;
+    }
+    case Kind::kPrior3d: {
+      PosePrior3d prior;
+      int offset_id;
+      if (!SetDimension(3, tag) || !ParseId(tokens_[1], &prior.id) ||
+          !ParseId(tokens_[2], &offset_id) || !ParseDoubles(3, 3, values) ||
+          !ParseQuaternion(6, &prior.t_w.q) ||
+          !ParseInformation(10, false, 6, values + 3, &information)) {
+        return false;
+      }
+      prior.t_w.p = Eigen::Vector3d(values[0], values[1], values[2]);
+      prior.information = information;
+      file->graph3d.priors.push_back(prior);
+      file->graph3d.prior_lines.push_back(line_);
+      prior_offsets_.emplace_back(offset_id, line_);
+      return true;
+    }
+    case Kind::kOffset3d: {
+      int id;
+      Eigen::Quaterniond q;
+      if (!SetDimension(3, tag) || !ParseId(tokens_[1], &id) ||
+          !ParseDoubles(2, 3, values) || !ParseQuaternion(5, &q)) {
+        return false;
+      }
+      const bool identity = values[0] == 0.0 && values[1] == 0.0 &&
+                            values[2] == 0.0 && q.vec().isZero(1e-12);
+      if (!offsets_.emplace(id, std::make_pair(line_, identity)).second) {
+        return Fail("duplicate PARAMS_SE3OFFSET id " + std::to_string(id));
+      }
+      return true;
+    }
   }
   return Fail("internal error: unhandled tag");
 }
@@ -394,6 +456,7 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   int num_unknown = 0;
   std::string first_unknown;
   int first_unknown_line = 0;
+  std::vector<std::pair<std::string, int>> skipped_constraints;
   size_t begin = 0;
   while (NextRecord(contents, &begin)) {
     const TagInfo* tag = FindTag(tokens_[0]);
@@ -401,6 +464,15 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
       if (num_unknown++ == 0) {
         first_unknown = std::string(tokens_[0]);
         first_unknown_line = line_;
+      }
+      if (tokens_[0].substr(0, 5) == "EDGE_") {
+        auto it = skipped_constraints.begin();
+        while (it != skipped_constraints.end() && it->first != tokens_[0]) ++it;
+        if (it == skipped_constraints.end()) {
+          skipped_constraints.emplace_back(std::string(tokens_[0]), 1);
+        } else {
+          ++it->second;
+        }
       }
       continue;
     }
@@ -413,6 +485,8 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
   }
 
   file->dimension = dimension_;
+  file->graph2d.skipped_constraint_lines = skipped_constraints;
+  file->graph3d.skipped_constraint_lines = skipped_constraints;
   const bool has_vertices = !vertex_lines_.empty();
   file->graph2d.has_vertices = has_vertices && dimension_ == 2;
   file->graph3d.has_vertices = has_vertices && dimension_ == 3;
@@ -446,6 +520,37 @@ bool Parser::Parse(const std::string& contents, PoseGraphFile* file) {
       return Fail("FIX of unknown vertex " + std::to_string(id));
     }
     if (seen.insert(id).second) fixed_ids.push_back(id);
+  }
+
+  // Priors: on a known vertex, 3D ones with a known identity offset.
+  std::vector<int> prior_ids;
+  const std::vector<int>& prior_lines =
+      dimension_ == 2 ? file->graph2d.prior_lines : file->graph3d.prior_lines;
+  for (const auto& p : file->graph2d.priors) prior_ids.push_back(p.id);
+  for (const auto& p : file->graph3d.priors) prior_ids.push_back(p.id);
+  for (size_t p = 0; p < prior_ids.size(); ++p) {
+    const bool known = has_vertices ? vertex_lines_.count(prior_ids[p]) > 0
+                                    : endpoints.count(prior_ids[p]) > 0;
+    if (!known) {
+      line_ = prior_lines[p];
+      return Fail("prior on unknown vertex " + std::to_string(prior_ids[p]) +
+                  (has_vertices ? " (no VERTEX line)" : " (on no edge)"));
+    }
+  }
+  for (const auto& [offset_id, line] : prior_offsets_) {
+    line_ = line;
+    const auto offset = offsets_.find(offset_id);
+    if (offset == offsets_.end()) {
+      return Fail("EDGE_SE3_PRIOR refers to offset " +
+                  std::to_string(offset_id) + ", which no PARAMS_SE3OFFSET "
+                  "line defines");
+    }
+    if (!offset->second.second) {
+      return Fail("EDGE_SE3_PRIOR with the non-identity offset " +
+                  std::to_string(offset_id) + " (PARAMS_SE3OFFSET at line " +
+                  std::to_string(offset->second.first) +
+                  "): only the identity offset is supported");
+    }
   }
   return true;
 }

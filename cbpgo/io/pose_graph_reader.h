@@ -7,12 +7,16 @@
 //   g2o, 3D   VERTEX_SE3:QUAT id x y z qx qy qz qw
 //             EDGE_SE3:QUAT i j x y z qx qy qz qw I11 I12 .. I16 I22 .. I66
 //   g2o       FIX id [id ...]
+//   g2o, 2D   EDGE_SE2_PRIOR id x y theta I11 I12 I13 I22 I23 I33
+//   g2o, 3D   EDGE_SE3_PRIOR id offset_id x y z qx qy qz qw I11 .. I66
+//             PARAMS_SE3OFFSET offset_id x y z qx qy qz qw
 //   TORO, 2D  VERTEX2 id x y theta
 //             EDGE2 i j dx dy dtheta Ixx Ixy Iyy Itt Ixt Iyt
 //   TORO, 3D  VERTEX3 id x y z roll pitch yaw
 //             EDGE3 i j x y z roll pitch yaw I11 I12 .. I16 I22 .. I66
 //
-// An edge measures Z = T_i^-1 T_j (types.h). The g2o information matrices are
+// An edge measures Z = T_i^-1 T_j, a prior Z = T_id (types.h); a 3D prior
+// must refer to an identity PARAMS_SE3OFFSET (the only offset supported). The g2o information matrices are
 // the upper triangle, row-major, in the order (translation, rotation) — the
 // order of types.h. TORO's 2D information comes in its own order (xx, xy, yy,
 // theta-theta, x-theta, y-theta) and is rearranged. TORO's Euler angles are
@@ -25,7 +29,9 @@
 // Blank lines, comments ('#' to the end of the line), CRLF line endings,
 // trailing blanks and a UTF-8 byte order mark are accepted. Lines with an
 // unknown tag are skipped; one LOG(WARNING) at the end counts them and names
-// the first.
+// the first, and those whose tag starts with EDGE_ (constraints the solve
+// will not see, e.g. EDGE_SE3_XYZ) are counted per tag in
+// skipped_constraint_lines, for the tools' reports.
 //
 // Rejected, with "FILE:LINE: reason" (or "FILE: reason" for the whole file):
 // too few or too many fields, a field that is not a number (the whole token
@@ -33,8 +39,11 @@
 // a quaternion that cannot be normalized (norm < 1e-6), an information matrix
 // that is not positive definite, a self-loop (i == j), duplicate vertex ids,
 // an edge to a vertex that has no VERTEX line (when the file has VERTEX lines),
-// a FIX of an unknown id, 2D and 3D records in one file, a file with no edges,
-// and a file that cannot be read. Connectivity is not checked here (see
+// a FIX of an unknown id, a prior on an unknown vertex (no VERTEX line, or on
+// no edge when the file has no VERTEX lines), an EDGE_SE3_PRIOR whose offset
+// id no PARAMS_SE3OFFSET line defines or whose offset is not the identity, a
+// duplicate PARAMS_SE3OFFSET id, 2D and 3D records in one file, a file with
+// no edges, and a file that cannot be read. Connectivity is not checked here (see
 // spanning_tree.h).
 //
 // Quaternions are normalized. Constraints keep file order, including reversed
@@ -60,6 +69,10 @@ struct PoseGraph2d {
   bool has_vertices = false;
   std::vector<int> fixed_ids;         // FIX ids, file order, no duplicates
   std::vector<int> constraint_lines;  // 1-based, one per constraint
+  VectorOfPosePriors2d priors;        // file order
+  std::vector<int> prior_lines;       // 1-based, one per prior
+  // Skipped lines with an unknown EDGE_* tag: (tag, count), first seen first.
+  std::vector<std::pair<std::string, int>> skipped_constraint_lines;
 };
 
 struct PoseGraph3d {
@@ -68,6 +81,9 @@ struct PoseGraph3d {
   bool has_vertices = false;
   std::vector<int> fixed_ids;
   std::vector<int> constraint_lines;
+  VectorOfPosePriors priors;
+  std::vector<int> prior_lines;
+  std::vector<std::pair<std::string, int>> skipped_constraint_lines;
 };
 
 struct PoseGraphFile {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <vector>
 
 #include "cbpgo/io/atomic_file.h"
 #include "glog/logging.h"
@@ -32,16 +33,34 @@ bool AppendUpperTriangle(const Eigen::Matrix<double, N, N>& information,
   return true;
 }
 
-bool AppendPose(int id, const Pose3d& pose, std::string* out) {
-  out->append(std::to_string(id));
+bool AppendPoseNumbers(const Pose3d& pose, std::string* out) {
   return AppendNumbers({pose.p.x(), pose.p.y(), pose.p.z(), pose.q.x(),
                         pose.q.y(), pose.q.z(), pose.q.w()},
                        out);
 }
 
-bool AppendPose(int id, const Pose2d& pose, std::string* out) {
-  out->append(std::to_string(id));
+bool AppendPoseNumbers(const Pose2d& pose, std::string* out) {
   return AppendNumbers({pose.x, pose.y, pose.yaw_radians}, out);
+}
+
+template <typename Pose>
+bool AppendPose(int id, const Pose& pose, std::string* out) {
+  out->append(std::to_string(id));
+  return AppendPoseNumbers(pose, out);
+}
+
+// The g2o prior lines; 3D with the identity offset of kIdentityOffsetLine.
+constexpr char kIdentityOffsetLine[] = "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n";
+
+bool AppendPrior(const PosePrior3d& p, std::string* out) {
+  out->append(std::to_string(p.id) + " 0");
+  return AppendPoseNumbers(p.t_w, out) &&
+         AppendUpperTriangle<6>(p.information, out);
+}
+
+bool AppendPrior(const PosePrior2d& p, std::string* out) {
+  return AppendPose(p.id, Pose2d{p.x, p.y, p.yaw_radians}, out) &&
+         AppendUpperTriangle<3>(p.information, out);
 }
 
 // The TUM line of a pose: the 3D pose with the id as timestamp; a 2D pose is
@@ -112,6 +131,31 @@ bool FormatConstraints(const std::string& filename,
   return true;
 }
 
+// The FIX line, the priors (3D: after the identity offset they refer to).
+template <typename Priors>
+bool FormatPriors(const std::string& filename, const Priors& priors,
+                  const std::vector<int>& fixed_ids, const char* tag,
+                  const char* offset_line, std::string* out,
+                  std::string* error) {
+  if (!fixed_ids.empty()) {
+    out->append("FIX");
+    for (const int id : fixed_ids) out->append(" " + std::to_string(id));
+    out->push_back('\n');
+  }
+  if (!priors.empty()) out->append(offset_line);
+  for (size_t p = 0; p < priors.size(); ++p) {
+    out->append(tag);
+    if (!AppendPrior(priors[p], out)) {
+      *error = filename + ": refusing to write prior " + std::to_string(p) +
+               " (on " + std::to_string(priors[p].id) +
+               "): it has a non-finite value";
+      return false;
+    }
+    out->push_back('\n');
+  }
+  return true;
+}
+
 const char* VertexTag(const MapOfPoses&) { return "VERTEX_SE3:QUAT "; }
 const char* VertexTag(const MapOfPoses2d&) { return "VERTEX_SE2 "; }
 const char* EdgeTag(const VectorOfConstraints&) { return "EDGE_SE3:QUAT "; }
@@ -135,14 +179,24 @@ bool WriteTumFile(const std::string& filename, const Poses& poses,
          WriteFileAtomically(filename, out, error);
 }
 
-template <typename Poses, typename Constraints>
+const char* PriorTag(const VectorOfPosePriors&) { return "EDGE_SE3_PRIOR "; }
+const char* PriorTag(const VectorOfPosePriors2d&) { return "EDGE_SE2_PRIOR "; }
+const char* OffsetLine(const VectorOfPosePriors&) {
+  return kIdentityOffsetLine;
+}
+const char* OffsetLine(const VectorOfPosePriors2d&) { return ""; }
+
+template <typename Poses, typename Constraints, typename Priors>
 bool WriteG2oFile(const std::string& filename, const Poses& poses,
-                  const Constraints& constraints, std::string* error) {
+                  const Constraints& constraints, const Priors& priors,
+                  const std::vector<int>& fixed_ids, std::string* error) {
   CHECK(error != nullptr);
   std::string out;
   return FormatPoses(filename, poses, VertexTag(poses), &out, error) &&
          FormatConstraints(filename, constraints, EdgeTag(constraints), &out,
                            error) &&
+         FormatPriors(filename, priors, fixed_ids, PriorTag(priors),
+                      OffsetLine(priors), &out, error) &&
          WriteFileAtomically(filename, out, error);
 }
 
@@ -170,12 +224,28 @@ bool WriteTum(const std::string& filename, const MapOfPoses2d& poses,
 
 bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
               const VectorOfConstraints& constraints, std::string* error) {
-  return WriteG2oFile(filename, poses, constraints, error);
+  return WriteG2oFile(filename, poses, constraints, VectorOfPosePriors(), {},
+                      error);
 }
 
 bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
               const VectorOfConstraints2d& constraints, std::string* error) {
-  return WriteG2oFile(filename, poses, constraints, error);
+  return WriteG2oFile(filename, poses, constraints, VectorOfPosePriors2d(), {},
+                      error);
+}
+
+bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
+              const VectorOfConstraints& constraints,
+              const VectorOfPosePriors& priors,
+              const std::vector<int>& fixed_ids, std::string* error) {
+  return WriteG2oFile(filename, poses, constraints, priors, fixed_ids, error);
+}
+
+bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
+              const VectorOfConstraints2d& constraints,
+              const VectorOfPosePriors2d& priors,
+              const std::vector<int>& fixed_ids, std::string* error) {
+  return WriteG2oFile(filename, poses, constraints, priors, fixed_ids, error);
 }
 
 }  // namespace cbpgo

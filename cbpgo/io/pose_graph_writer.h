@@ -10,6 +10,7 @@
 #define CBPGO_IO_POSE_GRAPH_WRITER_H_
 
 #include <string>
+#include <vector>
 
 #include "cbpgo/types.h"
 
@@ -42,6 +43,17 @@ bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
               const VectorOfConstraints& constraints, std::string* error);
 bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
               const VectorOfConstraints2d& constraints, std::string* error);
+// The same, then a FIX line of `fixed_ids` (none if empty) and a prior line
+// per prior: EDGE_SE2_PRIOR, or EDGE_SE3_PRIOR with offset 0 after a
+// PARAMS_SE3OFFSET 0 line of the identity offset.
+bool WriteG2o(const std::string& filename, const MapOfPoses& poses,
+              const VectorOfConstraints& constraints,
+              const VectorOfPosePriors& priors,
+              const std::vector<int>& fixed_ids, std::string* error);
+bool WriteG2o(const std::string& filename, const MapOfPoses2d& poses,
+              const VectorOfConstraints2d& constraints,
+              const VectorOfPosePriors2d& priors,
+              const std::vector<int>& fixed_ids, std::string* error);
 
 }  // namespace cbpgo
 

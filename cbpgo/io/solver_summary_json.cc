@@ -13,6 +13,14 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("vertices").Int(summary.num_vertices);
   json.Key("edges").Int(summary.num_edges);
   json.Key("nu").Int(summary.nu);
+  json.Key("fixed_vertices").Int(summary.num_fixed_vertices);
+  json.Key("priors").Int(summary.num_priors);
+  // Per tag: lines that look like constraints and were not read.
+  json.Key("skipped_constraint_lines").BeginObject();
+  for (const auto& [tag, lines] : summary.skipped_constraint_lines) {
+    json.Key(tag).Int(lines);
+  }
+  json.EndObject();
   json.Key("reduced_vertices").Int(summary.reduced_vertices);
   json.Key("reduced_edges").Int(summary.reduced_edges);
   json.Key("mcb_total_weight").Int(summary.cycle_basis_total_weight);

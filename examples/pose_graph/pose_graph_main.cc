@@ -99,16 +99,26 @@ constexpr int kExitFailure = 3;
 #if CBPGO_TOOL_DIMENSION == 3
 using Graph = PoseGraph3d;
 using Poses = MapOfPoses;
+using Pose = Pose3d;
 bool ReadGraph(const std::string& file, Graph* graph, std::string* error) {
   return ReadPoseGraph3d(file, graph, error);
 }
 #else
 using Graph = PoseGraph2d;
 using Poses = MapOfPoses2d;
+using Pose = Pose2d;
 bool ReadGraph(const std::string& file, Graph* graph, std::string* error) {
   return ReadPoseGraph2d(file, graph, error);
 }
 #endif
+
+// The rows of --edge_report: the edges, then the priors as (-1, id), in the
+// order of SolverSummary::edge_decisions.
+std::vector<std::pair<int, int>> EdgeAndPriorEndpoints(const Graph& graph) {
+  std::vector<std::pair<int, int>> endpoints = EdgeEndpoints(graph.constraints);
+  for (const auto& prior : graph.priors) endpoints.emplace_back(-1, prior.id);
+  return endpoints;
+}
 
 int Fail(const std::string& message) {
   std::cerr << "ERROR: " << message << std::endl;
@@ -200,10 +210,24 @@ int Run() {
     return Fail(FLAGS_input +
                 ": --init=input needs VERTEX lines, and the file has none");
   }
-  for (const int id : graph.fixed_ids) {
-    LOG(WARNING) << "FIX " << id
-                 << " ignored: cbpgo holds the vertex with the smallest id "
-                    "fixed, as the Ceres examples do";
+  options.fixed_ids = graph.fixed_ids;
+  Poses poses = graph.poses;
+  if (!graph.has_vertices && !graph.fixed_ids.empty()) {
+    // Without VERTEX lines a FIX holds the vertex at its initial pose: the
+    // measurements composed along the spanning tree from the identity at the
+    // smallest id (the poses_original.txt of a graph without FIX).
+    Poses composed;
+    const SpanningTree tree = BuildSpanningTree(graph.constraints);
+    ComposeAlongTree(tree, Measurements(graph.constraints), Pose(), &composed);
+    for (const int id : graph.fixed_ids) {
+      if (composed.count(id) == 0) {
+        return Fail(FLAGS_input + ": FIX " + std::to_string(id) +
+                    ": the file has no VERTEX lines and the vertex is not "
+                    "connected to vertex " + std::to_string(tree.root_id) +
+                    ", so it has no initial pose to be held at");
+      }
+      poses[id] = composed.at(id);
+    }
   }
 
   if (!FLAGS_report_cycles.empty()) {
@@ -222,11 +246,11 @@ int Run() {
     std::cout << report.BriefReport() << std::endl;
   }
 
-  Poses poses = graph.poses;
   Poses initial;
   SolverSummary summary;
-  const bool solved =
-      Solve(options, graph.constraints, &poses, &summary, &initial);
+  const bool solved = Solve(options, graph.constraints, graph.priors, &poses,
+                            &summary, &initial);
+  summary.skipped_constraint_lines = graph.skipped_constraint_lines;
   std::cout << summary.FullReport() << std::endl;
   const std::string source = FLAGS_input.empty() ? "built-in example"
                                                  : FLAGS_input;
@@ -239,7 +263,7 @@ int Run() {
   if (!FLAGS_edge_report.empty() && summary.IsSolutionUsable() &&
       !WriteFileAtomically(
           FLAGS_edge_report,
-          EdgeReportCsv(EdgeEndpoints(graph.constraints), summary), &error)) {
+          EdgeReportCsv(EdgeAndPriorEndpoints(graph), summary), &error)) {
     return Fail(error);
   }
   if (!summary.IsSolutionUsable()) {
@@ -253,7 +277,8 @@ int Run() {
     return Fail(error);
   }
   if (!FLAGS_output_g2o.empty() &&
-      !WriteG2o(FLAGS_output_g2o, poses, graph.constraints, &error)) {
+      !WriteG2o(FLAGS_output_g2o, poses, graph.constraints, graph.priors,
+                graph.fixed_ids, &error)) {
     return Fail(error);
   }
   if (!FLAGS_tum_out.empty() && !WriteTum(FLAGS_tum_out, poses, &error)) {

@@ -24,6 +24,9 @@
 // out.g2o.false.txt lists the false edges, "edge_index id_begin id_end" per
 // line (0-based index among out.g2o's EDGE lines).
 //
+// --gps_prior_every=K --gps_sigma=S adds a simulated GPS prior on every K-th
+// pose (simulation.h: GpsPriors) to both files, after the edges.
+//
 // Exit status: 0 written; 1 bad options or I/O error (message on stderr).
 
 #include <cstdio>
@@ -55,6 +58,11 @@ DEFINE_string(output, "",
 DEFINE_string(ground_truth, "",
               "Optional: the true poses (Ceres poses format, or g2o if the "
               "name ends in .g2o).");
+DEFINE_int32(gps_prior_every, 0,
+             "Also write a simulated GPS prior (EDGE_SE2_PRIOR / "
+             "EDGE_SE3_PRIOR) on every K-th pose: its true position plus "
+             "noise of --gps_sigma, no orientation (README). 0: none.");
+DEFINE_double(gps_sigma, 1.0, "--gps_prior_every: position noise std. dev. (m).");
 DEFINE_string(corrupt, "",
               "A g2o/TORO pose graph to add false loop closures to, instead "
               "of simulating one; its dimension is the file's.");
@@ -94,15 +102,23 @@ int SimulateAndWrite(const SimulationOptions& options) {
   ComposeAlongTree(tree, Measurements(graph.constraints),
                    graph.ground_truth.at(tree.root_id), &odometry);
 
+  GpsPriorOptions gps;
+  gps.every = FLAGS_gps_prior_every;
+  gps.sigma = FLAGS_gps_sigma;
+  gps.seed = options.seed + 1;  // not the edges' noise
+  if (!gps.IsValid(&error)) return Fail(error);
+  const auto priors = GpsPriors(graph.ground_truth, gps);
+
   if (!FLAGS_ground_truth.empty()) {
     const bool written =
         EndsWith(FLAGS_ground_truth, ".g2o")
             ? WriteG2o(FLAGS_ground_truth, graph.ground_truth,
-                       graph.constraints, &error)
+                       graph.constraints, priors, {}, &error)
             : WritePoses(FLAGS_ground_truth, graph.ground_truth, &error);
     if (!written) return Fail(error);
   }
-  if (!WriteG2o(FLAGS_output, odometry, graph.constraints, &error)) {
+  if (!WriteG2o(FLAGS_output, odometry, graph.constraints, priors, {},
+                &error)) {
     return Fail(error);
   }
 
@@ -113,7 +129,12 @@ int SimulateAndWrite(const SimulationOptions& options) {
             << " edges, " << nu << " loop closures, cycle ratio "
             << 100.0 * nu / num_edges << "% (requested "
             << 100.0 * options.cycle_ratio << "%), seed " << options.seed
-            << ".\nWrote " << FLAGS_output;
+            << ".\n";
+  if (!priors.empty()) {
+    std::cout << priors.size() << " GPS priors (every " << gps.every
+              << " poses, sigma " << gps.sigma << " m).\n";
+  }
+  std::cout << "Wrote " << FLAGS_output;
   if (!FLAGS_ground_truth.empty()) std::cout << " and " << FLAGS_ground_truth;
   std::cout << "." << std::endl;
   return kExitWritten;
@@ -228,7 +249,8 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "cbpgo_simulate --output=FILE.g2o [--dimension=2|3] [--poses=N] "
       "[--cycle_ratio=R] [--translation_noise=S] [--rotation_noise=S] "
-      "[--seed=K] [--ground_truth=FILE]\n"
+      "[--seed=K] [--ground_truth=FILE] [--gps_prior_every=K "
+      "--gps_sigma=S]\n"
       "  cbpgo_simulate --corrupt=IN.g2o --output=OUT.g2o [--outliers=N] "
       "[--outlier_mode=random|local|group] [--group_size=G] [--seed=K]");
   cbpgo::ParseToolFlags(__FILE__, &argc, &argv);

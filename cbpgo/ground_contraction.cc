@@ -1,0 +1,126 @@
+#include "cbpgo/ground_contraction.h"
+
+#include <algorithm>
+#include <limits>
+#include <set>
+
+#include "cbpgo/geometry/conversions.h"
+
+namespace cbpgo {
+namespace {
+
+Constraint3d MakeConstraint(int id_begin, int id_end, const SE3<double>& z,
+                            const Eigen::Matrix<double, 6, 6>& information) {
+  Constraint3d c;
+  c.id_begin = id_begin;
+  c.id_end = id_end;
+  c.t_be = ToPose3d(z);
+  c.information = information;
+  return c;
+}
+
+Constraint2d MakeConstraint(int id_begin, int id_end, const SE2<double>& z,
+                            const Eigen::Matrix3d& information) {
+  Constraint2d c;
+  c.id_begin = id_begin;
+  c.id_end = id_end;
+  const Pose2d pose = ToPose2d(z);
+  c.x = pose.x;
+  c.y = pose.y;
+  c.yaw_radians = pose.yaw_radians;
+  c.information = information;
+  return c;
+}
+
+SE3<double> ToGroup(const Pose3d& pose) { return ToSE3(pose); }
+SE2<double> ToGroup(const Pose2d& pose) { return ToSE2(pose); }
+SE3<double> Measurement(const Constraint3d& c) { return MeasurementSE3(c); }
+SE2<double> Measurement(const Constraint2d& c) { return MeasurementSE2(c); }
+SE3<double> Measurement(const PosePrior3d& p) { return MeasurementSE3(p); }
+SE2<double> Measurement(const PosePrior2d& p) { return MeasurementSE2(p); }
+
+template <typename Constraints, typename Priors, typename Poses>
+bool Contract(const Constraints& constraints, const Priors& priors,
+              const std::vector<int>& fixed_ids, const Poses& poses,
+              GroundedGraph<Constraints>* grounded, std::string* error) {
+  *grounded = GroundedGraph<Constraints>();
+  const std::set<int> fixed(fixed_ids.begin(), fixed_ids.end());
+  for (const int id : fixed) {
+    if (poses.count(id) == 0) {
+      *error = "fixed vertex " + std::to_string(id) +
+               " has no input pose to be held at";
+      return false;
+    }
+  }
+  int smallest = std::numeric_limits<int>::max();
+  for (const auto& c : constraints) {
+    smallest = std::min({smallest, c.id_begin, c.id_end});
+  }
+  for (const auto& p : priors) smallest = std::min(smallest, p.id);
+  for (const auto& [id, pose] : poses) smallest = std::min(smallest, id);
+  if (smallest < std::numeric_limits<int>::min() + 2) {
+    *error = "vertex ids down to " + std::to_string(smallest) +
+             " leave no id for the ground vertex of the fixed vertices and "
+             "priors";
+    return false;
+  }
+  const int g = smallest - 2;
+  grounded->ground_id = g;
+  grounded->fixed_ids.assign(fixed.begin(), fixed.end());
+  const auto pose_of = [&](int id) { return ToGroup(poses.at(id)); };
+
+  grounded->constraints.reserve(constraints.size() + priors.size());
+  for (const auto& c : constraints) {
+    const bool begin_fixed = fixed.count(c.id_begin) > 0;
+    const bool end_fixed = fixed.count(c.id_end) > 0;
+    const auto z = Measurement(c);
+    if (!begin_fixed && !end_fixed) {
+      grounded->constraints.push_back(c);
+    } else if (begin_fixed && end_fixed) {
+      grounded->constraints.push_back(MakeConstraint(
+          g, g, pose_of(c.id_end).Inverse() * pose_of(c.id_begin) * z,
+          c.information));
+    } else if (begin_fixed) {
+      grounded->constraints.push_back(
+          MakeConstraint(g, c.id_end, pose_of(c.id_begin) * z, c.information));
+    } else {
+      const auto ad_inverse = z.Inverse().Adjoint();  // Ad(Z)^-1
+      const auto information =
+          (ad_inverse.transpose() * c.information * ad_inverse).eval();
+      // Symmetric up to rounding; exactly, for the checks downstream.
+      grounded->constraints.push_back(
+          MakeConstraint(g, c.id_begin, pose_of(c.id_end) * z.Inverse(),
+                         0.5 * (information + information.transpose())));
+    }
+  }
+  for (const auto& p : priors) {
+    const auto z = Measurement(p);
+    if (fixed.count(p.id) > 0) {
+      grounded->constraints.push_back(
+          MakeConstraint(g, g, pose_of(p.id).Inverse() * z, p.information));
+    } else {
+      grounded->constraints.push_back(MakeConstraint(g, p.id, z, p.information));
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ContractToGround(const VectorOfConstraints& constraints,
+                      const VectorOfPosePriors& priors,
+                      const std::vector<int>& fixed_ids,
+                      const MapOfPoses& poses, GroundedGraph3d* grounded,
+                      std::string* error) {
+  return Contract(constraints, priors, fixed_ids, poses, grounded, error);
+}
+
+bool ContractToGround(const VectorOfConstraints2d& constraints,
+                      const VectorOfPosePriors2d& priors,
+                      const std::vector<int>& fixed_ids,
+                      const MapOfPoses2d& poses, GroundedGraph2d* grounded,
+                      std::string* error) {
+  return Contract(constraints, priors, fixed_ids, poses, grounded, error);
+}
+
+}  // namespace cbpgo

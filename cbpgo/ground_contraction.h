@@ -1,0 +1,84 @@
+// Fixed vertices and unary priors as one ground vertex (issue #14).
+//
+// All fixed vertices are one known frame, and so is the world frame of the
+// priors: contracting them into one ground vertex g with T_g = I gives a pose
+// graph of the free vertices and g, with the same objective f (objective.h)
+// term by term, which every method solves with g as its anchor. Per term:
+//  - an edge i -> j between free vertices: unchanged;
+//  - an edge f -> j from a fixed vertex: g -> j with Z' = T_f Z (the same
+//    residual, Omega unchanged);
+//  - an edge i -> f into a fixed vertex: reversed, g -> i with
+//    Z' = T_f Z^-1. The reversed residual is -Ad(Z) r (Log(Z X^-1) =
+//    -Ad(Z) Log(Z^-1 X)), so Omega' = Ad(Z)^-T Omega Ad(Z)^-1 keeps
+//    r^T Omega r exactly;
+//  - an edge between fixed vertices (or a self-loop on one): a constant, the
+//    self-loop g -> g with Z' = T_j^-1 T_i Z, whose residual Log(Z'^-1) is
+//    the edge's;
+//  - a prior on a free vertex i: g -> i with Z' = Z, Omega unchanged;
+//  - a prior on a fixed vertex f: the self-loop g -> g with Z' = T_f^-1 Z.
+// Several terms between g and one vertex are parallel edges, and priors on a
+// trajectory close cycles through g as loop closures do. A graph that falls
+// apart without its fixed vertices stays connected through g.
+
+#ifndef CBPGO_GROUND_CONTRACTION_H_
+#define CBPGO_GROUND_CONTRACTION_H_
+
+#include <string>
+#include <vector>
+
+#include "cbpgo/types.h"
+
+namespace cbpgo {
+
+template <typename Constraints>
+struct GroundedGraph {
+  // Smaller than every vertex id by 2, so that no ground edge looks like
+  // odometry (|id_end - id_begin| == 1) to the spanning tree.
+  int ground_id = 0;
+  // One edge per input constraint, in order, then one per prior, in order:
+  // index constraints.size() + p is prior p.
+  Constraints constraints;
+  std::vector<int> fixed_ids;  // sorted, no duplicates
+};
+using GroundedGraph3d = GroundedGraph<VectorOfConstraints>;
+using GroundedGraph2d = GroundedGraph<VectorOfConstraints2d>;
+
+// Contracts `fixed_ids` (each must have a pose in `poses`: the pose it is
+// held at) and the world frame of `priors` into the ground vertex. Returns
+// false with *error if a fixed id has no pose, or the ids leave no room for
+// the ground id below them.
+bool ContractToGround(const VectorOfConstraints& constraints,
+                      const VectorOfPosePriors& priors,
+                      const std::vector<int>& fixed_ids,
+                      const MapOfPoses& poses, GroundedGraph3d* grounded,
+                      std::string* error);
+bool ContractToGround(const VectorOfConstraints2d& constraints,
+                      const VectorOfPosePriors2d& priors,
+                      const std::vector<int>& fixed_ids,
+                      const MapOfPoses2d& poses, GroundedGraph2d* grounded,
+                      std::string* error);
+
+// The poses of the grounded graph: those of `poses` without the fixed
+// vertices, and the ground at the identity.
+template <typename Constraints, typename Poses>
+Poses ToGrounded(const GroundedGraph<Constraints>& grounded,
+                 const Poses& poses) {
+  Poses result = poses;
+  for (const int id : grounded.fixed_ids) result.erase(id);
+  result[grounded.ground_id] = typename Poses::mapped_type();
+  return result;
+}
+
+// Back: without the ground, with every fixed vertex at its pose in `fixed`.
+template <typename Constraints, typename Poses>
+Poses FromGrounded(const GroundedGraph<Constraints>& grounded,
+                   const Poses& poses, const Poses& fixed) {
+  Poses result = poses;
+  result.erase(grounded.ground_id);
+  for (const int id : grounded.fixed_ids) result[id] = fixed.at(id);
+  return result;
+}
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_GROUND_CONTRACTION_H_
