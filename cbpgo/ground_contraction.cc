@@ -52,20 +52,31 @@ bool Contract(const Constraints& constraints, const Priors& priors,
       return false;
     }
   }
-  int smallest = std::numeric_limits<int>::max();
+  using Graph = GroundedGraph<Constraints>;
+  const auto valid = [](int id) {
+    return id >= 0 && id <= std::numeric_limits<int>::max() - Graph::kIdShift;
+  };
+  int bad = 0;
+  bool all_valid = true;
+  const auto check = [&](int id) {
+    if (all_valid && !valid(id)) {
+      all_valid = false;
+      bad = id;
+    }
+  };
   for (const auto& c : constraints) {
-    smallest = std::min({smallest, c.id_begin, c.id_end});
+    check(c.id_begin);
+    check(c.id_end);
   }
-  for (const auto& p : priors) smallest = std::min(smallest, p.id);
-  for (const auto& [id, pose] : poses) smallest = std::min(smallest, id);
-  if (smallest < std::numeric_limits<int>::min() + 2) {
-    *error = "vertex ids down to " + std::to_string(smallest) +
-             " leave no id for the ground vertex of the fixed vertices and "
-             "priors";
+  for (const auto& p : priors) check(p.id);
+  for (const auto& [id, pose] : poses) check(id);
+  if (!all_valid) {
+    *error = "vertex id " + std::to_string(bad) +
+             " is out of range for fixed vertices and priors [0, 2^31 - 2)";
     return false;
   }
-  const int g = smallest - 2;
-  grounded->ground_id = g;
+  const int g = Graph::kGroundId;
+  const auto shifted = [](int id) { return id + Graph::kIdShift; };
   grounded->fixed_ids.assign(fixed.begin(), fixed.end());
   const auto pose_of = [&](int id) { return ToGroup(poses.at(id)); };
 
@@ -76,20 +87,23 @@ bool Contract(const Constraints& constraints, const Priors& priors,
     const auto z = Measurement(c);
     if (!begin_fixed && !end_fixed) {
       grounded->constraints.push_back(c);
+      grounded->constraints.back().id_begin = shifted(c.id_begin);
+      grounded->constraints.back().id_end = shifted(c.id_end);
     } else if (begin_fixed && end_fixed) {
       grounded->constraints.push_back(MakeConstraint(
           g, g, pose_of(c.id_end).Inverse() * pose_of(c.id_begin) * z,
           c.information));
     } else if (begin_fixed) {
       grounded->constraints.push_back(
-          MakeConstraint(g, c.id_end, pose_of(c.id_begin) * z, c.information));
+          MakeConstraint(g, shifted(c.id_end), pose_of(c.id_begin) * z,
+                         c.information));
     } else {
       const auto ad_inverse = z.Inverse().Adjoint();  // Ad(Z)^-1
       const auto information =
           (ad_inverse.transpose() * c.information * ad_inverse).eval();
       // Symmetric up to rounding; exactly, for the checks downstream.
       grounded->constraints.push_back(
-          MakeConstraint(g, c.id_begin, pose_of(c.id_end) * z.Inverse(),
+          MakeConstraint(g, shifted(c.id_begin), pose_of(c.id_end) * z.Inverse(),
                          0.5 * (information + information.transpose())));
     }
   }
@@ -99,7 +113,8 @@ bool Contract(const Constraints& constraints, const Priors& priors,
       grounded->constraints.push_back(
           MakeConstraint(g, g, pose_of(p.id).Inverse() * z, p.information));
     } else {
-      grounded->constraints.push_back(MakeConstraint(g, p.id, z, p.information));
+      grounded->constraints.push_back(
+          MakeConstraint(g, shifted(p.id), z, p.information));
     }
   }
   return true;

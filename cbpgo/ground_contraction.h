@@ -32,21 +32,23 @@ namespace cbpgo {
 
 template <typename Constraints>
 struct GroundedGraph {
-  // Smaller than every vertex id by 2, so that no ground edge looks like
-  // odometry (|id_end - id_begin| == 1) to the spanning tree.
-  int ground_id = 0;
+  // The ground is vertex 0, the smallest id (so the anchor of every method,
+  // spanning_tree.h); vertex id of the input is vertex id + kIdShift here,
+  // so that no ground edge looks like odometry (|id_end - id_begin| == 1).
+  static constexpr int kGroundId = 0;
+  static constexpr int kIdShift = 2;
   // One edge per input constraint, in order, then one per prior, in order:
   // index constraints.size() + p is prior p.
   Constraints constraints;
-  std::vector<int> fixed_ids;  // sorted, no duplicates
+  std::vector<int> fixed_ids;  // input ids, sorted, no duplicates
 };
 using GroundedGraph3d = GroundedGraph<VectorOfConstraints>;
 using GroundedGraph2d = GroundedGraph<VectorOfConstraints2d>;
 
 // Contracts `fixed_ids` (each must have a pose in `poses`: the pose it is
 // held at) and the world frame of `priors` into the ground vertex. Returns
-// false with *error if a fixed id has no pose, or the ids leave no room for
-// the ground id below them.
+// false with *error if a fixed id has no pose, or an id is negative or too
+// large to be shifted.
 bool ContractToGround(const VectorOfConstraints& constraints,
                       const VectorOfPosePriors& priors,
                       const std::vector<int>& fixed_ids,
@@ -59,22 +61,27 @@ bool ContractToGround(const VectorOfConstraints2d& constraints,
                       std::string* error);
 
 // The poses of the grounded graph: those of `poses` without the fixed
-// vertices, and the ground at the identity.
+// vertices, ids shifted, and the ground at the identity.
 template <typename Constraints, typename Poses>
 Poses ToGrounded(const GroundedGraph<Constraints>& grounded,
                  const Poses& poses) {
-  Poses result = poses;
-  for (const int id : grounded.fixed_ids) result.erase(id);
-  result[grounded.ground_id] = typename Poses::mapped_type();
+  using Graph = GroundedGraph<Constraints>;
+  Poses result;
+  for (const auto& [id, pose] : poses) result[id + Graph::kIdShift] = pose;
+  for (const int id : grounded.fixed_ids) result.erase(id + Graph::kIdShift);
+  result[Graph::kGroundId] = typename Poses::mapped_type();
   return result;
 }
 
-// Back: without the ground, with every fixed vertex at its pose in `fixed`.
+// Back: input ids, no ground, every fixed vertex at its pose in `fixed`.
 template <typename Constraints, typename Poses>
 Poses FromGrounded(const GroundedGraph<Constraints>& grounded,
                    const Poses& poses, const Poses& fixed) {
-  Poses result = poses;
-  result.erase(grounded.ground_id);
+  using Graph = GroundedGraph<Constraints>;
+  Poses result;
+  for (const auto& [id, pose] : poses) {
+    if (id != Graph::kGroundId) result[id - Graph::kIdShift] = pose;
+  }
   for (const int id : grounded.fixed_ids) result[id] = fixed.at(id);
   return result;
 }

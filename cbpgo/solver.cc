@@ -193,9 +193,11 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
     case Initialization::kInput:
       for (const int id : tree.vertex_ids) {
         if (work.count(id) == 0) {
+          const int input_id =
+              grounded_graph ? id - GroundedGraph<Constraints>::kIdShift : id;
           return reject("initialization 'input' needs a pose for every "
                         "vertex; vertex " +
-                        std::to_string(id) + " has none");
+                        std::to_string(input_id) + " has none");
         }
       }
       initial = work;

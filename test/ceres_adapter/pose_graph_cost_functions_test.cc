@@ -287,6 +287,66 @@ TEST(RelativePose2dErrorTermTest, ResidualAndTangentJacobian) {
   }
 }
 
+// ---------------------------------------------------------------------------
+// Vertex-based priors: S Log(Z^-1 T_i), the residual of objective.h.
+
+TEST(PosePrior3dErrorTermTest, CostIsHalfThePriorTermAndGradientsCheck) {
+  std::mt19937 rng(6);
+  const SE3Manifold manifold;
+  const std::vector<const ceres::Manifold*> manifolds = {&manifold};
+  PosePrior3d prior;
+  prior.id = 7;
+  prior.t_w.q = Eigen::Quaterniond(0.2, 0.7, -0.4, 0.5).normalized();
+  prior.t_w.p = Eigen::Vector3d(-3.0, 40.0, 2.0);
+  prior.information = RandomInformation<6>(&rng);
+  Matrix6d s;
+  ASSERT_TRUE(SqrtInformation(prior.information, &s));
+  std::unique_ptr<ceres::CostFunction> cost(
+      PosePrior3dErrorTerm::Create(MeasurementSE3(prior), s));
+  for (const SE3<double>& error : HardErrors3d()) {
+    SCOPED_TRACE(::testing::Message() << "error " << error.Log().transpose());
+    const Pose3d pose = ToPose3d(MeasurementSE3(prior) * error);
+    Vector7d x = Ambient(ToSE3(pose));
+    const double* parameters[1] = {x.data()};
+    Vector6d residual;
+    ASSERT_TRUE(cost->Evaluate(parameters, residual.data(), nullptr));
+    const Vector6d r = PriorResidual(pose, prior);
+    const double term = r.dot(prior.information * r);
+    EXPECT_NEAR(residual.squaredNorm(), term, 1e-9 * (1.0 + term));
+    ceres::GradientChecker::ProbeResults results;
+    ExpectGradientsCheck(*cost, manifolds, parameters, &results);
+  }
+}
+
+TEST(PosePrior2dErrorTermTest, CostIsHalfThePriorTermAndGradientsCheck) {
+  std::mt19937 rng(7);
+  const SE2Manifold manifold;
+  const std::vector<const ceres::Manifold*> manifolds = {&manifold};
+  PosePrior2d prior;
+  prior.id = 3;
+  prior.x = 12.0;
+  prior.y = -5.0;
+  prior.yaw_radians = -2.8;
+  prior.information = RandomInformation<3>(&rng);
+  Eigen::Matrix3d s;
+  ASSERT_TRUE(SqrtInformation(prior.information, &s));
+  std::unique_ptr<ceres::CostFunction> cost(
+      PosePrior2dErrorTerm::Create(MeasurementSE2(prior), s));
+  for (const SE2<double>& error : HardErrors2d()) {
+    SCOPED_TRACE(::testing::Message() << "error " << error.Log().transpose());
+    const Pose2d pose = ToPose2d(MeasurementSE2(prior) * error);
+    Eigen::Vector3d x = Ambient(ToSE2(pose));
+    const double* parameters[1] = {x.data()};
+    Eigen::Vector3d residual;
+    ASSERT_TRUE(cost->Evaluate(parameters, residual.data(), nullptr));
+    const Eigen::Vector3d r = PriorResidual(pose, prior);
+    const double term = r.dot(prior.information * r);
+    EXPECT_NEAR(residual.squaredNorm(), term, 1e-9 * (1.0 + term));
+    ceres::GradientChecker::ProbeResults results;
+    ExpectGradientsCheck(*cost, manifolds, parameters, &results);
+  }
+}
+
 // The block of the linearized cycle (Appendix A-B, Eq. (8)): for
 // C = prefix T^s suffix with beta = Log(C), d Log(C) / d xi =
 // s J_l^-1(beta) Ad(P), P = prefix T for s = +1 and P = prefix for s = -1.
