@@ -254,6 +254,99 @@ TEST(PoseGraphReader, OneWarningCountsUnknownTagsAndNamesTheFirst) {
   EXPECT_THAT(warnings[0], HasSubstr("'VERTEX_XY' at line 2"));
 }
 
+TEST(PoseGraphReader, ReadsPriorsFixAndCountsSkippedConstraintLines) {
+  const std::string path2 = WriteTemp(
+      "priors2d.g2o",
+      std::string(kSixGoodLines2d) +
+          "EDGE_SE2_PRIOR 2 1.5 -2 0.25 4 0.5 0 4 0 9\n"
+          "FIX 1\nEDGE_SE2_XY 0 5 1 2 1 0 1\nEDGE_SE2_XY 0 5 1 2 1 0 1\n"
+          "EDGE_FOO 1 2\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path2, &graph, &error)) << error;
+  ASSERT_EQ(graph.priors.size(), 1u);
+  EXPECT_EQ(graph.priors[0].id, 2);
+  EXPECT_EQ(graph.priors[0].x, 1.5);
+  EXPECT_EQ(graph.priors[0].y, -2.0);
+  EXPECT_EQ(graph.priors[0].yaw_radians, 0.25);
+  EXPECT_EQ(graph.priors[0].information(0, 1), 0.5);
+  EXPECT_EQ(graph.priors[0].information(1, 0), 0.5);
+  EXPECT_EQ(graph.priors[0].information(2, 2), 9.0);
+  EXPECT_EQ(graph.prior_lines, (std::vector<int>{7}));
+  EXPECT_EQ(graph.fixed_ids, (std::vector<int>{1}));
+  EXPECT_EQ(graph.skipped_constraint_lines,
+            (std::vector<std::pair<std::string, int>>{{"EDGE_SE2_XY", 2},
+                                                     {"EDGE_FOO", 1}}));
+
+  // The offset may follow its prior; an identity quaternion of either sign.
+  const std::string path3 = WriteTemp(
+      "priors3d.g2o", std::string(kSixGoodLines3d) +
+                          "EDGE_SE3_PRIOR 1 7 1 2 3 0 0 0.6 0.8 " + kIdentity6 +
+                          "\nPARAMS_SE3OFFSET 7 0 0 0 0 0 0 -1\n");
+  PoseGraph3d graph3;
+  ASSERT_TRUE(ReadPoseGraph3d(path3, &graph3, &error)) << error;
+  ASSERT_EQ(graph3.priors.size(), 1u);
+  EXPECT_EQ(graph3.priors[0].id, 1);
+  EXPECT_EQ(graph3.priors[0].t_w.p, Eigen::Vector3d(1, 2, 3));
+  EXPECT_NEAR(graph3.priors[0].t_w.q.z(), 0.6, 1e-15);
+  EXPECT_EQ(graph3.priors[0].information,
+            (Eigen::Matrix<double, 6, 6>::Identity()));
+  EXPECT_TRUE(graph3.skipped_constraint_lines.empty());
+}
+
+TEST(PoseGraphReader, RoundTripPriorsAndFixThroughWriter) {
+  MapOfPoses poses;
+  poses[0] = Pose3d();
+  poses[1].p = Eigen::Vector3d(1, 0, 0);
+  VectorOfConstraints constraints(1);
+  constraints[0].id_begin = 0;
+  constraints[0].id_end = 1;
+  constraints[0].t_be = poses[1];
+  VectorOfPosePriors priors(2);
+  priors[0].id = 1;
+  priors[0].t_w.p = Eigen::Vector3d(0.1, 1.0 / 3.0, -2.0);
+  priors[0].t_w.q = Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5);
+  priors[0].information(1, 4) = priors[0].information(4, 1) = 0.25;
+  priors[1].id = 0;
+  const std::string path = ::testing::TempDir() + "/cbpgo_priors_rt.g2o";
+  std::string error;
+  ASSERT_TRUE(WriteG2o(path, poses, constraints, priors, {1, 0}, &error))
+      << error;
+  PoseGraph3d graph;
+  ASSERT_TRUE(ReadPoseGraph3d(path, &graph, &error)) << error;
+  EXPECT_EQ(graph.fixed_ids, (std::vector<int>{1, 0}));
+  ASSERT_EQ(graph.priors.size(), 2u);
+  for (int p = 0; p < 2; ++p) {
+    EXPECT_EQ(graph.priors[p].id, priors[p].id);
+    EXPECT_EQ(graph.priors[p].t_w.p, priors[p].t_w.p);
+    EXPECT_LT((graph.priors[p].t_w.q.coeffs() - priors[p].t_w.q.coeffs())
+                  .norm(),
+              1e-15);
+    EXPECT_EQ(graph.priors[p].information, priors[p].information);
+  }
+
+  MapOfPoses2d poses2;
+  poses2[0] = Pose2d();
+  poses2[1] = Pose2d{1, 0, 0};
+  VectorOfConstraints2d constraints2(1);
+  constraints2[0].id_begin = 0;
+  constraints2[0].id_end = 1;
+  VectorOfPosePriors2d priors2(1);
+  priors2[0].id = 1;
+  priors2[0].x = 0.1;
+  priors2[0].yaw_radians = -3.0;
+  priors2[0].information(0, 2) = priors2[0].information(2, 0) = 0.125;
+  ASSERT_TRUE(WriteG2o(path, poses2, constraints2, priors2, {}, &error))
+      << error;
+  PoseGraph2d graph2;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph2, &error)) << error;
+  EXPECT_TRUE(graph2.fixed_ids.empty());
+  ASSERT_EQ(graph2.priors.size(), 1u);
+  EXPECT_EQ(graph2.priors[0].x, 0.1);
+  EXPECT_EQ(graph2.priors[0].yaw_radians, -3.0);
+  EXPECT_EQ(graph2.priors[0].information, priors2[0].information);
+}
+
 // Damaged copies of a valid file are read or rejected with FILE:LINE or
 // FILE: — never a crash, a hang or a partial graph.
 TEST(PoseGraphReader, SurvivesRandomlyDamagedFiles) {
@@ -610,6 +703,61 @@ TEST(PoseGraphReaderError, Mixed2dAnd3d) {
 TEST(PoseGraphReaderError, FixOfUnknownVertex) {
   EXPECT_THAT(BadLine7("fix", "FIX 0 42"),
               HasSubstr(":7: FIX of unknown vertex 42"));
+}
+
+TEST(PoseGraphReaderError, PriorOnUnknownVertex) {
+  EXPECT_THAT(BadLine7("prior_unknown", "EDGE_SE2_PRIOR 9 0 0 0 1 0 0 1 0 1"),
+              HasSubstr(":7: prior on unknown vertex 9 (no VERTEX line)"));
+  EXPECT_THAT(
+      ReadError("prior_unknown_noverts",
+                "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+                "EDGE_SE2_PRIOR 5 0 0 0 1 0 0 1 0 1\n"),
+      HasSubstr(":2: prior on unknown vertex 5 (on no edge)"));
+}
+
+TEST(PoseGraphReaderError, PriorWithBadInformationOrFields) {
+  EXPECT_THAT(BadLine7("prior_info", "EDGE_SE2_PRIOR 1 0 0 0 1 0 0 1 0 -1"),
+              HasSubstr(":7: information matrix is not positive definite"));
+  EXPECT_THAT(BadLine7("prior_fields", "EDGE_SE2_PRIOR 1 0 0 0 1 0 0 1 0"),
+              HasSubstr(":7: EDGE_SE2_PRIOR needs 10 fields"));
+}
+
+TEST(PoseGraphReaderError, Se3PriorOffsetUnknownOrNotIdentity) {
+  const std::string prior =
+      std::string("EDGE_SE3_PRIOR 1 3 1 2 3 0 0 0 1 ") + kIdentity6;
+  EXPECT_THAT(BadLine7In3d("prior_no_offset", prior),
+              HasSubstr(":7: EDGE_SE3_PRIOR refers to offset 3, which no "
+                        "PARAMS_SE3OFFSET line defines"));
+  EXPECT_THAT(
+      BadLine7In3d("prior_offset_t",
+                   "PARAMS_SE3OFFSET 3 0 0.1 0 0 0 0 1\n" + prior),
+      HasSubstr(":8: EDGE_SE3_PRIOR with the non-identity offset 3 "
+                "(PARAMS_SE3OFFSET at line 7): only the identity offset is "
+                "supported"));
+  EXPECT_THAT(
+      BadLine7In3d("prior_offset_q",
+                   prior + "\nPARAMS_SE3OFFSET 3 0 0 0 0 0 0.1 1"),
+      HasSubstr(":7: EDGE_SE3_PRIOR with the non-identity offset 3"));
+  EXPECT_THAT(BadLine7In3d("offset_duplicate",
+                           "PARAMS_SE3OFFSET 3 0 0 0 0 0 0 1\n"
+                           "PARAMS_SE3OFFSET 3 0 0 0 0 0 0 1"),
+              HasSubstr(":8: duplicate PARAMS_SE3OFFSET id 3"));
+  EXPECT_THAT(BadLine7("prior3d_in_2d", prior),
+              HasSubstr(":7: 3D record EDGE_SE3_PRIOR in a 2D file"));
+}
+
+TEST(PoseGraphReaderError, FixAndPriorsTogetherAreRead) {
+  // Not an error: FIX and priors in one file (a prior on a fixed vertex is a
+  // constant of f).
+  const std::string path = WriteTemp(
+      "fix_and_priors.g2o", std::string(kSixGoodLines2d) +
+                                "FIX 0\nEDGE_SE2_PRIOR 0 0 0 0 1 0 0 1 0 1\n"
+                                "EDGE_SE2_PRIOR 2 0 0 0 1 0 0 1 0 1\n");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(path, &graph, &error)) << error;
+  EXPECT_EQ(graph.fixed_ids, (std::vector<int>{0}));
+  EXPECT_EQ(graph.priors.size(), 2u);
 }
 
 TEST(PoseGraphReaderError, MissingFile) {
