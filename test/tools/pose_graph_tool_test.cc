@@ -127,6 +127,115 @@ TEST_F(PoseGraphToolTest, RejectsMissingFileWrongDimensionAndUnknownFlags) {
   EXPECT_FALSE(Exists("poses_optimized.txt"));
 }
 
+// kSquare2d with FIX 1 and two priors; one line of an unsupported
+// constraint type.
+TEST_F(PoseGraphToolTest, SolvesWithFixAndPriorsAndCountsThem) {
+  const std::string input = Write(
+      "square_fix.g2o",
+      std::string(kSquare2d) +
+          "FIX 1\n"
+          "EDGE_SE2_PRIOR 0 0.01 -0.02 0.01 50 0 0 50 0 500\n"
+          "EDGE_SE2_PRIOR 2 1.02 1.01 3.13 50 0 0 50 0 500\n");
+  for (const std::string method : {"cb-mcb", "cb-fcb", "vb"}) {
+    SCOPED_TRACE(method);
+    const CommandResult run =
+        Tool(kTool2d, "--input='" + input + "' --method=" + method +
+                          " --summary_json='" + directory_ +
+                          "/summary.json' --output_g2o='" + directory_ +
+                          "/out.g2o'");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_NE(run.output.find("Fixed vertices                    1"),
+              std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("Priors                            2"),
+              std::string::npos)
+        << run.output;
+    // nu of the contracted graph: ground + 3 free vertices, 5 edges + 2
+    // priors.
+    const std::string json = Read("summary.json");
+    for (const std::string key :
+         {"\"fixed_vertices\":1", "\"priors\":2", "\"vertices\":4",
+          "\"edges\":5", "\"nu\":4", "\"skipped_constraint_lines\":{}"}) {
+      EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+    }
+    // Vertex 1 is where its VERTEX line puts it, to the last digit.
+    std::istringstream optimized(Read("poses_optimized.txt"));
+    std::string line;
+    bool found = false;
+    while (std::getline(optimized, line)) {
+      if (line.rfind("1 ", 0) == 0) {
+        EXPECT_EQ(line, "1 1 0 1.5707963");
+        found = true;
+      }
+    }
+    EXPECT_TRUE(found);
+    const std::string g2o = Read("out.g2o");
+    EXPECT_NE(g2o.find("FIX 1\n"), std::string::npos) << g2o;
+    EXPECT_NE(g2o.find("EDGE_SE2_PRIOR 2 1.02 1.01 3.1299999"), std::string::npos)
+        << g2o;
+  }
+}
+
+TEST_F(PoseGraphToolTest, Se3PriorsWithIdentityOffsetAndRobustMode) {
+  const std::string information =
+      " 100 0 0 0 0 0 100 0 0 0 0 100 0 0 0 1000 0 0 1000 0 1000";
+  std::string graph;
+  for (int i = 0; i < 4; ++i) {
+    graph += "VERTEX_SE3:QUAT " + std::to_string(i) + " " +
+             std::to_string(i) + " 0 0 0 0 0 1\n";
+  }
+  for (int i = 0; i < 3; ++i) {
+    graph += "EDGE_SE3:QUAT " + std::to_string(i) + " " +
+             std::to_string(i + 1) + " 1.01 0.02 0 0 0 0.01 1" + information +
+             "\n";
+  }
+  graph += "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n";
+  graph += "EDGE_SE3_PRIOR 0 0 0 0 0 0 0 0 1" + information + "\n";
+  graph += "EDGE_SE3_PRIOR 3 0 2.9 0.1 0 0 0 0 1" + information + "\n";
+  graph += "EDGE_SE3_XYZ 0 7 1 2 3 1 0 0 1 0 1\n";
+  const std::string input = Write("priors3d.g2o", graph);
+  CommandResult run = Tool(kTool3d, "--input='" + input +
+                                        "' --summary_json='" + directory_ +
+                                        "/summary.json'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("Skipped EDGE_SE3_XYZ lines        1"),
+            std::string::npos)
+      << run.output;
+  std::string json = Read("summary.json");
+  for (const std::string key :
+       {"\"priors\":2", "\"fixed_vertices\":0", "\"nu\":1",
+        "\"skipped_constraint_lines\":{\"EDGE_SE3_XYZ\":1}"}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  }
+  // --robust: the priors are tested like loop closures; their rows follow
+  // the edges' in the edge report.
+  run = Tool(kTool3d, "--input='" + input + "' --robust --edge_report='" +
+                          directory_ + "/edges.csv'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string csv = Read("edges.csv");
+  EXPECT_NE(csv.find("\n3,-1,0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n4,-1,3,"), std::string::npos) << csv;
+}
+
+TEST_F(PoseGraphToolTest, FixWithoutVertexLinesHoldsTheComposedPose) {
+  const std::string input = Write(
+      "novertex_fix.g2o",
+      "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
+      "EDGE_SE2 0 2 2.2 0 0 1 0 0 1 0 1\nFIX 2\n");
+  const CommandResult run = Tool(kTool2d, "--input='" + input + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::istringstream optimized(Read("poses_optimized.txt"));
+  std::string line;
+  bool found = false;
+  while (std::getline(optimized, line)) {
+    if (line.rfind("2 ", 0) == 0) {
+      EXPECT_EQ(line, "2 2 0 0");  // 0 -> 1 -> 2 composed from the identity
+      found = true;
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
 TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
   const std::string input = Write(
       "two.g2o",
