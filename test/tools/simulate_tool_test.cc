@@ -109,6 +109,57 @@ TEST_F(SimulateToolTest, Writes3dGraphAndG2oGroundTruth) {
   }
 }
 
+// --gps_prior_every / --gps_sigma: priors on every K-th pose, near the
+// truth in position, with the stated information (simulation.h).
+TEST_F(SimulateToolTest, WritesGpsPriors2dAnd3d) {
+  for (const int dimension : {2, 3}) {
+    SCOPED_TRACE(dimension);
+    const auto run = RunCommand(
+        kTool + " --dimension=" + std::to_string(dimension) +
+        " --poses=200 --cycle_ratio=0.1 --gps_prior_every=10 --gps_sigma=0.5 "
+        "--output='" + Path("gps.g2o") + "' --ground_truth='" +
+        Path("truth.g2o") + "'");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_THAT(run.output, HasSubstr("20 GPS priors (every 10 poses"));
+    PoseGraphFile noisy, truth;
+    std::string error;
+    ASSERT_TRUE(ReadPoseGraphFile(Path("gps.g2o"), &noisy, &error)) << error;
+    ASSERT_TRUE(ReadPoseGraphFile(Path("truth.g2o"), &truth, &error)) << error;
+    if (dimension == 2) {
+      const auto& priors = noisy.graph2d.priors;
+      ASSERT_EQ(priors.size(), 20u);
+      double squared = 0.0;
+      for (size_t p = 0; p < priors.size(); ++p) {
+        EXPECT_EQ(priors[p].id, static_cast<int>(10 * p));
+        const Pose2d& t = truth.graph2d.poses.at(priors[p].id);
+        squared += std::pow(priors[p].x - t.x, 2) + std::pow(priors[p].y - t.y, 2);
+        EXPECT_EQ(priors[p].yaw_radians, t.yaw_radians);
+        EXPECT_EQ(priors[p].information(0, 0), 4.0);
+        EXPECT_EQ(priors[p].information(2, 2), 1e-6);
+      }
+      // 40 squared N(0, 0.25) draws: their mean is 0.25 within a factor 2.
+      EXPECT_GT(squared / 40, 0.125);
+      EXPECT_LT(squared / 40, 0.5);
+      EXPECT_EQ(truth.graph2d.priors.size(), 20u);
+    } else {
+      const auto& priors = noisy.graph3d.priors;
+      ASSERT_EQ(priors.size(), 20u);
+      for (const auto& prior : priors) {
+        const Pose3d& t = truth.graph3d.poses.at(prior.id);
+        EXPECT_LT((prior.t_w.p - t.p).norm(), 5 * 0.5 * std::sqrt(3.0));
+        EXPECT_LT(prior.t_w.q.angularDistance(t.q), 1e-12);
+        EXPECT_EQ(prior.information(3, 3), 1e-6);
+      }
+      EXPECT_THAT(Read("gps.g2o"),
+                  HasSubstr("PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n"));
+    }
+  }
+  const auto run = RunCommand(kTool + " --gps_prior_every=5 --gps_sigma=0 "
+                                      "--output='" + Path("x.g2o") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_FALSE(Exists("x.g2o"));
+}
+
 TEST_F(SimulateToolTest, BadOptionsFailAndWriteNothing) {
   for (const std::string options :
        {"--cycle_ratio=1", "--dimension=4", "--poses=1",
