@@ -7,30 +7,20 @@
 #include "cbpgo/geometry/conversions.h"
 #include "cbpgo/objective.h"
 #include "gtest/gtest.h"
+#include "test/random_pose_graph.h"
 
 namespace cbpgo {
 namespace {
 
-template <int N>
-Eigen::Matrix<double, N, N> RandomInformation(std::mt19937* rng) {
-  std::normal_distribution<double> normal;
-  Eigen::Matrix<double, N, N> a;
-  for (int i = 0; i < N * N; ++i) a.data()[i] = normal(*rng);
-  return a * a.transpose() + 0.5 * Eigen::Matrix<double, N, N>::Identity();
-}
+using testing::RandomInformation;
+using testing::RandomVector;
 
 Pose3d RandomPose3d(std::mt19937* rng, double scale) {
-  std::normal_distribution<double> normal;
-  Eigen::Matrix<double, 6, 1> xi;
-  for (int a = 0; a < 6; ++a) xi[a] = scale * normal(*rng);
-  return ToPose3d(SE3<double>::Exp(xi));
+  return ToPose3d(SE3<double>::Exp(RandomVector<6>(rng, scale, scale)));
 }
 
 Pose2d RandomPose2d(std::mt19937* rng, double scale) {
-  std::normal_distribution<double> normal;
-  return ToPose2d(SE2<double>::Exp(
-      Eigen::Vector3d(scale * normal(*rng), scale * normal(*rng),
-                      normal(*rng))));
+  return ToPose2d(SE2<double>::Exp(RandomVector<3>(rng, scale, 1.0)));
 }
 
 // Every kind of term: free-free, out of and into a fixed vertex, between two

@@ -4,6 +4,7 @@
 // the priors hold together, and the inputs rejected.
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <vector>
@@ -223,6 +224,10 @@ void ExpectGtsamOptimum(const Graph& graph, double gtsam_f) {
     // Ground + 6 vertices, 8 edges + 3 priors: nu = 11 - 7 + 1.
     EXPECT_EQ(summary.nu, 5);
     EXPECT_NEAR(summary.final_cost, gtsam_f, 1e-9 * gtsam_f);
+    char value[32];
+    std::snprintf(value, sizeof(value), "%.17g", summary.final_cost);
+    ::testing::Test::RecordProperty(
+        std::string("final_cost_") + MethodToString(method), value);
     EXPECT_NEAR(Objective(poses, graph.constraints, graph.priors),
                 summary.final_cost, 1e-12 * gtsam_f);
     ASSERT_EQ(poses.size(), graph.gtsam.size());
@@ -505,6 +510,10 @@ void ExpectSameOptimumWithGps(int dimension, int num_poses) {
         << summary.message;
     ASSERT_TRUE(summary.converged()) << summary.FullReport();
     f[k++] = summary.final_cost;
+    char value[32];
+    std::snprintf(value, sizeof(value), "%.17g", summary.final_cost);
+    ::testing::Test::RecordProperty(
+        std::string("final_cost_") + MethodToString(method), value);
   }
   EXPECT_NEAR(f[0], f[1], 1e-8 * f[1]);
 }

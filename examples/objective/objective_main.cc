@@ -1,7 +1,8 @@
 // cbpgo_objective --input=GRAPH.g2o [--poses=poses_optimized.txt]
 //
 // Prints f = sum_k r_k^T Omega_k r_k, r_k = Log(Z_k^-1 T_i^-1 T_j) (the exact
-// SE(2)/SE(3) logarithm, no factor 1/2; objective.h) of the poses in --poses
+// SE(2)/SE(3) logarithm, no factor 1/2; objective.h), with the file's prior
+// terms r = Log(Z^-1 T_id), of the poses in --poses
 // (Ceres' poses format: "id x y z qx qy qz qw" or "id x y yaw") or, without
 // --poses, of the graph file's own VERTEX poses. This is how the outputs of
 // other tools (e.g. Ceres' pose_graph_3d example) are compared with cbpgo's.
@@ -48,7 +49,14 @@ int Score(const std::string& input, Graph* graph) {
       }
     }
   }
-  std::printf("%.12g\n", Objective(poses, graph->constraints));
+  for (const auto& prior : graph->priors) {
+    if (poses.count(prior.id) == 0) {
+      std::cerr << "ERROR: " << source << ": no pose for vertex " << prior.id
+                << " (of a prior)" << std::endl;
+      return 1;
+    }
+  }
+  std::printf("%.12g\n", Objective(poses, graph->constraints, graph->priors));
   return 0;
 }
 

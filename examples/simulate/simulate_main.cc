@@ -176,7 +176,10 @@ int CorruptAndWrite(const FalseLoopClosureOptions& options, int dimension,
     return Fail(FLAGS_corrupt + ": " + error);
   }
   const std::string list_file = FLAGS_output + ".false.txt";
-  if (!WriteG2o(FLAGS_output, graph->poses, graph->constraints, &error)) {
+  // The input's FIX and priors go after all edges, so the edge indices of
+  // the list stay those of the constraints.
+  if (!WriteG2o(FLAGS_output, graph->poses, graph->constraints, graph->priors,
+                graph->fixed_ids, &error)) {
     return Fail(error);
   }
   if (!WriteFileAtomically(list_file,

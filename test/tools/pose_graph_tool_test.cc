@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -22,6 +23,8 @@ const std::string kTool2d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_2d";
 const std::string kTool3d =
     CBPGO_BINARY_DIR "/examples/pose_graph/cbpgo_pose_graph_3d";
+const std::string kObjective =
+    CBPGO_BINARY_DIR "/examples/objective/cbpgo_objective";
 
 using ::cbpgo::testing::CommandResult;
 using ::cbpgo::testing::RunCommand;
@@ -53,6 +56,17 @@ class PoseGraphToolTest : public ::testing::Test {
     std::stringstream contents;
     contents << in.rdbuf();
     return contents.str();
+  }
+
+  // The line of vertex `id` in poses_optimized.txt ("" if none).
+  std::string OptimizedPoseLine(int id) const {
+    std::istringstream optimized(Read("poses_optimized.txt"));
+    const std::string prefix = std::to_string(id) + " ";
+    std::string line;
+    while (std::getline(optimized, line)) {
+      if (line.rfind(prefix, 0) == 0) return line;
+    }
+    return "";
   }
 
   CommandResult Tool(const std::string& tool, const std::string& arguments) {
@@ -159,16 +173,18 @@ TEST_F(PoseGraphToolTest, SolvesWithFixAndPriorsAndCountsThem) {
       EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
     }
     // Vertex 1 is where its VERTEX line puts it, to the last digit.
-    std::istringstream optimized(Read("poses_optimized.txt"));
-    std::string line;
-    bool found = false;
-    while (std::getline(optimized, line)) {
-      if (line.rfind("1 ", 0) == 0) {
-        EXPECT_EQ(line, "1 1 0 1.5707963");
-        found = true;
-      }
-    }
-    EXPECT_TRUE(found);
+    EXPECT_EQ(OptimizedPoseLine(1), "1 1 0 1.5707963");
+    // cbpgo_objective scores the result with the prior terms: final_cost.
+    const size_t at = json.find("\"final_cost\":");
+    ASSERT_NE(at, std::string::npos);
+    const double final_cost = std::strtod(json.c_str() + at + 13, nullptr);
+    const CommandResult score =
+        RunCommand(kObjective + " --input='" + input + "' --poses='" +
+                   directory_ + "/poses_optimized.txt'");
+    ASSERT_EQ(score.exit_code, 0) << score.output;
+    EXPECT_NEAR(std::strtod(score.output.c_str(), nullptr), final_cost,
+                1e-9 * final_cost)
+        << score.output;
     const std::string g2o = Read("out.g2o");
     EXPECT_NE(g2o.find("FIX 1\n"), std::string::npos) << g2o;
     EXPECT_NE(g2o.find("EDGE_SE2_PRIOR 2 1.02 1.01 3.1299999"), std::string::npos)
@@ -224,16 +240,8 @@ TEST_F(PoseGraphToolTest, FixWithoutVertexLinesHoldsTheComposedPose) {
       "EDGE_SE2 0 2 2.2 0 0 1 0 0 1 0 1\nFIX 2\n");
   const CommandResult run = Tool(kTool2d, "--input='" + input + "'");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  std::istringstream optimized(Read("poses_optimized.txt"));
-  std::string line;
-  bool found = false;
-  while (std::getline(optimized, line)) {
-    if (line.rfind("2 ", 0) == 0) {
-      EXPECT_EQ(line, "2 2 0 0");  // 0 -> 1 -> 2 composed from the identity
-      found = true;
-    }
-  }
-  EXPECT_TRUE(found);
+  // 0 -> 1 -> 2 composed from the identity.
+  EXPECT_EQ(OptimizedPoseLine(2), "2 2 0 0");
 }
 
 TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
