@@ -11,10 +11,12 @@
 
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/geometry/conversions.h"
+#include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "gtest/gtest.h"
+#include "test/test_data.h"
 
 namespace cbpgo {
 namespace {
@@ -205,6 +207,14 @@ double Distance(const Pose3d& a, const Pose3d& b) {
   return (ToSE3(a).Inverse() * ToSE3(b)).Log().norm();
 }
 
+// The f each method reached, in the XML report (--gtest_output=xml).
+void RecordFinalCost(Method method, double cost) {
+  char value[32];
+  std::snprintf(value, sizeof(value), "%.17g", cost);
+  ::testing::Test::RecordProperty(
+      std::string("final_cost_") + MethodToString(method), value);
+}
+
 template <typename Graph>
 void ExpectGtsamOptimum(const Graph& graph, double gtsam_f) {
   // Our objective on GTSAM's poses is the f GTSAM reached.
@@ -224,10 +234,7 @@ void ExpectGtsamOptimum(const Graph& graph, double gtsam_f) {
     // Ground + 6 vertices, 8 edges + 3 priors: nu = 11 - 7 + 1.
     EXPECT_EQ(summary.nu, 5);
     EXPECT_NEAR(summary.final_cost, gtsam_f, 1e-9 * gtsam_f);
-    char value[32];
-    std::snprintf(value, sizeof(value), "%.17g", summary.final_cost);
-    ::testing::Test::RecordProperty(
-        std::string("final_cost_") + MethodToString(method), value);
+    RecordFinalCost(method, summary.final_cost);
     EXPECT_NEAR(Objective(poses, graph.constraints, graph.priors),
                 summary.final_cost, 1e-12 * gtsam_f);
     ASSERT_EQ(poses.size(), graph.gtsam.size());
@@ -475,7 +482,34 @@ TEST(SolverPriorsTest, RobustModeTestsPriorsLikeLoopClosures) {
   }
 }
 
-// Simulated GPS on a simulated graph: CB and VB reach one f.
+// CB-MCB from the measurements and VB from odometry reach one f (returned).
+template <typename Constraints, typename Priors, typename Poses>
+double ExpectCbAndVbAgree(const Constraints& constraints, const Priors& priors,
+                          const Poses& start) {
+  double f[2] = {0.0, 0.0};
+  int k = 0;
+  for (const Method method :
+       {Method::kCycleBasedMinimumBasis, Method::kVertexBased}) {
+    SCOPED_TRACE(MethodToString(method));
+    SolverOptions options;
+    options.method = method;
+    options.step_tolerance = 1e-8;
+    options.constraint_tolerance = 1e-8;
+    options.max_num_iterations = 100;
+    Poses poses = start;
+    SolverSummary summary;
+    EXPECT_TRUE(Solve(options, constraints, priors, &poses, &summary))
+        << summary.message;
+    EXPECT_TRUE(summary.converged()) << summary.FullReport();
+    EXPECT_EQ(summary.num_priors, static_cast<int>(priors.size()));
+    f[k++] = summary.final_cost;
+    RecordFinalCost(method, summary.final_cost);
+  }
+  EXPECT_NEAR(f[0], f[1], 1e-8 * f[1]);
+  return f[0];
+}
+
+// Simulated GPS on a simulated graph.
 template <typename Simulated, typename Poses>
 void ExpectSameOptimumWithGps(int dimension, int num_poses) {
   SimulationOptions simulation;
@@ -494,28 +528,7 @@ void ExpectSameOptimumWithGps(int dimension, int num_poses) {
   gps.seed = 6;
   const auto priors = GpsPriors(graph.ground_truth, gps);
   ASSERT_EQ(static_cast<int>(priors.size()), (num_poses + 24) / 25);
-  double f[2] = {0.0, 0.0};
-  int k = 0;
-  for (const Method method :
-       {Method::kCycleBasedMinimumBasis, Method::kVertexBased}) {
-    SCOPED_TRACE(MethodToString(method));
-    SolverOptions options;
-    options.method = method;
-    options.step_tolerance = 1e-8;
-    options.constraint_tolerance = 1e-8;
-    options.max_num_iterations = 100;
-    Poses poses;
-    SolverSummary summary;
-    ASSERT_TRUE(Solve(options, graph.constraints, priors, &poses, &summary))
-        << summary.message;
-    ASSERT_TRUE(summary.converged()) << summary.FullReport();
-    f[k++] = summary.final_cost;
-    char value[32];
-    std::snprintf(value, sizeof(value), "%.17g", summary.final_cost);
-    ::testing::Test::RecordProperty(
-        std::string("final_cost_") + MethodToString(method), value);
-  }
-  EXPECT_NEAR(f[0], f[1], 1e-8 * f[1]);
+  ExpectCbAndVbAgree(graph.constraints, priors, Poses());
 }
 
 TEST(SolverPriorsTest, SimulatedGpsPriorsSameOptimumCbAndVb2d) {
@@ -524,6 +537,25 @@ TEST(SolverPriorsTest, SimulatedGpsPriorsSameOptimumCbAndVb2d) {
 
 TEST(SolverPriorsTest, SimulatedGpsPriorsSameOptimumCbAndVb3d) {
   ExpectSameOptimumWithGps<SimulatedGraph3d, MapOfPoses>(3, 500);
+}
+
+// A benchmark file with GPS priors of the simulate tool's code path, on its
+// own VERTEX poses (where the odometry puts them: the priors disagree with
+// the loop closures, so they matter): CB and VB reach one f.
+TEST(SolverPriorsTest, IntelWithGpsPriorsSameOptimumCbAndVb) {
+  CBPGO_REQUIRE_DATASET("intel.g2o");
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath("intel.g2o"), &graph,
+                              &error))
+      << error;
+  GpsPriorOptions gps;
+  gps.every = 25;
+  gps.sigma = 1.0;
+  gps.seed = 14;
+  const VectorOfPosePriors2d priors = GpsPriors(graph.poses, gps);
+  // Above intel's f* = 45.004 of the edges alone: the priors pull.
+  EXPECT_GT(ExpectCbAndVbAgree(graph.constraints, priors, graph.poses), 45.0);
 }
 
 }  // namespace
