@@ -343,5 +343,49 @@ TEST(Simulation, LargeGraph) {
   EXPECT_NEAR(CycleRatio(graph), 0.25, 0.01);
 }
 
+// GPS priors: every K-th pose, the true rotation, the position within the
+// noise, deterministic for a seed; the objective at the truth is chi-square
+// with 2 (3) degrees of freedom per prior, as the information says.
+TEST(Simulation, GpsPriorsOnEveryKthPose) {
+  SimulationOptions options;
+  options.dimension = 3;
+  options.num_poses = 2000;
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(options, &graph, &error)) << error;
+  GpsPriorOptions gps;
+  gps.every = 4;
+  gps.sigma = 0.7;
+  gps.seed = 9;
+  const VectorOfPosePriors priors = GpsPriors(graph.ground_truth, gps);
+  ASSERT_EQ(priors.size(), 500u);
+  for (size_t p = 0; p < priors.size(); ++p) {
+    EXPECT_EQ(priors[p].id, static_cast<int>(4 * p));
+    EXPECT_EQ(priors[p].t_w.q.coeffs(),
+              graph.ground_truth.at(priors[p].id).q.coeffs());
+  }
+  const double f = Objective(graph.ground_truth, {}, priors);
+  EXPECT_NEAR(f / (3.0 * priors.size()), 1.0, 0.1);
+  const VectorOfPosePriors again = GpsPriors(graph.ground_truth, gps);
+  EXPECT_EQ(again[7].t_w.p, priors[7].t_w.p);
+
+  SimulationOptions options2;
+  options2.num_poses = 1000;
+  SimulatedGraph2d graph2;
+  ASSERT_TRUE(Simulate(options2, &graph2, &error)) << error;
+  const VectorOfPosePriors2d priors2 = GpsPriors(graph2.ground_truth, gps);
+  ASSERT_EQ(priors2.size(), 250u);
+  const double f2 = Objective(graph2.ground_truth, {}, priors2);
+  EXPECT_NEAR(f2 / (2.0 * priors2.size()), 1.0, 0.15);
+
+  gps.every = 0;
+  EXPECT_TRUE(GpsPriors(graph2.ground_truth, gps).empty());
+  gps.every = -1;
+  EXPECT_FALSE(gps.IsValid(&error));
+  gps.every = 3;
+  gps.sigma = 0.0;
+  EXPECT_FALSE(gps.IsValid(&error));
+}
+
 }  // namespace
 }  // namespace cbpgo

@@ -119,6 +119,10 @@ class Parser {
   bool ParseInformation(int first, bool toro_2d, int size, double* upper,
                         Eigen::MatrixXd* information);
   bool ParseQuaternion(int first, Eigen::Quaterniond* q);
+  // x y yaw at tokens_[first...] and the information after them, into a
+  // Constraint2d or PosePrior2d.
+  template <typename Record>
+  bool ParseSe2Measurement(int first, bool toro, Record* record);
 
   const std::string filename_;
   std::string error_;
@@ -255,6 +259,21 @@ bool Parser::ParseQuaternion(int first, Eigen::Quaterniond* q) {
   return true;
 }
 
+template <typename Record>
+bool Parser::ParseSe2Measurement(int first, bool toro, Record* record) {
+  double values[9];
+  Eigen::MatrixXd information;
+  if (!ParseDoubles(first, 3, values) ||
+      !ParseInformation(first + 3, toro, 3, values + 3, &information)) {
+    return false;
+  }
+  record->x = values[0];
+  record->y = values[1];
+  record->yaw_radians = values[2];
+  record->information = information;
+  return true;
+}
+
 bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
   const int num_fields = static_cast<int>(tokens_.size()) - 1;
   if (tag.num_fields < 0) {
@@ -291,14 +310,9 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
       Constraint2d constraint;
       if (!SetDimension(2, tag) ||
           !ParseEdgeIds(&constraint.id_begin, &constraint.id_end) ||
-          !ParseDoubles(3, 3, values) ||
-          !ParseInformation(6, tag.toro, 3, values + 3, &information)) {
+          !ParseSe2Measurement(3, tag.toro, &constraint)) {
         return false;
       }
-      constraint.x = values[0];
-      constraint.y = values[1];
-      constraint.yaw_radians = values[2];
-      constraint.information = information;
       file->graph2d.constraints.push_back(constraint);
       file->graph2d.constraint_lines.push_back(line_);
       return true;
@@ -351,14 +365,9 @@ bool Parser::ParseRecord(const TagInfo& tag, PoseGraphFile* file) {
     case Kind::kPrior2d: {
       PosePrior2d prior;
       if (!SetDimension(2, tag) || !ParseId(tokens_[1], &prior.id) ||
-          !ParseDoubles(2, 3, values) ||
-          !ParseInformation(5, false, 3, values + 3, &information)) {
+          !ParseSe2Measurement(2, false, &prior)) {
         return false;
       }
-      prior.x = values[0];
-      prior.y = values[1];
-      prior.yaw_radians = values[2];
-      prior.information = information;
       file->graph2d.priors.push_back(prior);
       file->graph2d.prior_lines.push_back(line_);
       return true;
