@@ -18,6 +18,7 @@ target_link_libraries(cbpgo
 # Core (no Ceres). Owner per block; add new files to your own block.
 target_sources(cbpgo PRIVATE
   solver.cc
+  method_choice.cc
   io/solver_summary_json.cc
 )
 

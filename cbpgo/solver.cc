@@ -14,6 +14,7 @@
 #include "cbpgo/chordal_initialization.h"
 #include "cbpgo/cycle_based_solver.h"
 #include "cbpgo/ground_contraction.h"
+#include "cbpgo/method_choice.h"
 #include "cbpgo/robust/robust_solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
@@ -89,6 +90,29 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   std::string error;
   if (!options.IsValid(&error)) return reject("invalid options: " + error);
   if (constraints.empty()) return reject("the pose graph has no constraints");
+  if (options.method == Method::kAuto) {
+    // The sizes of the graph solved: the fixed vertices are one, priors are
+    // edges to the world frame (a vertex of its own without fixed ones).
+    std::set<int> ids(options.fixed_ids.begin(), options.fixed_ids.end());
+    const int num_fixed = static_cast<int>(ids.size());
+    for (const auto& c : constraints) ids.insert({c.id_begin, c.id_end});
+    for (const auto& prior : priors) ids.insert(prior.id);
+    for (const auto& [id, pose] : *poses) ids.insert(id);
+    const int num_vertices = static_cast<int>(ids.size()) -
+                             std::max(0, num_fixed - 1) +
+                             (num_fixed == 0 && !priors.empty() ? 1 : 0);
+    const MethodChoice choice = ChooseMethod(
+        num_vertices, static_cast<int>(constraints.size() + priors.size()),
+        options.initialization);
+    SolverOptions chosen = options;
+    chosen.method = choice.method;
+    chosen.initialization = choice.initialization;
+    const bool ok = SolveImpl(chosen, constraints, priors, poses, summary,
+                              initial_poses, dimension);
+    summary->method_reason = choice.reason;
+    summary->total_seconds = SecondsSince(start);
+    return ok;
+  }
   for (size_t p = 0; p < priors.size(); ++p) {
     std::decay_t<decltype(priors[p].information)> sqrt_information;
     if (!SqrtInformation(priors[p].information, &sqrt_information)) {
@@ -253,6 +277,8 @@ const char* MethodToString(Method method) {
       return "cb-mcb";
     case Method::kCycleBasedFundamentalBasis:
       return "cb-fcb";
+    case Method::kAuto:
+      return "auto";
   }
   return "unknown";
 }
@@ -260,7 +286,7 @@ const char* MethodToString(Method method) {
 bool StringToMethod(const std::string& name, Method* method) {
   for (const Method candidate :
        {Method::kVertexBased, Method::kCycleBasedMinimumBasis,
-        Method::kCycleBasedFundamentalBasis}) {
+        Method::kCycleBasedFundamentalBasis, Method::kAuto}) {
     if (name == MethodToString(candidate)) {
       *method = candidate;
       return true;
@@ -379,6 +405,7 @@ std::string SolverSummary::FullReport() const {
     out << buffer;
   };
   row("Method", MethodToString(method));
+  if (!method_reason.empty()) row("Chosen by --method=auto", method_reason);
   row("Initialization", InitializationToString(initialization));
   row("Dimension", std::to_string(dimension) + "D");
   row("Vertices |V|", std::to_string(num_vertices));

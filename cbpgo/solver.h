@@ -52,6 +52,10 @@ enum class Method {
   kCycleBasedMinimumBasis,
   // As above with the fundamental cycle basis of a BFS spanning tree.
   kCycleBasedFundamentalBasis,
+  // kCycleBasedMinimumBasis or kVertexBased (from the chordal relaxation),
+  // whichever the graph's sizes predict to be faster (method_choice.h);
+  // SolverSummary::method and method_reason say which and why.
+  kAuto,
 };
 
 enum class Initialization {
@@ -81,7 +85,8 @@ enum class TerminationType {
   INVALID_INPUT,
 };
 
-const char* MethodToString(Method method);  // "vb", "cb-mcb", "cb-fcb"
+// "vb", "cb-mcb", "cb-fcb", "auto"
+const char* MethodToString(Method method);
 bool StringToMethod(const std::string& name, Method* method);
 // "default", "measurements", "odometry", "chordal", "input"
 const char* InitializationToString(Initialization initialization);
@@ -175,7 +180,9 @@ struct SolverOptions {
 };
 
 struct SolverSummary {
-  Method method = Method::kCycleBasedMinimumBasis;
+  Method method = Method::kCycleBasedMinimumBasis;  // as run (never kAuto)
+  // Method::kAuto: the choice and its reason (method_choice.h); else empty.
+  std::string method_reason;
   Initialization initialization = Initialization::kDefault;  // as resolved
   TerminationType termination_type = TerminationType::INVALID_INPUT;
   std::string message;

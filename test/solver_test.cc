@@ -31,7 +31,7 @@ VectorOfConstraints2d Square() {
 TEST(Solver, EnumsRoundTripThroughStrings) {
   for (const Method method :
        {Method::kVertexBased, Method::kCycleBasedMinimumBasis,
-        Method::kCycleBasedFundamentalBasis}) {
+        Method::kCycleBasedFundamentalBasis, Method::kAuto}) {
     Method parsed;
     ASSERT_TRUE(StringToMethod(MethodToString(method), &parsed));
     EXPECT_EQ(parsed, method);

@@ -8,6 +8,9 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   JsonWriter json;
   json.BeginObject();
   json.Key("method").String(MethodToString(summary.method));
+  if (!summary.method_reason.empty()) {
+    json.Key("method_reason").String(summary.method_reason);
+  }
   json.Key("init").String(InitializationToString(summary.initialization));
   json.Key("dimension").Int(summary.dimension);
   json.Key("vertices").Int(summary.num_vertices);

@@ -36,7 +36,9 @@
 DEFINE_string(input, "",
               "The pose graph (g2o or TORO). Without it, a built-in simulated "
               "graph is solved.");
-DEFINE_string(method, "cb-mcb", "vb, cb-mcb or cb-fcb.");
+DEFINE_string(method, "cb-mcb",
+              "vb, cb-mcb, cb-fcb or auto (cb-mcb or vb from the chordal "
+              "relaxation, whichever the graph's sizes predict faster).");
 DEFINE_string(init, "default",
               "default (measurements for cb-*, odometry for vb), "
               "measurements, odometry, chordal, or input (the file's VERTEX "

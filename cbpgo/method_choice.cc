@@ -1,0 +1,31 @@
+#include "cbpgo/method_choice.h"
+
+#include <cstdio>
+
+namespace cbpgo {
+
+MethodChoice ChooseMethod(int num_vertices, int num_edges,
+                          Initialization requested) {
+  MethodChoice choice;
+  const int nu = num_edges - num_vertices + 1;
+  const double ratio =
+      num_vertices > 0 ? static_cast<double>(nu) / num_vertices : 0.0;
+  const bool vertex_based = ratio > kAutoVertexBasedCycleRatio;
+  choice.method =
+      vertex_based ? Method::kVertexBased : Method::kCycleBasedMinimumBasis;
+  choice.initialization = requested;
+  if (vertex_based && (requested == Initialization::kDefault ||
+                       requested == Initialization::kMeasurements)) {
+    choice.initialization = Initialization::kChordal;
+  }
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), "nu / |V| = %d / %d = %.2f %s %.1f",
+                nu, num_vertices, ratio, vertex_based ? ">" : "<=",
+                kAutoVertexBasedCycleRatio);
+  choice.reason = std::string(MethodToString(choice.method)) + ": " + buffer +
+                  (vertex_based ? " (the cycle space is the larger system)"
+                                : " (the cycle space is the smaller system)");
+  return choice;
+}
+
+}  // namespace cbpgo

@@ -1,0 +1,99 @@
+#include "cbpgo/method_choice.h"
+
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
+#include "gtest/gtest.h"
+#include "test/test_data.h"
+
+namespace cbpgo {
+namespace {
+
+TEST(ChooseMethod, CycleSpaceSmallerThanThePosesGivesCb) {
+  // kitti_00: nu = 137 of 4541 poses.
+  const MethodChoice choice =
+      ChooseMethod(4541, 4677, Initialization::kDefault);
+  EXPECT_EQ(choice.method, Method::kCycleBasedMinimumBasis);
+  EXPECT_EQ(choice.initialization, Initialization::kDefault);
+  EXPECT_NE(choice.reason.find("nu / |V| = 137 / 4541"), std::string::npos)
+      << choice.reason;
+}
+
+TEST(ChooseMethod, CycleSpaceLargerThanThePosesGivesVbFromChordal) {
+  // smallGrid3D: nu = 173 of 125 poses.
+  MethodChoice choice = ChooseMethod(125, 297, Initialization::kDefault);
+  EXPECT_EQ(choice.method, Method::kVertexBased);
+  EXPECT_EQ(choice.initialization, Initialization::kChordal);
+  EXPECT_EQ(choice.reason.rfind("vb: ", 0), 0u) << choice.reason;
+  // 'measurements' is CB's only; an explicit VB initialization is kept.
+  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kMeasurements)
+                .initialization,
+            Initialization::kChordal);
+  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kOdometry).initialization,
+            Initialization::kOdometry);
+}
+
+TEST(ChooseMethod, BoundaryIsTheDocumentedRatio) {
+  // nu = 1.3 |V| exactly stays CB; one more edge is VB.
+  EXPECT_EQ(ChooseMethod(100, 229, Initialization::kDefault).method,
+            Method::kCycleBasedMinimumBasis);
+  EXPECT_EQ(ChooseMethod(100, 230, Initialization::kDefault).method,
+            Method::kVertexBased);
+}
+
+template <typename Graph>
+void ExpectAutoAsChosen(const Graph& graph, Method expected) {
+  SolverOptions options;
+  options.method = Method::kAuto;
+  SolverSummary automatic;
+  typename std::decay_t<decltype(graph.poses)> poses;
+  ASSERT_TRUE(Solve(options, graph.constraints, &poses, &automatic))
+      << automatic.message;
+  EXPECT_EQ(automatic.method, expected);
+  EXPECT_FALSE(automatic.method_reason.empty());
+  EXPECT_NE(automatic.FullReport().find("Chosen by --method=auto"),
+            std::string::npos);
+  // The same run as the chosen method and initialization asked for directly.
+  const MethodChoice choice = ChooseMethod(
+      automatic.num_vertices, automatic.num_edges, Initialization::kDefault);
+  options.method = choice.method;
+  options.initialization = choice.initialization;
+  SolverSummary direct;
+  decltype(poses) direct_poses;
+  ASSERT_TRUE(Solve(options, graph.constraints, &direct_poses, &direct));
+  EXPECT_TRUE(direct.method_reason.empty());
+  EXPECT_EQ(automatic.final_cost, direct.final_cost);
+  EXPECT_EQ(automatic.initialization, direct.initialization);
+}
+
+TEST(SolveAuto, SparseSimulatedGraphRunsCb) {
+  SimulationOptions simulation;
+  simulation.num_poses = 300;
+  simulation.cycle_ratio = 0.1;
+  SimulatedGraph2d simulated;
+  std::string error;
+  ASSERT_TRUE(Simulate(simulation, &simulated, &error)) << error;
+  PoseGraph2d graph;
+  graph.constraints = simulated.constraints;
+  ExpectAutoAsChosen(graph, Method::kCycleBasedMinimumBasis);
+}
+
+TEST(SolveAuto, SmallGrid3DRunsVbAndReachesFStar) {
+  CBPGO_REQUIRE_DATASET("smallGrid3D.g2o");
+  PoseGraphFile file;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath("smallGrid3D.g2o"), &file,
+                                &error))
+      << error;
+  ExpectAutoAsChosen(file.graph3d, Method::kVertexBased);
+  SolverOptions options;
+  options.method = Method::kAuto;
+  SolverSummary summary;
+  MapOfPoses poses;
+  ASSERT_TRUE(Solve(options, file.graph3d.constraints, &poses, &summary));
+  // REFERENCE.md's f* of smallGrid3D.
+  EXPECT_NEAR(summary.final_cost, 1035.850665, 1e-4 * 1035.850665);
+}
+
+}  // namespace
+}  // namespace cbpgo
