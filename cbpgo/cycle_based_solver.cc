@@ -53,6 +53,10 @@ constexpr double kMinWeight = 1e-12;
 constexpr int kMaxRefinements = 3;
 constexpr double kRefinementFraction = 1e-3;
 constexpr double kRefinementFloor = 1e-12;
+// An edge whose information (largest diagonal entry) is below this fraction
+// of the median edge's is "loose": the basis is chosen so that it lies on one
+// cycle (Setup). The threshold only selects the basis, never the answer.
+constexpr double kLooseEdgeRatio = 1e-8;
 
 template <typename Traits>
 class CycleBasedSolver {
@@ -220,12 +224,43 @@ bool CycleBasedSolver<Traits>::Setup() {
     }
   }
 
-  // The cycle basis of the constraint multigraph (Sec. V-E, VI), edge index =
-  // constraint index, vertices by their rank among the ids.
+  // Loose edges: information below kLooseEdgeRatio of the median edge's.
+  // W_k = J_k^-1 J_k^-T of such an edge dwarfs the other blocks of N, so
+  // where it lies on several basis cycles their blocks of N differ from each
+  // other only below its roundoff: the Cholesky factor of N is garbage (an
+  // edge of information 1e-300 gave non-finite or indefinite systems). In a
+  // basis where the edge lies on ONE cycle, its W_k enters one diagonal
+  // block only and the factorization is exact. The optimum does not depend on
+  // the basis, so this only chooses a basis: loose edges go last in the
+  // graph (off the BFS tree of the FCB, which then gives each one cycle) with
+  // weight |E| + 1 (more than any cycle of other edges, so the MCB has one
+  // cycle through each unless a cycle needs several). Without loose edges
+  // the graph is built exactly as before.
+  std::vector<double> stiffness(num_edges);
+  for (int k = 0; k < num_edges; ++k) {
+    stiffness[k] = constraints_[k].information.diagonal().maxCoeff();
+  }
+  std::vector<double> sorted = stiffness;
+  std::nth_element(sorted.begin(), sorted.begin() + num_edges / 2,
+                   sorted.end());
+  const double median = sorted[num_edges / 2];
+  std::vector<int> constraint_of;  // graph edge -> constraint
+  std::vector<int> loose;
+  for (int k = 0; k < num_edges; ++k) {
+    (stiffness[k] < kLooseEdgeRatio * median ? loose : constraint_of)
+        .push_back(k);
+  }
+  const int num_firm = static_cast<int>(constraint_of.size());
+  constraint_of.insert(constraint_of.end(), loose.begin(), loose.end());
+
+  // The cycle basis of the constraint multigraph (Sec. V-E, VI), vertices by
+  // their rank among the ids.
   auto stage = Clock::now();
   mcb::Graph graph(static_cast<int>(ids.size()));
-  for (const auto& c : constraints_) {
-    graph.AddEdge(index_of(c.id_begin), index_of(c.id_end));
+  for (int e = 0; e < num_edges; ++e) {
+    const auto& c = constraints_[constraint_of[e]];
+    graph.AddEdge(index_of(c.id_begin), index_of(c.id_end),
+                  e < num_firm ? 1 : int64_t{num_edges} + 1);
   }
   mcb::MinimumCycleBasisOptions mcb_options;
   mcb_options.num_threads = options_.num_threads;
@@ -239,11 +274,37 @@ bool CycleBasedSolver<Traits>::Setup() {
     summary_->message = "cycle basis: " + mcb_summary.message;
     return false;
   }
+  // Edge index = constraint index from here on; the length of the basis in
+  // edges (its weight without the loose edges' extra).
+  int64_t num_entries = 0;
+  for (mcb::Cycle& cycle : cycles_) {
+    for (mcb::OrientedEdge& entry : cycle) {
+      entry.edge = constraint_of[entry.edge];
+    }
+    num_entries += static_cast<int64_t>(cycle.size());
+  }
   summary_->nu = static_cast<int>(cycles_.size());
   summary_->reduced_vertices = mcb_summary.reduced_vertices;
   summary_->reduced_edges = mcb_summary.reduced_edges;
-  summary_->cycle_basis_total_weight = mcb_summary.total_weight;
+  summary_->cycle_basis_total_weight = num_entries;
 
+  // max_memory_bytes, checked before each large allocation: the blocks of
+  // the system from the basis' length, then the Cholesky factor of N from
+  // the symbolic analysis, before the numeric factorization allocates it.
+  const auto over_memory = [this](const char* what, int64_t bytes) {
+    if (bytes <= options_.max_memory_bytes) return false;
+    summary_->message =
+        std::string("the cycle-space system needs more memory than allowed (") +
+        what + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
+        " MiB > max_memory_bytes " +
+        std::to_string(options_.max_memory_bytes >> 20) + " MiB)";
+    return true;
+  };
+  if (over_memory("blocks of the cycle basis",
+                  CycleSpaceSystem<kDim>::BlockBytes(num_entries,
+                                                     num_edges))) {
+    return false;
+  }
   stage = Clock::now();
   std::vector<std::vector<int>> cycle_edges(cycles_.size());
   for (size_t i = 0; i < cycles_.size(); ++i) {
@@ -258,6 +319,10 @@ bool CycleBasedSolver<Traits>::Setup() {
   summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
   if (!analyzed) {
     summary_->message = error;
+    return false;
+  }
+  if (over_memory("Cholesky factor of N = G W G^T",
+                  system_->MemoryBytes() + system_->FactorBytes())) {
     return false;
   }
   return true;
@@ -404,7 +469,11 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     Jacobian& jacobian = (*jacobians)[k];
     if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return;
     // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
-    const Jacobian m = jacobian.inverse();
+    // By an LU with partial pivoting, not Eigen's closed-form inverse of
+    // fixed sizes <= 4 (2D), which divides the cofactors by det(J_k): for an
+    // information of 1e-300, det ~ (1e-150)^3 underflows to 0 although every
+    // entry of J_k^-1 (~1e150) is representable (fuzz/solver_fuzzer.cc).
+    const Jacobian m = jacobian.partialPivLu().inverse();
     if (!m.allFinite() || !residual.allFinite()) return;
     // IRLS (Gauss-Newton on sum_k rho(||r_k||^2) without the rho'' term): the
     // QP objective sum_k w_k ||r_k + J_k xi_k||^2 has the same unconstrained

@@ -115,6 +115,32 @@ bool CycleSpaceSystem<kDim>::Analyze(std::string* error) {
 }
 
 template <int kDim>
+int64_t CycleSpaceSystem<kDim>::BlockBytes(int64_t num_entries,
+                                           int num_edges) {
+  const int64_t block = sizeof(Block);
+  // G and three ints per entry; W, an index vector and its header per edge.
+  return num_entries * (block + 3 * sizeof(int)) +
+         int64_t{num_edges} * (block + sizeof(std::vector<int>));
+}
+
+template <int kDim>
+int64_t CycleSpaceSystem<kDim>::MemoryBytes() const {
+  const int64_t pattern =
+      int64_t{matrix_.nonZeros()} * (sizeof(double) + sizeof(int)) +
+      int64_t{num_blocks()} * 3 * sizeof(int);
+  return BlockBytes(num_entries(), num_edges()) + pattern;
+}
+
+template <int kDim>
+int64_t CycleSpaceSystem<kDim>::FactorBytes() const {
+  CHECK(factorization_->analyzed) << "Analyze() first";
+  if (num_cycles() == 0) return 0;
+  const double lnz = factorization_->cholmod.cholmod().lnz;
+  return static_cast<int64_t>(lnz * (sizeof(double) + sizeof(int))) +
+         int64_t{matrix_.nonZeros()} * (sizeof(double) + sizeof(int));
+}
+
+template <int kDim>
 bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
   CHECK(factorization_->analyzed) << "Analyze() first";
   factorization_->factorized = false;

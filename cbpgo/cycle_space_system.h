@@ -28,6 +28,7 @@
 #ifndef CBPGO_CYCLE_SPACE_SYSTEM_H_
 #define CBPGO_CYCLE_SPACE_SYSTEM_H_
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -76,6 +77,16 @@ class CycleSpaceSystem {
   Eigen::VectorXd MultiplyG(const Eigen::VectorXd& x) const;
   // (W G^T lambda)_k = W_k sum_{entries e on k} G_e^T lambda_(cycle of e).
   Eigen::VectorXd MultiplyWGTranspose(const Eigen::VectorXd& lambda) const;
+
+  // Memory, for SolverOptions::max_memory_bytes. BlockBytes: what the
+  // constructor allocates per entry and edge (G, W, the index arrays), known
+  // from the basis before constructing. MemoryBytes: what this object holds
+  // (those plus the pattern of N). FactorBytes, after Analyze(): CHOLMOD's
+  // count of the nonzeros of L (values and row indices) that Factorize()
+  // allocates, plus N's values again (CHOLMOD's copy).
+  static int64_t BlockBytes(int64_t num_entries, int num_edges);
+  int64_t MemoryBytes() const;
+  int64_t FactorBytes() const;
 
   // The assembled lower triangle of N (for tests and diagnostics).
   const Eigen::SparseMatrix<double>& matrix() const { return matrix_; }

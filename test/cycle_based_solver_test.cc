@@ -16,6 +16,7 @@
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/simulation.h"
+#include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "gtest/gtest.h"
 #include "test/random_pose_graph.h"
@@ -349,6 +350,46 @@ TEST(CycleBasedSolver, NonFiniteValuesAreAFailureWithAMessage) {
   EXPECT_NE(summary.message.find("non-finite"), std::string::npos)
       << summary.message;
   EXPECT_EQ(poses.size(), truth.size());
+}
+
+// Fuzzer finding (fuzz/solver_fuzzer.cc, seed fuzz/seeds/solver/
+// regression_tiny_information_2d.bin): one edge of information 1e-300 I made
+// CB fail in 2D ("non-finite linearization") while VB and CB in 3D solved it.
+// Its edge Jacobian J = S A has det ~ (1e-150)^3, which underflows, and the
+// closed-form 3x3 inverse divides by it; the 6x6 inverse of 3D goes through
+// an LU with pivots ~1e-150 and is fine. The edge is then free: the optimum is
+// that of the graph without it, which VB finds as well.
+template <typename Constraints, typename Poses>
+void CheckTinyInformationEdgeIsSolved() {
+  RandomGraphOptions options;
+  Poses truth;
+  Constraints constraints;
+  options.translation_noise = 0.01;
+  options.rotation_noise = 0.01;
+  RandomPoseGraph(options, &truth, &constraints);
+  constraints[constraints.size() - 3].information *= 1e-300;
+  for (const Method method :
+       {Method::kCycleBasedMinimumBasis, Method::kCycleBasedFundamentalBasis,
+        Method::kVertexBased}) {
+    SolverOptions solver_options;
+    solver_options.method = method;
+    Poses poses;
+    SolverSummary summary;
+    ASSERT_TRUE(Solve(solver_options, constraints, &poses, &summary))
+        << summary.message;
+    EXPECT_EQ(summary.termination_type, TerminationType::CONVERGENCE)
+        << MethodToString(method) << ": " << summary.message;
+    EXPECT_TRUE(std::isfinite(summary.final_cost));
+    EXPECT_LT(summary.final_cost, summary.initial_cost);
+  }
+}
+
+TEST(CycleBasedSolver, EdgeOfTinyInformationIsSolved2d) {
+  CheckTinyInformationEdgeIsSolved<VectorOfConstraints2d, MapOfPoses2d>();
+}
+
+TEST(CycleBasedSolver, EdgeOfTinyInformationIsSolved3d) {
+  CheckTinyInformationEdgeIsSolved<VectorOfConstraints, MapOfPoses>();
 }
 
 TEST(CycleBasedSolver, MemoryCapOfTheBasisIsReported) {

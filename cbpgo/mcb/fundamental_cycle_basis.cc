@@ -1,5 +1,6 @@
 #include "cbpgo/mcb/fundamental_cycle_basis.h"
 
+#include <utility>
 #include <vector>
 
 namespace cbpgo {
@@ -13,21 +14,44 @@ BreadthFirstForest BuildBreadthFirstForest(const Graph& graph) {
   std::vector<char> in_tree(graph.NumEdges(), 0);
   std::vector<int> queue;
   queue.reserve(n);
+  // Edges heavier than 1 wait in `deferred` (FIFO) until the unit edges
+  // reach nothing more from the tree; with unit weights it is plain BFS.
+  std::vector<std::pair<int, int>> deferred;  // (from, incidence index)
+  auto discover = [&](int x, const Incidence& incidence) {
+    const int y = incidence.neighbor;
+    forest.depth[y] = forest.depth[x] + 1;
+    forest.parent_edge[y] = incidence.edge;
+    in_tree[incidence.edge] = 1;
+    queue.push_back(y);
+  };
   for (int root = 0; root < n; ++root) {
     if (forest.depth[root] >= 0) continue;
     forest.depth[root] = 0;
     queue.clear();
     queue.push_back(root);
-    for (size_t head = 0; head < queue.size(); ++head) {
-      const int x = queue[head];
-      for (const Incidence& incidence : graph.Incident(x)) {
-        const int y = incidence.neighbor;
-        if (forest.depth[y] >= 0) continue;
-        forest.depth[y] = forest.depth[x] + 1;
-        forest.parent_edge[y] = incidence.edge;
-        in_tree[incidence.edge] = 1;
-        queue.push_back(y);
+    deferred.clear();
+    size_t head = 0, next_deferred = 0;
+    while (true) {
+      for (; head < queue.size(); ++head) {
+        const int x = queue[head];
+        const std::vector<Incidence>& incident = graph.Incident(x);
+        for (size_t i = 0; i < incident.size(); ++i) {
+          if (forest.depth[incident[i].neighbor] >= 0) continue;
+          if (graph.edge(incident[i].edge).weight > 1) {
+            deferred.emplace_back(x, static_cast<int>(i));
+          } else {
+            discover(x, incident[i]);
+          }
+        }
       }
+      while (next_deferred < deferred.size()) {
+        const auto [x, i] = deferred[next_deferred++];
+        const Incidence& incidence = graph.Incident(x)[i];
+        if (forest.depth[incidence.neighbor] >= 0) continue;
+        discover(x, incidence);
+        break;
+      }
+      if (head == queue.size()) break;
     }
   }
   for (int e = 0; e < graph.NumEdges(); ++e) {

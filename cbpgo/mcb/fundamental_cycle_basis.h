@@ -1,7 +1,11 @@
 // Fundamental cycle basis of a breadth-first spanning forest.
 //
 // The forest is grown by BFS from the smallest vertex of every connected
-// component, visiting incident edges in insertion order. Every off-tree edge
+// component, visiting incident edges in insertion order; edges of weight > 1
+// enter the tree only where the unit-weight edges reach no further (kept in
+// order of discovery until then), so that a heavy edge is off the tree, on
+// one fundamental cycle, whenever it can be. With unit weights this is plain
+// BFS. Every off-tree edge
 // e = (a, b) closes exactly one cycle with the tree: e from a to b, then the
 // tree path from b up to the lowest common ancestor, then down to a. These
 // ν cycles are a cycle basis (the FCB baseline of the paper, Sec. V-E); a

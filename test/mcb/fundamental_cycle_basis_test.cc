@@ -25,6 +25,24 @@ TEST(FundamentalCycleBasis, SquareWithDiagonal) {
   EXPECT_EQ(testing::ExpectCycleBasis(graph, cycles), 6);
 }
 
+// Heavy edges (weight > 1) enter the tree only where the unit edges reach no
+// further: the heavy 0-1 is off the tree (one cycle), the heavy bridge 3-4 is
+// in it.
+TEST(FundamentalCycleBasis, HeavyEdgesStayOffTheTreeWhenTheyCan) {
+  Graph graph(5);
+  graph.AddEdge(0, 1, 100);
+  graph.AddEdge(0, 2);
+  graph.AddEdge(2, 3);
+  graph.AddEdge(3, 1);
+  graph.AddEdge(3, 4, 100);
+  const BreadthFirstForest forest = BuildBreadthFirstForest(graph);
+  EXPECT_EQ(forest.parent_edge, (std::vector<int>{-1, 3, 1, 2, 4}));
+  EXPECT_EQ(forest.depth, (std::vector<int>{0, 3, 1, 2, 3}));
+  EXPECT_EQ(forest.off_tree_edges, (std::vector<int>{0}));
+  const std::vector<Cycle> cycles = FundamentalCycles(graph, forest);
+  EXPECT_EQ(testing::ExpectCycleBasis(graph, cycles), 103);
+}
+
 TEST(FundamentalCycleBasis, SelfLoopsParallelEdgesAndComponents) {
   Graph graph(5);
   graph.AddEdge(0, 0);
