@@ -84,6 +84,18 @@ using MapOfPoses =
 using VectorOfConstraints =
     std::vector<Constraint3d, Eigen::aligned_allocator<Constraint3d>>;
 
+// ---------------------------------------------------------------------------
+// Marginal covariances of poses (ceres_adapter/marginal_covariance.h), in the
+// right-perturbation tangent of each pose (translation first), by vertex id.
+
+using MapOfCovariances2d =
+    std::map<int, Eigen::Matrix3d, std::less<int>,
+             Eigen::aligned_allocator<std::pair<const int, Eigen::Matrix3d>>>;
+using MapOfCovariances = std::map<
+    int, Eigen::Matrix<double, 6, 6>, std::less<int>,
+    Eigen::aligned_allocator<
+        std::pair<const int, Eigen::Matrix<double, 6, 6>>>>;
+
 }  // namespace cbpgo
 
 #endif  // CBPGO_TYPES_H_

@@ -4,6 +4,8 @@ target_sources(cbpgo PRIVATE
   se2_manifold.cc
   se3_manifold.cc
   robust_loss.cc
+  marginal_covariance.cc
+  vertex_based_problem.cc
   vertex_based_solver.cc
 )
 

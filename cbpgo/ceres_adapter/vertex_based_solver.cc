@@ -9,10 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
-#include "cbpgo/ceres_adapter/se2_manifold.h"
-#include "cbpgo/ceres_adapter/se3_manifold.h"
+#include "cbpgo/ceres_adapter/vertex_based_problem.h"
 #include "cbpgo/objective.h"
 #include "ceres/iteration_callback.h"
 #include "ceres/problem.h"
@@ -26,32 +24,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
 }
-
-// What differs between 2D and 3D.
-struct Traits3d {
-  using Poses = MapOfPoses;
-  using Constraints = VectorOfConstraints;
-  using Constraint = Constraint3d;
-  using Manifold = SE3Manifold;
-  using Information = Eigen::Matrix<double, 6, 6>;
-  static ceres::CostFunction* Cost(const Constraint3d& c,
-                                   const Information& sqrt_information) {
-    return PoseGraph3dErrorTerm::Create(c.t_be, sqrt_information);
-  }
-};
-
-struct Traits2d {
-  using Poses = MapOfPoses2d;
-  using Constraints = VectorOfConstraints2d;
-  using Constraint = Constraint2d;
-  using Manifold = SE2Manifold;
-  using Information = Eigen::Matrix3d;
-  static ceres::CostFunction* Cost(const Constraint2d& c,
-                                   const Information& sqrt_information) {
-    return PoseGraph2dErrorTerm::Create(Pose2d{c.x, c.y, c.yaw_radians},
-                                        sqrt_information);
-  }
-};
 
 // Logs every iteration and applies the step rule of Sec. IX. Ceres writes the
 // current iterate into the parameter blocks before each call
@@ -124,93 +96,29 @@ class StepRuleCallback : public ceres::IterationCallback {
   bool step_rule_fired_ = false;
 };
 
-template <typename Traits>
-bool SolveVertexBasedImpl(const SolverOptions& options,
-                          const typename Traits::Constraints& constraints,
-                          int anchor_id, typename Traits::Poses* poses,
-                          SolverSummary* summary) {
+template <typename Poses>
+bool SolveVertexBasedImpl(
+    const SolverOptions& options,
+    const typename VertexBasedProblem<Poses>::Constraints& constraints,
+    int anchor_id, Poses* poses, SolverSummary* summary) {
   CHECK(poses != nullptr);
   CHECK(summary != nullptr);
   const auto start = std::chrono::steady_clock::now();
-  using Manifold = typename Traits::Manifold;
-  constexpr int kAmbient = Manifold::kAmbientSize;
-
-  const auto reject = [summary](const std::string& message) {
-    summary->termination_type = TerminationType::INVALID_INPUT;
-    summary->message = message;
-    return false;
-  };
-  if (poses->count(anchor_id) == 0) {
-    return reject("vertex-based solver: the anchor " +
-                  std::to_string(anchor_id) + " has no initial pose");
-  }
-
-  // One contiguous block of kAmbient doubles per vertex, in id order.
-  std::map<int, int> block_of;
-  for (const auto& c : constraints) {
-    for (const int id : {c.id_begin, c.id_end}) {
-      if (poses->count(id) == 0) {
-        return reject("vertex-based solver: vertex " + std::to_string(id) +
-                      " has no initial pose");
-      }
-      block_of.emplace(id, 0);
-    }
-  }
-  block_of.emplace(anchor_id, 0);
-  std::vector<double> parameters(kAmbient * block_of.size());
-  int next_block = 0;
-  for (auto& [id, block] : block_of) {
-    block = next_block++;
-    Manifold::Pack(poses->at(id), parameters.data() + kAmbient * block);
-  }
-  const auto block_pointer = [&](int id) {
-    return parameters.data() + kAmbient * block_of.at(id);
-  };
-
-  std::vector<typename Traits::Information,
-              Eigen::aligned_allocator<typename Traits::Information>>
-      sqrt_informations(constraints.size());
-  for (size_t k = 0; k < constraints.size(); ++k) {
-    if (!SqrtInformation(constraints[k].information, &sqrt_informations[k])) {
-      return reject("constraint " + std::to_string(k) + " (" +
-                    std::to_string(constraints[k].id_begin) + " -> " +
-                    std::to_string(constraints[k].id_end) +
-                    "): the information matrix is not symmetric positive "
-                    "definite");
-    }
-  }
-
-  Manifold manifold;  // outlives `problem`, which does not own it
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  // The loss is shared with the caller's SolverOptions (solver.h).
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   const ceres::LossFunction* loss = options.loss_function.get();
-  ceres::Problem problem(problem_options);
-  double constant_cost = 0.0;
-  typename Traits::Constraints self_loops;
-  for (size_t k = 0; k < constraints.size(); ++k) {
-    const auto& c = constraints[k];
-    if (c.id_begin == c.id_end) {  // Ceres forbids a block twice in a term.
-      self_loops.push_back(c);
-      continue;
-    }
-    // Ceres takes a mutable pointer but only calls the const Evaluate().
-    problem.AddResidualBlock(Traits::Cost(c, sqrt_informations[k]),
-                             const_cast<ceres::LossFunction*>(loss),
-                             block_pointer(c.id_begin),
-                             block_pointer(c.id_end));
+  std::string error;
+  const std::unique_ptr<VertexBasedProblem<Poses>> vb =
+      VertexBasedProblem<Poses>::Create(constraints, *poses, anchor_id, loss,
+                                        &error);
+  if (vb == nullptr) {
+    summary->termination_type = TerminationType::INVALID_INPUT;
+    summary->message = "vertex-based solver: " + error;
+    return false;
   }
+  ceres::Problem& problem = vb->problem();
   // Self-loops do not depend on the poses: a constant term of F_rho.
-  if (!self_loops.empty()) {
-    constant_cost = RobustObjective(*poses, self_loops, loss);
-  }
-  for (const auto& [id, block] : block_of) {
-    double* x = parameters.data() + kAmbient * block;
-    if (!problem.HasParameterBlock(x)) problem.AddParameterBlock(x, kAmbient);
-    problem.SetManifold(x, &manifold);
-  }
-  problem.SetParameterBlockConstant(block_pointer(anchor_id));
+  const double constant_cost =
+      vb->self_loops().empty() ? 0.0
+                               : RobustObjective(*poses, vb->self_loops(), loss);
 
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -235,15 +143,13 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   std::function<double()> objective;
   if (loss != nullptr) {
     objective = [&]() {
-      typename Traits::Poses current;
-      for (const auto& [id, block] : block_of) {
-        current[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
-      }
+      Poses current;
+      vb->GetPoses(&current);
       return Objective(current, constraints);
     };
   }
-  StepRuleCallback callback(options, manifold, &parameters, constant_cost,
-                            objective, start, summary);
+  StepRuleCallback callback(options, vb->manifold(), &vb->parameters(),
+                            constant_cost, objective, start, summary);
   solver_options.callbacks.push_back(&callback);
 
   summary->iterations_log.clear();
@@ -253,9 +159,7 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem, &ceres_summary);
 
-  for (const auto& [id, block] : block_of) {
-    (*poses)[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
-  }
+  vb->GetPoses(poses);
   summary->final_cost = Objective(*poses, constraints);
   summary->final_robust_cost = RobustObjective(*poses, constraints, loss);
   summary->iterations =
@@ -293,14 +197,14 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints& constraints, int anchor_id,
                       MapOfPoses* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits3d>(options, constraints, anchor_id, poses,
+  return SolveVertexBasedImpl<MapOfPoses>(options, constraints, anchor_id, poses,
                                         summary);
 }
 
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints2d& constraints, int anchor_id,
                       MapOfPoses2d* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits2d>(options, constraints, anchor_id, poses,
+  return SolveVertexBasedImpl<MapOfPoses2d>(options, constraints, anchor_id, poses,
                                         summary);
 }
 

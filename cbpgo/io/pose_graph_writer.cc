@@ -126,6 +126,27 @@ bool WritePosesFile(const std::string& filename, const Poses& poses,
          WriteFileAtomically(filename, out, error);
 }
 
+template <typename Covariances>
+bool WriteCovariancesFile(const std::string& filename,
+                          const Covariances& covariances, std::string* error) {
+  CHECK(error != nullptr);
+  std::string out;
+  for (const auto& [id, matrix] : covariances) {
+    out.append(std::to_string(id));
+    for (int r = 0; r < matrix.rows(); ++r) {
+      for (int c = 0; c < matrix.cols(); ++c) {
+        if (!AppendNumbers({matrix(r, c)}, &out)) {
+          *error = filename + ": refusing to write the covariance of pose " +
+                   std::to_string(id) + ": it has a non-finite value";
+          return false;
+        }
+      }
+    }
+    out.push_back('\n');
+  }
+  return WriteFileAtomically(filename, out, error);
+}
+
 template <typename Poses>
 bool WriteTumFile(const std::string& filename, const Poses& poses,
                   std::string* error) {
@@ -166,6 +187,17 @@ bool WriteTum(const std::string& filename, const MapOfPoses& poses,
 bool WriteTum(const std::string& filename, const MapOfPoses2d& poses,
               std::string* error) {
   return WriteTumFile(filename, poses, error);
+}
+
+bool WriteCovariances(const std::string& filename,
+                      const MapOfCovariances& covariances, std::string* error) {
+  return WriteCovariancesFile(filename, covariances, error);
+}
+
+bool WriteCovariances(const std::string& filename,
+                      const MapOfCovariances2d& covariances,
+                      std::string* error) {
+  return WriteCovariancesFile(filename, covariances, error);
 }
 
 bool WriteG2o(const std::string& filename, const MapOfPoses& poses,

@@ -34,6 +34,16 @@ bool WriteTum(const std::string& filename, const MapOfPoses& poses,
 bool WriteTum(const std::string& filename, const MapOfPoses2d& poses,
               std::string* error);
 
+// Marginal covariances (ceres_adapter/marginal_covariance.h), one pose per
+// line in id order: the id, then the 6x6 (3D) or 3x3 (2D) matrix row by row,
+// in the tangent order of types.h (translation first):
+//   3D: id c00 c01 ... c05 c10 ... c55        2D: id c00 c01 c02 c10 ... c22
+bool WriteCovariances(const std::string& filename,
+                      const MapOfCovariances& covariances, std::string* error);
+bool WriteCovariances(const std::string& filename,
+                      const MapOfCovariances2d& covariances,
+                      std::string* error);
+
 // g2o: a VERTEX line per pose (id order), then an EDGE line per constraint
 // (input order) with the upper triangle of its information matrix, row-major
 // (pose_graph_reader.h reads it back; the matrix is taken as symmetric, its

@@ -176,6 +176,24 @@ TEST(PoseGraphWriter, RefusesNonFiniteTumPoses) {
   EXPECT_EQ(ReadAll(path), "previous contents\n");
 }
 
+TEST(PoseGraphWriter, WritesCovariancesRowByRow) {
+  MapOfCovariances2d covariances;
+  covariances[5] << 1, 2, 3, 2, 4, 5, 3, 5, 0.1;
+  covariances[1].setZero();
+  const std::string path = TempPath("covariances2d.txt");
+  std::string error;
+  ASSERT_TRUE(WriteCovariances(path, covariances, &error)) << error;
+  EXPECT_EQ(ReadAll(path),
+            "1 0 0 0 0 0 0 0 0 0\n"
+            "5 1 2 3 2 4 5 3 5 0.10000000000000001\n");
+  MapOfCovariances covariances3d;
+  covariances3d[0].setIdentity();
+  covariances3d[0](5, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(WriteCovariances(path, covariances3d, &error));
+  EXPECT_THAT(error, HasSubstr("covariance of pose 0"));
+  EXPECT_EQ(ReadAll(path).substr(0, 2), "1 ");  // the previous file
+}
+
 TEST(PoseGraphWriter, ReportsUnwritablePath) {
   const std::string path = TempPath("no_such_directory/poses.txt");
   std::string error;
