@@ -123,8 +123,9 @@ void AppendSelfLoopsAndSort(const Graph& graph,
 }
 
 std::string MemoryMessage(const char* stage, int64_t bytes, int64_t cap) {
+  // MiB rounded up: "~1 MiB > 1 MiB" would read as no excess.
   return std::string("minimum cycle basis needs more memory than allowed (") +
-         stage + ": ~" + std::to_string(bytes >> 20) +
+         stage + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
          " MiB > max_memory_bytes " + std::to_string(cap >> 20) + " MiB)";
 }
 

@@ -12,9 +12,13 @@
 // usable); 3 numerical failure (nothing written).
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "cbpgo/ceres_adapter/marginal_covariance.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/cycle_consistency.h"
 #include "cbpgo/io/atomic_file.h"
@@ -84,6 +88,19 @@ DEFINE_string(report_cycles, "",
               "chi-square per cycle, suspect edges) here.");
 DEFINE_double(report_confidence, 0.99,
               "--report_cycles: flag a cycle above this chi-square quantile.");
+DEFINE_string(covariance_out, "",
+              "Write the marginal covariance of every pose (or of "
+              "--covariance_ids) at the solution here: a line per pose, its "
+              "id then the 3x3 (2D) or 6x6 (3D) matrix row by row, in the "
+              "right-perturbation tangent, translation first; the anchor "
+              "(smallest id, held fixed) has zero covariance.");
+DEFINE_string(covariance_ids, "",
+              "--covariance_out: only these poses, comma-separated ids "
+              "(e.g. 1,5,9); empty: every pose.");
+DEFINE_int64(max_memory_mb, 16384,
+             "cb-*: fail cleanly (exit 1, naming the memory needed) instead "
+             "of allocating more than this for the cycle basis and the "
+             "factorization of its system.");
 DEFINE_string(tum_out, "",
               "Also write the optimized poses here in the TUM trajectory "
               "format (timestamp = vertex id; 2D poses at z = 0).");
@@ -113,6 +130,23 @@ bool ReadGraph(const std::string& file, Graph* graph, std::string* error) {
 int Fail(const std::string& message) {
   std::cerr << "ERROR: " << message << std::endl;
   return kExitBadInput;
+}
+
+// "1,5,9" -> {1, 5, 9}; false on anything but comma-separated integers.
+bool ParseIds(const std::string& text, std::vector<int>* ids) {
+  ids->clear();
+  if (text.empty()) return true;
+  std::stringstream stream(text);
+  std::string token;
+  while (std::getline(stream, token, ',')) {
+    char* end = nullptr;
+    const long id = std::strtol(token.c_str(), &end, 10);
+    if (token.empty() || *end != '\0' || id < 0 || id > 2147483647L) {
+      return false;
+    }
+    ids->push_back(static_cast<int>(id));
+  }
+  return !text.empty() && text.back() != ',';
 }
 
 // The built-in example: what runs with no arguments.
@@ -157,6 +191,18 @@ int Run() {
   options.globalization = FLAGS_globalization;
   options.levenberg_marquardt = FLAGS_levenberg_marquardt;
   options.num_threads = FLAGS_threads;
+  if (FLAGS_max_memory_mb <= 0 || FLAGS_max_memory_mb > (int64_t{1} << 40)) {
+    return Fail("--max_memory_mb must be in [1, 2^40]");
+  }
+  options.max_memory_bytes = FLAGS_max_memory_mb << 20;
+  std::vector<int> covariance_ids;
+  if (!ParseIds(FLAGS_covariance_ids, &covariance_ids)) {
+    return Fail("--covariance_ids='" + FLAGS_covariance_ids +
+                "': expected comma-separated vertex ids, e.g. 1,5,9");
+  }
+  if (!covariance_ids.empty() && FLAGS_covariance_out.empty()) {
+    return Fail("--covariance_ids needs --covariance_out");
+  }
   std::string error;
   if (!MakeLossFunction(FLAGS_loss, FLAGS_loss_scale, &options.loss_function,
                         &error)) {
@@ -246,6 +292,45 @@ int Run() {
     std::cerr << "ERROR: " << source << ": the solver failed ("
               << summary.message << "); no poses written" << std::endl;
     return kExitFailure;
+  }
+  // Covariances first: an error in them (an id not in the graph, a rank
+  // deficient information) leaves no output behind.
+  if (!FLAGS_covariance_out.empty()) {
+    CovarianceOptions covariance_options;
+    covariance_options.num_threads = FLAGS_threads;
+#if CBPGO_TOOL_DIMENSION == 3
+    MapOfCovariances covariances;
+#else
+    MapOfCovariances2d covariances;
+#endif
+    CovarianceSummary covariance_summary;
+    // With --robust or --loss, of the graph the solver kept: without the
+    // rejected edges (summary.rejected_edges, increasing indices).
+    auto kept = graph.constraints;
+    if (!summary.rejected_edges.empty()) {
+      kept.clear();
+      size_t next = 0;
+      for (size_t k = 0; k < graph.constraints.size(); ++k) {
+        if (next < summary.rejected_edges.size() &&
+            summary.rejected_edges[next] == static_cast<int>(k)) {
+          ++next;
+          continue;
+        }
+        kept.push_back(graph.constraints[k]);
+      }
+    }
+    if (!ComputeCovariances(covariance_options, kept, poses,
+                            covariance_ids, &covariances,
+                            &covariance_summary)) {
+      return Fail(source + ": --covariance_out: " + covariance_summary.message);
+    }
+    if (!WriteCovariances(FLAGS_covariance_out, covariances, &error)) {
+      return Fail(error);
+    }
+    std::printf("Covariances of %d poses in %.3f s -> %s\n",
+                covariance_summary.num_requested,
+                covariance_summary.total_seconds,
+                FLAGS_covariance_out.c_str());
   }
   const std::string directory = FLAGS_output_dir.empty() ? "." : FLAGS_output_dir;
   if (!WritePoses(directory + "/poses_original.txt", initial, &error) ||

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "test/tools/run_command.h"
@@ -137,6 +138,132 @@ TEST_F(PoseGraphToolTest, RejectsADisconnectedGraphWithComponentSizes) {
   EXPECT_NE(run.output.find("disconnected"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("3, 2"), std::string::npos) << run.output;
   EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+// The fields of every line of a file.
+std::vector<std::vector<double>> Numbers(const std::string& text) {
+  std::vector<std::vector<double>> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    lines.emplace_back();
+    double value;
+    while (fields >> value) lines.back().push_back(value);
+  }
+  return lines;
+}
+
+TEST_F(PoseGraphToolTest, CovarianceOutWritesALinePerPose) {
+  const std::string input = Write("square.g2o", kSquare2d);
+  const std::string out = directory_ + "/covariances.txt";
+  CommandResult run =
+      Tool(kTool2d, "--input='" + input + "' --covariance_out='" + out + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::vector<std::vector<double>> lines = Numbers(Read("covariances.txt"));
+  ASSERT_EQ(lines.size(), 4u);
+  for (size_t v = 0; v < lines.size(); ++v) {
+    ASSERT_EQ(lines[v].size(), 10u);  // id + 3x3
+    EXPECT_EQ(lines[v][0], v);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(lines[v][1 + 3 * r + c], lines[v][1 + 3 * c + r]);
+      }
+      if (v == 0) {
+        EXPECT_EQ(lines[v][1 + 4 * r], 0.0);  // the anchor
+      } else {
+        EXPECT_GT(lines[v][1 + 4 * r], 0.0);
+      }
+    }
+  }
+
+  run = Tool(kTool2d, "--input='" + input + "' --method=vb --covariance_out='" +
+                          out + "' --covariance_ids=3,1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  lines = Numbers(Read("covariances.txt"));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0][0], 1);
+  EXPECT_EQ(lines[1][0], 3);
+
+  RunCommand("rm -f '" + directory_ + "'/*.txt");
+  run = Tool(kTool2d, "--input='" + input + "' --covariance_out='" + out +
+                          "' --covariance_ids=1,9");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("vertex 9 is not in the graph"), std::string::npos)
+      << run.output;
+  EXPECT_FALSE(Exists("covariances.txt"));
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+
+  run = Tool(kTool2d, "--input='" + input + "' --covariance_out='" + out +
+                          "' --covariance_ids=1,x");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("--covariance_ids"), std::string::npos);
+}
+
+TEST_F(PoseGraphToolTest, CovarianceOut3dHas36Values) {
+  const std::string input = Write(
+      "chain.g2o",
+      "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.1 0.995 100 0 0 0 0 0 100 0 0 0 0 100 0 "
+      "0 0 400 0 0 400 0 400\n"
+      "EDGE_SE3:QUAT 1 2 1 0 0 0 0.1 0 0.995 100 0 0 0 0 0 100 0 0 0 0 100 0 "
+      "0 0 400 0 0 400 0 400\n"
+      "EDGE_SE3:QUAT 0 2 2 0 0 0 0.1 0.1 0.99 100 0 0 0 0 0 100 0 0 0 0 100 0 "
+      "0 0 400 0 0 400 0 400\n");
+  const std::string out = directory_ + "/covariances.txt";
+  const CommandResult run =
+      Tool(kTool3d, "--input='" + input + "' --covariance_out='" + out +
+                        "' --covariance_ids=2");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<std::vector<double>> lines =
+      Numbers(Read("covariances.txt"));
+  ASSERT_EQ(lines.size(), 1u);
+  ASSERT_EQ(lines[0].size(), 37u);
+  EXPECT_EQ(lines[0][0], 2);
+  EXPECT_GT(lines[0][1], 0.0);
+}
+
+// A 40 x 40 grid (1600 poses, 3120 edges, nu = 1521): its minimum cycle basis
+// (Horton candidates) and its fundamental basis (cycles up to ~80 edges) need
+// several MiB, so --max_memory_mb=1 stops both with exit 1 and a message
+// naming the need and the cap, before allocating it, and writes nothing.
+TEST_F(PoseGraphToolTest, MaxMemoryCapEndsWithAClearMessage) {
+  std::ostringstream grid;
+  const int side = 40;
+  for (int r = 0; r < side; ++r) {
+    for (int c = 0; c < side; ++c) {
+      const int id = r * side + c;
+      if (c + 1 < side) {
+        grid << "EDGE_SE2 " << id << " " << id + 1
+             << " 1 0 0 100 0 0 100 0 1000\n";
+      }
+      if (r + 1 < side) {
+        grid << "EDGE_SE2 " << id << " " << id + side
+             << " 0 1 0 100 0 0 100 0 1000\n";
+      }
+    }
+  }
+  const std::string input = Write("grid.g2o", grid.str());
+  for (const std::string method : {"cb-mcb", "cb-fcb"}) {
+    SCOPED_TRACE(method);
+    const CommandResult run =
+        Tool(kTool2d, "--input='" + input + "' --method=" + method +
+                          " --max_memory_mb=1");
+    EXPECT_EQ(run.exit_code, 1) << run.output;
+    EXPECT_NE(run.output.find("needs more memory than allowed"),
+              std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("MiB > max_memory_bytes 1 MiB"),
+              std::string::npos)
+        << run.output;
+    EXPECT_FALSE(Exists("poses_optimized.txt"));
+  }
+  const CommandResult run =
+      Tool(kTool2d, "--input='" + input + "' --max_memory_mb=0");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("--max_memory_mb"), std::string::npos);
+  // Without the cap the grid solves (exactly: the measurements agree).
+  const CommandResult solved = Tool(kTool2d, "--input='" + input + "'");
+  EXPECT_EQ(solved.exit_code, 0) << solved.output;
 }
 
 TEST_F(PoseGraphToolTest, NonConvergenceHasItsOwnExitStatus) {
