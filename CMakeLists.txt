@@ -27,7 +27,18 @@ endif()
 # --- Hardening (docs/hardening.md): sanitizers for the whole build, and the
 # libFuzzer targets of fuzz/ (clang only).
 option(CBPGO_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
+option(CBPGO_SANITIZE_THREAD "Build everything with ThreadSanitizer" OFF)
 option(CBPGO_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(CBPGO_SANITIZE AND CBPGO_SANITIZE_THREAD)
+  message(FATAL_ERROR "CBPGO_SANITIZE and CBPGO_SANITIZE_THREAD exclude each other")
+endif()
+if(CBPGO_SANITIZE_THREAD)
+  # cmake/sanitize.sh thread: the concurrency test under TSan. Ceres,
+  # SuiteSparse and glog are uninstrumented system libraries; their
+  # synchronization through pthreads is still seen (docs/hardening.md).
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(CBPGO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

@@ -1,28 +1,52 @@
 #!/usr/bin/env bash
-# Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer
-# (CBPGO_SANITIZE=ON) in build-asan/ and runs the whole test suite there.
-#   bash cmake/sanitize.sh [ctest arguments...]     e.g. -R io_ to run a subset
+# Builds with sanitizers and runs tests there.
+#   bash cmake/sanitize.sh [ctest arguments...]
+#       AddressSanitizer + UndefinedBehaviorSanitizer (CBPGO_SANITIZE=ON):
+#       everything in build-asan/, then the whole suite (or the subset that
+#       the ctest arguments select, e.g. -R io_).
+#   bash cmake/sanitize.sh thread [ctest arguments...]
+#       ThreadSanitizer (CBPGO_SANITIZE_THREAD=ON) in build-tsan/: builds the
+#       concurrency test only and runs it (default ctest arguments:
+#       -R SolverConcurrency). cmake/tsan.supp is the suppressions file.
 # Any sanitizer report fails the test that triggered it (UBSan does not
-# recover; ASan aborts on the first error; LeakSanitizer fails at exit).
+# recover; ASan aborts on the first error; LeakSanitizer fails at exit; TSan
+# exits non-zero after a report).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${CBPGO_ASAN_BUILD_DIR:-$root/build-asan}"
 jobs="$(nproc 2>/dev/null || echo 2)"
-
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+mode=address
+if [ "${1:-}" = thread ]; then
+  mode=thread
+  shift
+fi
 
 start=$(date +%s)
 # -O1 -g1 without NDEBUG: fast enough to build and run, with line numbers in
 # the reports, and with Eigen's and glog's debug assertions on.
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-      -DCBPGO_SANITIZE=ON -DCBPGO_INSTALL=OFF
-cmake --build "$build" -j "$jobs"
+if [ "$mode" = address ]; then
+  build="${CBPGO_ASAN_BUILD_DIR:-$root/build-asan}"
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+        -DCBPGO_SANITIZE=ON -DCBPGO_INSTALL=OFF
+  cmake --build "$build" -j "$jobs"
+  ctest_args=("$@")
+else
+  build="${CBPGO_TSAN_BUILD_DIR:-$root/build-tsan}"
+  export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$root/cmake/tsan.supp}"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+        -DCBPGO_SANITIZE_THREAD=ON -DCBPGO_INSTALL=OFF \
+        -DCBPGO_BUILD_EXAMPLES=OFF
+  cmake --build "$build" -j "$jobs" --target solver_concurrency_test
+  ctest_args=("$@")
+  [ "${#ctest_args[@]}" -gt 0 ] || ctest_args=(-R SolverConcurrency)
+fi
 built=$(date +%s)
 status=0
-(cd "$build" && ctest --output-on-failure -j "$jobs" "$@") || status=$?
+(cd "$build" && ctest --output-on-failure -j "$jobs" "${ctest_args[@]}") || status=$?
 end=$(date +%s)
-echo "== sanitize.sh: build $((built - start)) s, tests $((end - built)) s, total $((end - start)) s, ctest status $status"
+echo "== sanitize.sh ($mode): build $((built - start)) s, tests $((end - built)) s, total $((end - start)) s, ctest status $status"
 exit "$status"
