@@ -1,5 +1,5 @@
-# libFuzzer targets for the readers (CBPGO_FUZZ=ON, clang only). Run them with
-# fuzz/run_fuzzers.sh.
+# libFuzzer targets (CBPGO_FUZZ=ON, clang only): the readers and the solver.
+# Run them with fuzz/run_fuzzers.sh.
 #
 # The readers need only Eigen and glog, so the fuzz build compiles the reader
 # sources themselves, instrumented, rather than the whole (Ceres) library: the
@@ -21,3 +21,17 @@ foreach(target pose_graph_fuzzer poses_fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${target} PRIVATE cbpgo_fuzz_readers)
 endforeach()
+
+# The solver fuzzer links the whole library (Ceres, SuiteSparse and glog stay
+# uninstrumented system libraries): cbpgo and cbpgo_mcb are compiled with the
+# fuzz flags in this build, so coverage and ASan/UBSan reach the solvers.
+# Eigen's allocator must match libceres' (see CBPGO_SANITIZE in the top
+# CMakeLists.txt).
+foreach(library cbpgo cbpgo_mcb)
+  target_compile_options(${library} PRIVATE ${CBPGO_FUZZ_FLAGS})
+endforeach()
+target_compile_definitions(cbpgo PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+add_executable(solver_fuzzer solver_fuzzer.cc)
+target_compile_options(solver_fuzzer PRIVATE ${CBPGO_FUZZ_FLAGS} -Wall -Wextra)
+target_link_options(solver_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(solver_fuzzer PRIVATE cbpgo::cbpgo glog::glog)

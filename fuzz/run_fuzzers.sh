@@ -3,19 +3,23 @@
 # and runs each for a bounded time. Fails on any crash, leak, UB report,
 # invariant violation or timeout; the offending input is left in
 # build-fuzz/artifacts/ (reproduce: build-fuzz/fuzz/TARGET FILE).
-#   bash fuzz/run_fuzzers.sh [total_seconds]      (default 60, split evenly)
-# Seeds: fuzz/seeds/ plus small pieces cut from the datasets at run time
-# ($CBPGO_DATA_DIR, default ../shared/datasets beside the checkout; the
+#   bash fuzz/run_fuzzers.sh [total_seconds]      (default 120)
+# The time is split by weight: solver_fuzzer half of it, the two readers a
+# quarter each (120: 60 s solver, 30 s per reader).
+# Seeds: fuzz/seeds/ (fuzz/seeds/solver/ for the solver; those are written
+# by fuzz/make_solver_seeds.py) plus small pieces cut from the datasets at run
+# time ($CBPGO_DATA_DIR, default ../shared/datasets beside the checkout; the
 # datasets themselves are never copied into the repository).
 # CBPGO_FUZZ_SEED (default 1) fixes libFuzzer's seed so CI runs repeat; pass
 # another value for a different exploration.
 set -euo pipefail
 
-total="${1:-60}"
+total="${1:-120}"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${CBPGO_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 data="${CBPGO_DATA_DIR:-$root/../shared/datasets}"
-targets=(pose_graph_fuzzer poses_fuzzer)
+targets=(pose_graph_fuzzer poses_fuzzer solver_fuzzer)
+weights=(1 1 2)
 
 cxx="${CXX:-}"
 if [ -z "$cxx" ]; then
@@ -37,7 +41,8 @@ fi
 
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_COMPILER="$cxx" -DCBPGO_FUZZ=ON -DCBPGO_BUILD_TESTS=OFF \
-      -DCBPGO_BUILD_EXAMPLES=OFF -DCBPGO_INSTALL=OFF >/dev/null
+      -DCBPGO_BUILD_EXAMPLES=OFF -DCBPGO_INSTALL=OFF -DBUILD_SHARED_LIBS=OFF \
+      >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j "$(nproc 2>/dev/null || echo 2)"
 
 # Seeds. Pose graphs: the head and tail of every dataset (vertices, odometry,
@@ -45,7 +50,8 @@ cmake --build "$build" --target "${targets[@]}" -j "$(nproc 2>/dev/null || echo 
 # information as xx xy yy tt xt yt). Poses: the VERTEX lines without tags.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds/pose_graph_fuzzer" "$seeds/poses_fuzzer"
+mkdir -p "$seeds/pose_graph_fuzzer" "$seeds/poses_fuzzer" "$seeds/solver_fuzzer"
+cp "$root"/fuzz/seeds/solver/*.bin "$seeds/solver_fuzzer/"
 cp "$root"/fuzz/seeds/*.g2o "$root"/fuzz/seeds/*.graph "$seeds/pose_graph_fuzzer/"
 cp "$root"/fuzz/seeds/poses*.txt "$seeds/poses_fuzzer/"
 if [ -d "$data" ]; then
@@ -70,16 +76,21 @@ fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-per_target=$(( total / ${#targets[@]} ))
-[ "$per_target" -ge 1 ] || per_target=1
+weight_sum=0
+for weight in "${weights[@]}"; do weight_sum=$(( weight_sum + weight )); done
 mkdir -p "$build/artifacts"
 status=0
-for target in "${targets[@]}"; do
+for index in "${!targets[@]}"; do
+  target="${targets[$index]}"
+  per_target=$(( total * ${weights[$index]} / weight_sum ))
+  [ "$per_target" -ge 1 ] || per_target=1
+  dict=()
+  [ "$target" = solver_fuzzer ] || dict=(-dict="$root/fuzz/pose_graph.dict")
   corpus="$build/corpus/$target"
   mkdir -p "$corpus"
   echo "== $target: ${per_target} s"
   if ! "$build/fuzz/$target" "$corpus" "$seeds/$target" \
-      -dict="$root/fuzz/pose_graph.dict" -max_total_time="$per_target" \
+      "${dict[@]}" -max_total_time="$per_target" \
       -timeout=10 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
       -seed="${CBPGO_FUZZ_SEED:-1}" \
       -artifact_prefix="$build/artifacts/$target-" \
