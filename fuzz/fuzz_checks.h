@@ -32,6 +32,17 @@ inline void CheckPose(const Pose3d& pose) {
   Require(std::abs(pose.q.norm() - 1.0) < 1e-9, "quaternion is unit");
 }
 
+// The same as predicates, for callers that report context first.
+inline bool PoseIsFinite(const Pose2d& pose) {
+  return std::isfinite(pose.x) && std::isfinite(pose.y) &&
+         std::isfinite(pose.yaw_radians);
+}
+
+inline bool PoseIsFinite(const Pose3d& pose) {
+  return pose.p.allFinite() && pose.q.coeffs().allFinite() &&
+         std::abs(pose.q.norm() - 1.0) < 1e-9;
+}
+
 template <typename Poses>
 void CheckPoses(const Poses& poses) {
   for (const auto& [id, pose] : poses) {

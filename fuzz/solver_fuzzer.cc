@@ -268,6 +268,16 @@ void RunAll(const Decoded& graph, const Constraints& constraints,
       Poses poses = input;
       SolverSummary summary;
       const bool solved = Solve(options, constraints, &poses, &summary);
+      // Names the run that broke an invariant, for the report of a finding.
+      const auto Require = [&](bool condition, const char* what) {
+        if (!condition) {
+          std::fprintf(stderr, "%s, variant %d: %s (%s)\n",
+                       MethodToString(method), variant,
+                       TerminationTypeToString(summary.termination_type),
+                       summary.message.c_str());
+        }
+        fuzz::Require(condition, what);
+      };
       Require(IsDocumented(summary.termination_type),
               "a documented termination type");
       if (!solved) {
@@ -280,7 +290,9 @@ void RunAll(const Decoded& graph, const Constraints& constraints,
       Require(summary.termination_type != TerminationType::INVALID_INPUT,
               "true means the input was solved");
       Require(!poses.empty(), "a solve returns the poses");
-      CheckPoses(poses);
+      for (const auto& [id, pose] : poses) {
+        Require(PoseIsFinite(pose), "returned poses are finite and unit");
+      }
       if (method != Method::kVertexBased || !summary.IsSolutionUsable() ||
           variant != 0) {
         continue;

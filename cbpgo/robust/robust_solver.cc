@@ -400,20 +400,36 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   return true;
 }
 
+// The pipeline on a copy: it overwrites the poses before its last solves, and
+// a rejected input (false) must leave the caller's poses untouched, as Solve
+// promises (found by fuzz/solver_fuzzer.cc: an indefinite information on a
+// tree edge is only refused by the clean solve).
+template <typename Traits>
+bool RunRobustPipeline(const SolverOptions& options,
+                       const typename Traits::Constraints& constraints,
+                       typename Traits::Poses* poses, SolverSummary* summary,
+                       typename Traits::Poses* initial_poses) {
+  RobustPipeline<Traits> pipeline(options, constraints, summary);
+  typename Traits::Poses result = *poses;
+  if (!pipeline.Run(&result, initial_poses)) return false;
+  poses->swap(result);
+  return true;
+}
+
 }  // namespace
 
 bool SolveRobust(const SolverOptions& options,
                  const VectorOfConstraints& constraints, MapOfPoses* poses,
                  SolverSummary* summary, MapOfPoses* initial_poses) {
-  RobustPipeline<CycleTraits3d> pipeline(options, constraints, summary);
-  return pipeline.Run(poses, initial_poses);
+  return RunRobustPipeline<CycleTraits3d>(options, constraints, poses, summary,
+                                          initial_poses);
 }
 
 bool SolveRobust(const SolverOptions& options,
                  const VectorOfConstraints2d& constraints, MapOfPoses2d* poses,
                  SolverSummary* summary, MapOfPoses2d* initial_poses) {
-  RobustPipeline<CycleTraits2d> pipeline(options, constraints, summary);
-  return pipeline.Run(poses, initial_poses);
+  return RunRobustPipeline<CycleTraits2d>(options, constraints, poses, summary,
+                                          initial_poses);
 }
 
 }  // namespace cbpgo
