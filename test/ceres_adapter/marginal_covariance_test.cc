@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "Eigen/Dense"
-#include "cbpgo/geometry/conversions.h"
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/solver.h"
 #include "gtest/gtest.h"
@@ -82,7 +82,7 @@ template <typename Traits>
 Eigen::MatrixXd NumericCovariance(const typename Traits::Constraints& edges,
                                   const typename Traits::Poses& poses,
                                   int anchor, std::vector<int>* order) {
-  constexpr int kDim = Traits::kDim;
+  constexpr int kDim = Traits::kTangentSize;
   using Group = typename Traits::Group;
   using Tangent = Eigen::Matrix<double, kDim, 1>;
   order->clear();
@@ -123,23 +123,6 @@ Eigen::MatrixXd NumericCovariance(const typename Traits::Constraints& edges,
   }
   return h.inverse();
 }
-
-struct Numeric2d {
-  static constexpr int kDim = 3;
-  using Group = SE2<double>;
-  using Constraints = VectorOfConstraints2d;
-  using Poses = MapOfPoses2d;
-  static Group Measurement(const Constraint2d& c) { return MeasurementSE2(c); }
-  static Group ToGroup(const Pose2d& p) { return ToSE2(p); }
-};
-struct Numeric3d {
-  static constexpr int kDim = 6;
-  using Group = SE3<double>;
-  using Constraints = VectorOfConstraints;
-  using Poses = MapOfPoses;
-  static Group Measurement(const Constraint3d& c) { return MeasurementSE3(c); }
-  static Group ToGroup(const Pose3d& p) { return ToSE3(p); }
-};
 
 template <typename Graph>
 Graph ReadGraph(const std::string& text, int dimension) {
@@ -228,16 +211,16 @@ void CheckAgainstReferences(const Graph& graph,
 }
 
 TEST(MarginalCovariance, Small2dMatchesNumericAndGtsam) {
-  CheckAgainstReferences<Numeric2d, PoseGraph2d, MapOfCovariances2d>(
+  CheckAgainstReferences<CycleTraits2d, PoseGraph2d, MapOfCovariances2d>(
       ReadGraph<PoseGraph2d>(kSmall2d, 2), kGtsamSmall2d, true, 1e-7);
 }
 
 TEST(MarginalCovariance, Small3dMatchesNumericAndGtsam) {
-  CheckAgainstReferences<Numeric3d, PoseGraph3d, MapOfCovariances>(
+  CheckAgainstReferences<CycleTraits3d, PoseGraph3d, MapOfCovariances>(
       ReadGraph<PoseGraph3d>(kSmall3d, 3), kGtsamSmall3d, true, 1e-7);
 }
 
-// Random graphs with noise (30 poses, 12 loop closures, correlated
+// Random graphs with noise (15 poses, 6 loop closures, correlated
 // information): Ceres' sparse QR against the dense numeric inverse.
 TEST(MarginalCovariance, RandomGraphsMatchTheDenseNumericInverse) {
   testing::RandomGraphOptions options;
@@ -248,12 +231,12 @@ TEST(MarginalCovariance, RandomGraphsMatchTheDenseNumericInverse) {
   PoseGraph2d graph2d;
   MapOfPoses2d truth2d;
   testing::RandomPoseGraph(options, &truth2d, &graph2d.constraints);
-  CheckAgainstReferences<Numeric2d, PoseGraph2d, MapOfCovariances2d, 3>(
+  CheckAgainstReferences<CycleTraits2d, PoseGraph2d, MapOfCovariances2d, 3>(
       graph2d, {}, true, 0.0);
   PoseGraph3d graph3d;
   MapOfPoses truth3d;
   testing::RandomPoseGraph(options, &truth3d, &graph3d.constraints);
-  CheckAgainstReferences<Numeric3d, PoseGraph3d, MapOfCovariances, 6>(
+  CheckAgainstReferences<CycleTraits3d, PoseGraph3d, MapOfCovariances, 6>(
       graph3d, {}, true, 0.0);
 }
 
@@ -279,13 +262,13 @@ void CheckDataset(const std::string& name,
 
 TEST(MarginalCovariance, IntelMatchesGtsam) {
   CBPGO_REQUIRE_DATASET("intel.g2o");
-  CheckDataset<Numeric2d, PoseGraph2d, MapOfCovariances2d>("intel.g2o",
+  CheckDataset<CycleTraits2d, PoseGraph2d, MapOfCovariances2d>("intel.g2o",
                                                            kGtsamIntel);
 }
 
 TEST(MarginalCovariance, Sphere2500MatchesGtsam) {
   CBPGO_REQUIRE_DATASET("sphere2500.g2o");
-  CheckDataset<Numeric3d, PoseGraph3d, MapOfCovariances>("sphere2500.g2o",
+  CheckDataset<CycleTraits3d, PoseGraph3d, MapOfCovariances>("sphere2500.g2o",
                                                          kGtsamSphere2500);
 }
 
