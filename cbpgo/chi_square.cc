@@ -1,5 +1,7 @@
 #include "cbpgo/chi_square.h"
 
+#include <math.h>  // lgamma_r (glibc, POSIX extension)
+
 #include <cmath>
 #include <limits>
 
@@ -7,6 +9,14 @@
 
 namespace cbpgo {
 namespace {
+
+// log Gamma(x) by lgamma_r, not std::lgamma: glibc's lgamma writes the global
+// signgam, a data race when solves run on several threads (ThreadSanitizer,
+// test/solver_concurrency_test.cc).
+double LogGamma(double x) {
+  int sign = 0;
+  return lgamma_r(x, &sign);
+}
 
 // Regularized lower incomplete gamma P(a, x) by the series
 // P(a, x) = x^a e^-x / Gamma(a + 1) * sum_n x^n / ((a + 1) ... (a + n)).
@@ -21,7 +31,7 @@ double LowerRegularizedGamma(double a, double x) {
     if (term < sum * std::numeric_limits<double>::epsilon()) break;
   }
   const double log_value =
-      a * std::log(x) - x - std::lgamma(a + 1.0) + std::log(sum);
+      a * std::log(x) - x - LogGamma(a + 1.0) + std::log(sum);
   return std::fmin(1.0, std::exp(log_value));
 }
 
@@ -89,7 +99,7 @@ double ChiSquareQuantile(double p, int dof) {
     // The chi2 density k/2-1 log x - x/2 - (k/2) log 2 - lgamma(k/2).
     const double density =
         std::exp((0.5 * k - 1.0) * std::log(x) - 0.5 * x -
-                 0.5 * k * std::log(2.0) - std::lgamma(0.5 * k));
+                 0.5 * k * std::log(2.0) - LogGamma(0.5 * k));
     double next = density > 0.0 ? x - f / density : 0.5 * (low + high);
     if (!(next > low && next < high)) next = 0.5 * (low + high);
     if (std::abs(next - x) <= 1e-13 * x || high - low <= 1e-13 * high) {
