@@ -194,8 +194,10 @@ SolverOptions TightOptions(Method method) {
   SolverOptions options;
   options.method = method;
   options.max_num_iterations = 100;
-  options.step_tolerance = 1e-10;
-  options.constraint_tolerance = 1e-10;
+  // Tight, but not below what CB's line search can still resolve at the
+  // optimum (f then agrees with GTSAM's to ~1e-14 anyway).
+  options.step_tolerance = 1e-8;
+  options.constraint_tolerance = 1e-8;
   options.num_threads = 1;
   return options;
 }

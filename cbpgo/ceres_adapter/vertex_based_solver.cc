@@ -4,16 +4,14 @@
 #include <cmath>
 #include <functional>
 #include <map>
-#include <set>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
-#include "cbpgo/ceres_adapter/se2_manifold.h"
-#include "cbpgo/ceres_adapter/se3_manifold.h"
+#include "cbpgo/ceres_adapter/vertex_based_problem.h"
 #include "cbpgo/objective.h"
 #include "ceres/iteration_callback.h"
 #include "ceres/problem.h"
@@ -27,42 +25,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
 }
-
-// What differs between 2D and 3D.
-struct Traits3d {
-  using Poses = MapOfPoses;
-  using Constraints = VectorOfConstraints;
-  using Priors = VectorOfPosePriors;
-  using Constraint = Constraint3d;
-  using Manifold = SE3Manifold;
-  using Information = Eigen::Matrix<double, 6, 6>;
-  static ceres::CostFunction* Cost(const Constraint3d& c,
-                                   const Information& sqrt_information) {
-    return PoseGraph3dErrorTerm::Create(c.t_be, sqrt_information);
-  }
-  static ceres::CostFunction* Cost(const PosePrior3d& p,
-                                   const Information& sqrt_information) {
-    return PosePrior3dErrorTerm::Create(MeasurementSE3(p), sqrt_information);
-  }
-};
-
-struct Traits2d {
-  using Poses = MapOfPoses2d;
-  using Constraints = VectorOfConstraints2d;
-  using Priors = VectorOfPosePriors2d;
-  using Constraint = Constraint2d;
-  using Manifold = SE2Manifold;
-  using Information = Eigen::Matrix3d;
-  static ceres::CostFunction* Cost(const Constraint2d& c,
-                                   const Information& sqrt_information) {
-    return PoseGraph2dErrorTerm::Create(Pose2d{c.x, c.y, c.yaw_radians},
-                                        sqrt_information);
-  }
-  static ceres::CostFunction* Cost(const PosePrior2d& p,
-                                   const Information& sqrt_information) {
-    return PosePrior2dErrorTerm::Create(MeasurementSE2(p), sqrt_information);
-  }
-};
 
 // Logs every iteration and applies the step rule of Sec. IX. Ceres writes the
 // current iterate into the parameter blocks before each call
@@ -135,151 +97,32 @@ class StepRuleCallback : public ceres::IterationCallback {
   bool step_rule_fired_ = false;
 };
 
-// "constraint 3 (0 -> 1)" / "prior 2 (on 5)": the term an error names.
-std::string TermName(size_t k, const Constraint3d& c) {
-  return "constraint " + std::to_string(k) + " (" + std::to_string(c.id_begin) +
-         " -> " + std::to_string(c.id_end) + ")";
-}
-std::string TermName(size_t k, const Constraint2d& c) {
-  return "constraint " + std::to_string(k) + " (" + std::to_string(c.id_begin) +
-         " -> " + std::to_string(c.id_end) + ")";
-}
-std::string TermName(size_t k, const PosePrior3d& p) {
-  return "prior " + std::to_string(k) + " (on " + std::to_string(p.id) + ")";
-}
-std::string TermName(size_t k, const PosePrior2d& p) {
-  return "prior " + std::to_string(k) + " (on " + std::to_string(p.id) + ")";
-}
-
-// S with S^T S = Omega for every term, or false with the term named.
-template <typename Terms, typename Information>
-bool SqrtInformations(
-    const Terms& terms,
-    std::vector<Information, Eigen::aligned_allocator<Information>>* result,
-    std::string* error) {
-  result->resize(terms.size());
-  for (size_t k = 0; k < terms.size(); ++k) {
-    if (!SqrtInformation(terms[k].information, &(*result)[k])) {
-      *error = TermName(k, terms[k]) +
-               ": the information matrix is not symmetric positive definite";
-      return false;
-    }
-  }
-  return true;
-}
-
-template <typename Traits>
-bool SolveVertexBasedImpl(const SolverOptions& options,
-                          const typename Traits::Constraints& constraints,
-                          const typename Traits::Priors& priors,
-                          const std::set<int>& fixed_ids,
-                          typename Traits::Poses* poses,
-                          SolverSummary* summary) {
+template <typename Poses>
+bool SolveVertexBasedImpl(
+    const SolverOptions& options,
+    const typename VertexBasedProblem<Poses>::Constraints& constraints,
+    const typename VertexBasedProblem<Poses>::Priors& priors,
+    const std::set<int>& fixed_ids, Poses* poses, SolverSummary* summary) {
   CHECK(poses != nullptr);
   CHECK(summary != nullptr);
   const auto start = std::chrono::steady_clock::now();
-  using Manifold = typename Traits::Manifold;
-  constexpr int kAmbient = Manifold::kAmbientSize;
-
-  const auto reject = [summary](const std::string& message) {
-    summary->termination_type = TerminationType::INVALID_INPUT;
-    summary->message = message;
-    return false;
-  };
-  for (const int id : fixed_ids) {
-    if (poses->count(id) == 0) {
-      return reject("vertex-based solver: the fixed vertex " +
-                    std::to_string(id) + " has no initial pose");
-    }
-  }
-
-  // One contiguous block of kAmbient doubles per vertex, in id order.
-  std::map<int, int> block_of;
-  const auto add_vertex = [&](int id) {
-    if (poses->count(id) == 0) return false;
-    block_of.emplace(id, 0);
-    return true;
-  };
-  for (const auto& c : constraints) {
-    for (const int id : {c.id_begin, c.id_end}) {
-      if (!add_vertex(id)) {
-        return reject("vertex-based solver: vertex " + std::to_string(id) +
-                      " has no initial pose");
-      }
-    }
-  }
-  for (const auto& p : priors) {
-    if (!add_vertex(p.id)) {
-      return reject("vertex-based solver: vertex " + std::to_string(p.id) +
-                    " of a prior has no initial pose");
-    }
-  }
-  for (const int id : fixed_ids) add_vertex(id);
-  std::vector<double> parameters(kAmbient * block_of.size());
-  int next_block = 0;
-  for (auto& [id, block] : block_of) {
-    block = next_block++;
-    Manifold::Pack(poses->at(id), parameters.data() + kAmbient * block);
-  }
-  const auto block_pointer = [&](int id) {
-    return parameters.data() + kAmbient * block_of.at(id);
-  };
-
-  using Information = typename Traits::Information;
-  std::vector<Information, Eigen::aligned_allocator<Information>>
-      sqrt_informations, prior_sqrt_informations;
-  std::string error;
-  if (!SqrtInformations(constraints, &sqrt_informations, &error) ||
-      !SqrtInformations(priors, &prior_sqrt_informations, &error)) {
-    return reject(error);
-  }
-
-  Manifold manifold;  // outlives `problem`, which does not own it
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  // The loss is shared with the caller's SolverOptions (solver.h).
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   const ceres::LossFunction* loss = options.loss_function.get();
-  ceres::Problem problem(problem_options);
-  double constant_cost = 0.0;
-  // Terms of fixed vertices only, and self-loops (Ceres forbids a block twice
-  // in a term), do not depend on the variables: constants of F_rho.
-  typename Traits::Constraints constant_edges;
-  typename Traits::Priors constant_priors;
-  for (size_t k = 0; k < constraints.size(); ++k) {
-    const auto& c = constraints[k];
-    if (c.id_begin == c.id_end ||
-        (fixed_ids.count(c.id_begin) > 0 && fixed_ids.count(c.id_end) > 0)) {
-      constant_edges.push_back(c);
-      continue;
-    }
-    // Ceres takes a mutable pointer but only calls the const Evaluate().
-    problem.AddResidualBlock(Traits::Cost(c, sqrt_informations[k]),
-                             const_cast<ceres::LossFunction*>(loss),
-                             block_pointer(c.id_begin),
-                             block_pointer(c.id_end));
+  std::string error;
+  const std::unique_ptr<VertexBasedProblem<Poses>> vb =
+      VertexBasedProblem<Poses>::Create(constraints, priors, fixed_ids, *poses,
+                                        loss, &error);
+  if (vb == nullptr) {
+    summary->termination_type = TerminationType::INVALID_INPUT;
+    summary->message = "vertex-based solver: " + error;
+    return false;
   }
-  for (size_t p = 0; p < priors.size(); ++p) {
-    if (fixed_ids.count(priors[p].id) > 0) {
-      constant_priors.push_back(priors[p]);
-      continue;
-    }
-    problem.AddResidualBlock(Traits::Cost(priors[p], prior_sqrt_informations[p]),
-                             const_cast<ceres::LossFunction*>(loss),
-                             block_pointer(priors[p].id));
-  }
-  if (!constant_edges.empty() || !constant_priors.empty()) {
-    constant_cost =
-        RobustObjective(*poses, constant_edges, constant_priors, loss);
-  }
-  for (const auto& [id, block] : block_of) {
-    double* x = parameters.data() + kAmbient * block;
-    if (!problem.HasParameterBlock(x)) problem.AddParameterBlock(x, kAmbient);
-    problem.SetManifold(x, &manifold);
-  }
-  for (const int id : fixed_ids) {
-    problem.SetParameterBlockConstant(block_pointer(id));
-  }
+  ceres::Problem& problem = vb->problem();
+  // Terms that do not depend on the poses: a constant of F_rho.
+  const double constant_cost =
+      vb->constant_edges().empty() && vb->constant_priors().empty()
+          ? 0.0
+          : RobustObjective(*poses, vb->constant_edges(),
+                            vb->constant_priors(), loss);
 
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -304,15 +147,13 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   std::function<double()> objective;
   if (loss != nullptr) {
     objective = [&]() {
-      typename Traits::Poses current;
-      for (const auto& [id, block] : block_of) {
-        current[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
-      }
+      Poses current;
+      vb->GetPoses(&current);
       return Objective(current, constraints, priors);
     };
   }
-  StepRuleCallback callback(options, manifold, &parameters, constant_cost,
-                            objective, start, summary);
+  StepRuleCallback callback(options, vb->manifold(), &vb->parameters(),
+                            constant_cost, objective, start, summary);
   solver_options.callbacks.push_back(&callback);
 
   summary->iterations_log.clear();
@@ -323,11 +164,7 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem, &ceres_summary);
 
-  for (const auto& [id, block] : block_of) {
-    // Fixed vertices keep their input bits (Pack/Unpack may round them).
-    if (fixed_ids.count(id) > 0) continue;
-    (*poses)[id] = Manifold::Unpack(parameters.data() + kAmbient * block);
-  }
+  vb->GetPoses(poses);
   summary->final_cost = Objective(*poses, constraints, priors);
   summary->final_robust_cost =
       RobustObjective(*poses, constraints, priors, loss);
@@ -366,15 +203,15 @@ bool SolveVertexBasedImpl(const SolverOptions& options,
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints& constraints, int anchor_id,
                       MapOfPoses* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits3d>(options, constraints, {}, {anchor_id},
-                                        poses, summary);
+  return SolveVertexBasedImpl<MapOfPoses>(options, constraints, {}, {anchor_id},
+                                          poses, summary);
 }
 
 bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfConstraints2d& constraints, int anchor_id,
                       MapOfPoses2d* poses, SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits2d>(options, constraints, {}, {anchor_id},
-                                        poses, summary);
+  return SolveVertexBasedImpl<MapOfPoses2d>(options, constraints, {},
+                                            {anchor_id}, poses, summary);
 }
 
 bool SolveVertexBased(const SolverOptions& options,
@@ -382,8 +219,8 @@ bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfPosePriors& priors,
                       const std::set<int>& fixed_ids, MapOfPoses* poses,
                       SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits3d>(options, constraints, priors,
-                                        fixed_ids, poses, summary);
+  return SolveVertexBasedImpl<MapOfPoses>(options, constraints, priors,
+                                          fixed_ids, poses, summary);
 }
 
 bool SolveVertexBased(const SolverOptions& options,
@@ -391,8 +228,8 @@ bool SolveVertexBased(const SolverOptions& options,
                       const VectorOfPosePriors2d& priors,
                       const std::set<int>& fixed_ids, MapOfPoses2d* poses,
                       SolverSummary* summary) {
-  return SolveVertexBasedImpl<Traits2d>(options, constraints, priors,
-                                        fixed_ids, poses, summary);
+  return SolveVertexBasedImpl<MapOfPoses2d>(options, constraints, priors,
+                                            fixed_ids, poses, summary);
 }
 
 }  // namespace cbpgo
