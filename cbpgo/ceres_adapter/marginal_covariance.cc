@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <set>
 #include <utility>
 
 #include "cbpgo/ceres_adapter/vertex_based_problem.h"
@@ -14,10 +15,13 @@
 namespace cbpgo {
 namespace {
 
-template <typename Poses, typename Constraints, typename Covariances>
+template <typename Poses, typename Constraints, typename Priors,
+          typename Covariances>
 bool ComputeCovariancesImpl(const CovarianceOptions& options,
-                            const Constraints& constraints, const Poses& poses,
-                            const std::vector<int>& ids,
+                            const Constraints& constraints,
+                            const Priors& priors,
+                            const std::vector<int>& fixed_ids,
+                            const Poses& poses, const std::vector<int>& ids,
                             Covariances* covariances,
                             CovarianceSummary* summary) {
   using Problem = VertexBasedProblem<Poses>;
@@ -39,12 +43,19 @@ bool ComputeCovariancesImpl(const CovarianceOptions& options,
   if (!options.IsValid(&error)) return fail("invalid options: " + error);
   if (constraints.empty()) return fail("the pose graph has no constraints");
 
-  // The vertices are those of the constraints; the anchor is the smallest, as
-  // in Solve (the root of the spanning tree).
-  const SpanningTree tree = BuildSpanningTree(EdgeEndpoints(constraints));
+  // The vertices are those of the constraints (and of the priors and fixed
+  // ids); the gauge is Solve's: the fixed vertices, else the priors (nothing
+  // held), else the anchor, the smallest id (the root of the spanning tree).
+  const bool grounded = !priors.empty() || !fixed_ids.empty();
+  std::vector<int> extra_ids(fixed_ids);
+  for (const auto& prior : priors) extra_ids.push_back(prior.id);
+  const SpanningTree tree =
+      BuildSpanningTree(EdgeEndpoints(constraints), extra_ids);
   summary->num_vertices = static_cast<int>(tree.vertex_ids.size());
-  summary->anchor_id = tree.root_id;
-  if (!tree.IsConnected()) {
+  summary->anchor_id = grounded ? -1 : tree.root_id;
+  // With priors or fixed vertices a component without either is caught by
+  // the rank test below.
+  if (!grounded && !tree.IsConnected()) {
     return fail("the graph is disconnected (" +
                 std::to_string(tree.component_sizes.size()) +
                 " connected components): the poses of one component are "
@@ -58,8 +69,12 @@ bool ComputeCovariancesImpl(const CovarianceOptions& options,
                   " is not in the graph (no constraint has it)");
     }
   }
-  const std::unique_ptr<Problem> vb = Problem::Create(
-      constraints, poses, tree.root_id, /*loss=*/nullptr, &error);
+  const std::set<int> held =
+      grounded ? std::set<int>(fixed_ids.begin(), fixed_ids.end())
+               : std::set<int>{tree.root_id};
+  const std::unique_ptr<Problem> vb =
+      Problem::Create(constraints, priors, held, poses, /*loss=*/nullptr,
+                      &error);
   if (vb == nullptr) return fail(error);
 
   ceres::Covariance::Options covariance_options;
@@ -75,8 +90,8 @@ bool ComputeCovariancesImpl(const CovarianceOptions& options,
   blocks.reserve(requested.size());
   for (const int id : requested) {
     const double* block = vb->Block(id);
-    // The anchor is constant: Ceres skips it and its covariance is zero.
-    if (id != tree.root_id) blocks.emplace_back(block, block);
+    // Held vertices are constant: Ceres skips them, their covariance is 0.
+    if (held.count(id) == 0) blocks.emplace_back(block, block);
   }
   if (!blocks.empty() && !covariance.Compute(blocks, &vb->problem())) {
     return fail(
@@ -87,7 +102,7 @@ bool ComputeCovariancesImpl(const CovarianceOptions& options,
   }
   for (const int id : requested) {
     Matrix matrix = Matrix::Zero();
-    if (id != tree.root_id) {
+    if (held.count(id) == 0) {
       // Row-major from Ceres; the blocks are symmetric.
       Eigen::Matrix<double, Matrix::RowsAtCompileTime,
                     Matrix::ColsAtCompileTime, Eigen::RowMajor>
@@ -130,8 +145,8 @@ bool ComputeCovariances(const CovarianceOptions& options,
                         const MapOfPoses& poses, const std::vector<int>& ids,
                         MapOfCovariances* covariances,
                         CovarianceSummary* summary) {
-  return ComputeCovariancesImpl(options, constraints, poses, ids, covariances,
-                                summary);
+  return ComputeCovariancesImpl(options, constraints, VectorOfPosePriors(), {},
+                                poses, ids, covariances, summary);
 }
 
 bool ComputeCovariances(const CovarianceOptions& options,
@@ -139,8 +154,30 @@ bool ComputeCovariances(const CovarianceOptions& options,
                         const MapOfPoses2d& poses, const std::vector<int>& ids,
                         MapOfCovariances2d* covariances,
                         CovarianceSummary* summary) {
-  return ComputeCovariancesImpl(options, constraints, poses, ids, covariances,
-                                summary);
+  return ComputeCovariancesImpl(options, constraints, VectorOfPosePriors2d(),
+                                {}, poses, ids, covariances, summary);
+}
+
+bool ComputeCovariances(const CovarianceOptions& options,
+                        const VectorOfConstraints& constraints,
+                        const VectorOfPosePriors& priors,
+                        const std::vector<int>& fixed_ids,
+                        const MapOfPoses& poses, const std::vector<int>& ids,
+                        MapOfCovariances* covariances,
+                        CovarianceSummary* summary) {
+  return ComputeCovariancesImpl(options, constraints, priors, fixed_ids, poses,
+                                ids, covariances, summary);
+}
+
+bool ComputeCovariances(const CovarianceOptions& options,
+                        const VectorOfConstraints2d& constraints,
+                        const VectorOfPosePriors2d& priors,
+                        const std::vector<int>& fixed_ids,
+                        const MapOfPoses2d& poses, const std::vector<int>& ids,
+                        MapOfCovariances2d* covariances,
+                        CovarianceSummary* summary) {
+  return ComputeCovariancesImpl(options, constraints, priors, fixed_ids, poses,
+                                ids, covariances, summary);
 }
 
 }  // namespace cbpgo

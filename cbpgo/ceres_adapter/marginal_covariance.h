@@ -58,7 +58,7 @@ struct CovarianceSummary {
   std::string message;  // why not, when success is false
   int num_vertices = 0;
   int num_requested = 0;  // covariances returned
-  int anchor_id = 0;      // the pose held fixed: zero covariance
+  int anchor_id = 0;  // the pose held fixed (zero covariance); -1: FIX/priors
   double total_seconds = 0.0;
 };
 
@@ -73,6 +73,24 @@ bool ComputeCovariances(const CovarianceOptions& options,
                         CovarianceSummary* summary);
 bool ComputeCovariances(const CovarianceOptions& options,
                         const VectorOfConstraints2d& constraints,
+                        const MapOfPoses2d& poses, const std::vector<int>& ids,
+                        MapOfCovariances2d* covariances,
+                        CovarianceSummary* summary);
+// With unary priors and fixed vertices (solver.h): the gauge is then theirs,
+// as in Solve — the fixed vertices have zero covariance, and with priors
+// only nothing is held (summary->anchor_id = -1); a part of the graph that
+// neither reaches is rank deficient (an error).
+bool ComputeCovariances(const CovarianceOptions& options,
+                        const VectorOfConstraints& constraints,
+                        const VectorOfPosePriors& priors,
+                        const std::vector<int>& fixed_ids,
+                        const MapOfPoses& poses, const std::vector<int>& ids,
+                        MapOfCovariances* covariances,
+                        CovarianceSummary* summary);
+bool ComputeCovariances(const CovarianceOptions& options,
+                        const VectorOfConstraints2d& constraints,
+                        const VectorOfPosePriors2d& priors,
+                        const std::vector<int>& fixed_ids,
                         const MapOfPoses2d& poses, const std::vector<int>& ids,
                         MapOfCovariances2d* covariances,
                         CovarianceSummary* summary);

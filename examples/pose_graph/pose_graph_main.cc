@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -259,14 +260,6 @@ int Run() {
                 ": --init=input needs VERTEX lines, and the file has none");
   }
   options.fixed_ids = graph.fixed_ids;
-  if (!FLAGS_covariance_out.empty() &&
-      (!graph.fixed_ids.empty() || !graph.priors.empty())) {
-    // ComputeCovariances fixes the gauge by the anchor; with FIX or priors
-    // the gauge is theirs, which it does not model yet.
-    return Fail(FLAGS_input +
-                ": --covariance_out is not supported yet for graphs with FIX "
-                "lines or priors");
-  }
   Poses poses = graph.poses;
   if (!graph.has_vertices && !graph.fixed_ids.empty()) {
     // Without VERTEX lines a FIX holds the vertex at its initial pose: the
@@ -339,23 +332,28 @@ int Run() {
 #endif
     CovarianceSummary covariance_summary;
     // With --robust or --loss, of the graph the solver kept: without the
-    // rejected edges (summary.rejected_edges, increasing indices).
+    // rejected edges and priors (summary.rejected_edges: increasing indices,
+    // the edges first, then the priors).
+    const std::set<int> rejected(summary.rejected_edges.begin(),
+                                 summary.rejected_edges.end());
     auto kept = graph.constraints;
-    if (!summary.rejected_edges.empty()) {
+    auto kept_priors = graph.priors;
+    if (!rejected.empty()) {
       kept.clear();
-      size_t next = 0;
-      for (size_t k = 0; k < graph.constraints.size(); ++k) {
-        if (next < summary.rejected_edges.size() &&
-            summary.rejected_edges[next] == static_cast<int>(k)) {
-          ++next;
-          continue;
+      kept_priors.clear();
+      const int num_edges = static_cast<int>(graph.constraints.size());
+      for (int k = 0; k < num_edges; ++k) {
+        if (rejected.count(k) == 0) kept.push_back(graph.constraints[k]);
+      }
+      for (size_t p = 0; p < graph.priors.size(); ++p) {
+        if (rejected.count(num_edges + static_cast<int>(p)) == 0) {
+          kept_priors.push_back(graph.priors[p]);
         }
-        kept.push_back(graph.constraints[k]);
       }
     }
-    if (!ComputeCovariances(covariance_options, kept, poses,
-                            covariance_ids, &covariances,
-                            &covariance_summary)) {
+    if (!ComputeCovariances(covariance_options, kept, kept_priors,
+                            graph.fixed_ids, poses, covariance_ids,
+                            &covariances, &covariance_summary)) {
       return Fail(source + ": --covariance_out: " + covariance_summary.message);
     }
     if (!WriteCovariances(FLAGS_covariance_out, covariances, &error)) {

@@ -332,5 +332,98 @@ TEST(MarginalCovariance, AnchorAloneIsZero) {
   EXPECT_EQ(covariances.at(0), (Eigen::Matrix<double, 6, 6>::Zero()));
 }
 
+void SetPrior(const SE2<double>& z, PosePrior2d* prior) {
+  const Pose2d pose = ToPose2d(z);
+  prior->x = pose.x;
+  prior->y = pose.y;
+  prior->yaw_radians = pose.yaw_radians;
+}
+void SetPrior(const SE3<double>& z, PosePrior3d* prior) {
+  prior->t_w = ToPose3d(z);
+}
+
+// Priors and fixed vertices give the gauge, as in Solve. A prior on pose i is
+// an edge from a world vertex held at the identity, so the numeric reference
+// is that graph's with the world vertex as its anchor.
+template <typename Traits, typename Graph, typename Priors,
+          typename Covariances>
+void CheckPriorsAndFix(const Graph& graph) {
+  using Poses = typename Traits::Poses;
+  constexpr int kWorld = -1000;
+  SolverOptions options;
+  options.step_tolerance = options.constraint_tolerance = 1e-9;
+  options.max_num_iterations = 100;
+  Poses poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, graph.constraints, &poses, &summary));
+  // Two priors at the solution, perturbed so that they pull.
+  std::vector<int> ids;
+  for (const auto& [id, pose] : poses) ids.push_back(id);
+  Priors priors(2);
+  typename Traits::Constraints with_world = graph.constraints;
+  int slot = 0;
+  for (const int id : {ids[1], ids[3]}) {
+    auto& prior = priors[slot++];
+    prior.id = id;
+    const auto z = Traits::ToGroup(poses.at(id)) *
+                   Traits::Group::Exp(Eigen::Matrix<double, Traits::kTangentSize,
+                                                    1>::Constant(0.01));
+    typename Traits::Constraint edge;
+    edge.id_begin = kWorld;
+    edge.id_end = id;
+    Traits::SetMeasurement(z, &edge);
+    prior.information = edge.information =
+        2.0 * decltype(prior.information)::Identity();
+    SetPrior(z, &prior);
+    with_world.push_back(edge);
+  }
+  ASSERT_TRUE(Solve(options, graph.constraints, priors, &poses, &summary))
+      << summary.message;
+  Covariances covariances;
+  CovarianceSummary covariance_summary;
+  ASSERT_TRUE(ComputeCovariances(CovarianceOptions(), graph.constraints,
+                                 priors, {}, poses, {}, &covariances,
+                                 &covariance_summary))
+      << covariance_summary.message;
+  EXPECT_EQ(covariance_summary.anchor_id, -1);
+  Poses world_poses = poses;
+  world_poses[kWorld] = typename Traits::Pose();
+  std::vector<int> order;
+  const Eigen::MatrixXd dense =
+      NumericCovariance<Traits>(with_world, world_poses, kWorld, &order);
+  constexpr int kDim = Traits::kTangentSize;
+  ASSERT_EQ(covariances.size(), order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const typename Covariances::mapped_type expected =
+        dense.block<kDim, kDim>(kDim * i, kDim * i);
+    ExpectClose(covariances.at(order[i]), expected, 1e-5,
+                "vertex " + std::to_string(order[i]));
+  }
+  // FIX of the smallest id alone is the default gauge, bit for bit; fixed
+  // vertices have zero covariance.
+  Covariances anchored, fixed;
+  ASSERT_TRUE(ComputeCovariances(CovarianceOptions(), graph.constraints,
+                                 poses, {}, &anchored, &covariance_summary));
+  ASSERT_TRUE(ComputeCovariances(CovarianceOptions(), graph.constraints,
+                                 Priors(), {poses.begin()->first}, poses, {},
+                                 &fixed, &covariance_summary));
+  for (const auto& [id, matrix] : anchored) EXPECT_EQ(fixed.at(id), matrix);
+  ASSERT_TRUE(ComputeCovariances(CovarianceOptions(), graph.constraints,
+                                 priors, {ids[2], ids[3]}, poses, {}, &fixed,
+                                 &covariance_summary));
+  EXPECT_TRUE(fixed.at(ids[2]).isZero() && fixed.at(ids[3]).isZero());
+  EXPECT_GT(fixed.at(ids[1]).trace(), 0.0);
+}
+
+TEST(MarginalCovariance, PriorsAndFixGiveTheGauge2d) {
+  CheckPriorsAndFix<CycleTraits2d, PoseGraph2d, VectorOfPosePriors2d,
+                    MapOfCovariances2d>(ReadGraph<PoseGraph2d>(kSmall2d, 2));
+}
+
+TEST(MarginalCovariance, PriorsAndFixGiveTheGauge3d) {
+  CheckPriorsAndFix<CycleTraits3d, PoseGraph3d, VectorOfPosePriors,
+                    MapOfCovariances>(ReadGraph<PoseGraph3d>(kSmall3d, 3));
+}
+
 }  // namespace
 }  // namespace cbpgo
