@@ -544,7 +544,7 @@ TEST(SolverPriorsTest, SimulatedGpsPriorsSameOptimumCbAndVb3d) {
 // A benchmark file with GPS priors of the simulate tool's code path, on its
 // own VERTEX poses (where the odometry puts them: the priors disagree with
 // the loop closures, so they matter): CB and VB reach one f.
-TEST(SolverPriorsTest, IntelWithGpsPriorsSameOptimumCbAndVb) {
+TEST(SolverPriorsTest, IntelWithGpsPriorsSameOptimumCbVbAndGtsam) {
   CBPGO_REQUIRE_DATASET("intel.g2o");
   PoseGraph2d graph;
   std::string error;
@@ -556,8 +556,12 @@ TEST(SolverPriorsTest, IntelWithGpsPriorsSameOptimumCbAndVb) {
   gps.sigma = 1.0;
   gps.seed = 14;
   const VectorOfPosePriors2d priors = GpsPriors(graph.poses, gps);
-  // Above intel's f* = 45.004 of the edges alone: the priors pull.
-  EXPECT_GT(ExpectCbAndVbAgree(graph.constraints, priors, graph.poses), 45.0);
+  // Above intel's f* = 45.004 of the edges alone: the priors pull. GTSAM's
+  // optimum (BetweenFactor + PriorFactor, LM; our f on its poses:
+  // test/gtsam_gps_dataset_reference.py) is the same.
+  const double f = ExpectCbAndVbAgree(graph.constraints, priors, graph.poses);
+  EXPECT_GT(f, 45.0);
+  EXPECT_NEAR(f, 168.950510357, 1e-8 * 168.950510357);
 }
 
 }  // namespace
