@@ -12,7 +12,7 @@ import os
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "seeds", "solver")
 
-EDGE, VERTEX = 0, 1
+EDGE, VERTEX, PRIOR, FIX = 0, 1, 2, 3
 UNIT_INFORMATION = 30  # 10^(10 * 30 - 300) = 1
 INITIALIZATIONS = ["default", "measurements", "odometry", "chordal", "input"]
 LOSSES = ["huber", "cauchy", "soft_l1", "arctan", "tukey", "geman_mcclure"]
@@ -48,6 +48,14 @@ def edge(i, j, t=(1.0, 0.0, 0.0), a=0.0, exponent=UNIT_INFORMATION, shape=1,
 
 def vertex(i, t, a):
     return bytes([VERTEX, i]) + motion(t, a)
+
+
+def prior(i, t, a, exponent=UNIT_INFORMATION, shape=1):
+    return bytes([PRIOR, i]) + motion(t, a) + bytes([exponent, shape])
+
+
+def fix(i):
+    return bytes([FIX, i])
 
 
 def square(exponents=(UNIT_INFORMATION,) * 5):
@@ -88,6 +96,19 @@ SEEDS = {
     edge(2, 2, (0.1, 0.0, 0.0), 0.1) +
     edge(3, 4, (0.5, 0.5, 0.0), 3.0),
     "disconnected_2d": header(2, vertices=6) + square() + edge(4, 5),
+    # GPS-like priors close cycles through the world frame; a stiff and a
+    # tiny one.
+    "priors_2d": header(2) + square() + prior(0, (0.0, 0.0, 0), 0.0) +
+    prior(2, (0.98, 1.0, 0), math.pi - 0.01, exponent=35) +
+    prior(3, (0.0, 0.99, 0), -math.pi / 2, exponent=0),
+    "priors_3d": header(3) + square() + prior(1, (0.99, 0.0, 0), 1.57) +
+    prior(2, (0.98, 1.0, 0), math.pi - 0.01),
+    # FIX of two vertices with input poses, and one without (rejected).
+    "fix_2d_input": header(2, "input") + square() + vertex(0, (0, 0, 0), 0) +
+    vertex(1, (1, 0, 0), 1.57) + vertex(2, (1, 1, 0), 3.14) +
+    vertex(3, (0, 1, 0), -1.57) + fix(0) + fix(2),
+    "fix_3d_missing_pose": header(3) + square() + vertex(1, (1, 0, 0), 1.5) +
+    fix(1) + fix(3) + prior(0, (0.0, 0.0, 0), 0.0),
 }
 
 

@@ -25,9 +25,11 @@
 //     (DecodeInformation).
 //   tag % 4 == 1: vertex pose for initialization 'input' (12 bytes): id,
 //     translation (6), angle (2), axis (3).
-//   tag % 4 == 2, 3: reserved for unary priors and FIX (no payload yet).
-// New record types take a reserved tag and a payload, so existing seeds keep
-// their meaning.
+//   tag % 4 == 2: unary prior (14 bytes): id, motion as a vertex pose (11),
+//     information exponent and shape as an edge's.
+//   tag % 4 == 3: FIX (1 byte): id (held at its input pose; one without a
+//     tag-1 pose is an input error).
+// Seeds written before priors and FIX had no tag 2 or 3 records.
 
 #include <cmath>
 #include <cstddef>
@@ -142,6 +144,9 @@ struct Decoded {
   std::string loss;
   VectorOfConstraints2d constraints2d;
   VectorOfConstraints constraints3d;
+  VectorOfPosePriors2d priors2d;
+  VectorOfPosePriors priors3d;
+  std::vector<int> fixed_ids;
   MapOfPoses2d poses2d;
   MapOfPoses poses3d;
 };
@@ -174,7 +179,7 @@ bool Decode(const uint8_t* data, size_t size, Decoded* graph) {
   graph->dimension = flags & 1 ? 3 : 2;
   graph->initialization = static_cast<Initialization>(((flags >> 1) & 7) % 5);
   graph->loss = kLosses[((flags >> 4) & 7) % 7];
-  constexpr size_t kEdgeBytes = 15, kVertexBytes = 12;
+  constexpr size_t kEdgeBytes = 15, kVertexBytes = 12, kPriorBytes = 14;
   int num_edges = 0;
   while (in.Has(1) && num_edges < kMaxEdges) {
     const uint8_t tag = in.Byte() % 4;
@@ -214,7 +219,30 @@ bool Decode(const uint8_t* data, size_t size, Decoded* graph) {
       graph->poses2d[id] = Pose2d{t.x(), t.y(), angle};
       graph->poses3d[id] = MakePose3d(t, angle, axis);
     }
-    // Tags 2 and 3: reserved (unary priors, FIX), no payload yet.
+    } else if (tag == 2) {
+      if (!in.Has(kPriorBytes)) break;
+      const int id = in.Byte() % num_vertices;
+      Eigen::Vector3d t, axis;
+      double angle;
+      DecodeMotion(&in, &t, &angle, &axis);
+      const uint8_t exponent = in.Byte();
+      const uint8_t shape = in.Byte();
+      PosePrior2d prior2d;
+      prior2d.id = id;
+      prior2d.x = t.x();
+      prior2d.y = t.y();
+      prior2d.yaw_radians = angle;
+      prior2d.information = DecodeInformation<3>(exponent, shape);
+      graph->priors2d.push_back(prior2d);
+      PosePrior3d prior3d;
+      prior3d.id = id;
+      prior3d.t_w = MakePose3d(t, angle, axis);
+      prior3d.information = DecodeInformation<6>(exponent, shape);
+      graph->priors3d.push_back(prior3d);
+    } else {
+      if (!in.Has(1)) break;
+      graph->fixed_ids.push_back(in.Byte() % num_vertices);
+    }
   }
   return num_edges > 0;
 }
@@ -245,9 +273,10 @@ bool SamePoses(const Map& a, const Map& b) {
   return true;
 }
 
-template <typename Constraints, typename Poses, typename Covariances>
+template <typename Constraints, typename Priors, typename Poses,
+          typename Covariances>
 void RunAll(const Decoded& graph, const Constraints& constraints,
-            const Poses& input) {
+            const Priors& priors, const Poses& input) {
   std::shared_ptr<const ceres::LossFunction> loss;
   std::string error;
   Require(MakeLossFunction(graph.loss, 0.0, &loss, &error),
@@ -262,12 +291,14 @@ void RunAll(const Decoded& graph, const Constraints& constraints,
       options.max_num_iterations = kMaxIterations;
       options.robust.max_rounds = 2;
       options.robust.max_gauss_newton_iterations = kMaxIterations;
+      options.fixed_ids = graph.fixed_ids;
       if (variant == 1) options.initialization = graph.initialization;
       if (variant == 2) options.loss_function = loss;
       if (variant == 3) options.robust.enabled = true;
       Poses poses = input;
       SolverSummary summary;
-      const bool solved = Solve(options, constraints, &poses, &summary);
+      const bool solved =
+          Solve(options, constraints, priors, &poses, &summary);
       // Names the run that broke an invariant, for the report of a finding.
       const auto Require = [&](bool condition, const char* what) {
         if (!condition) {
@@ -301,8 +332,9 @@ void RunAll(const Decoded& graph, const Constraints& constraints,
       CovarianceSummary covariance_summary;
       CovarianceOptions covariance_options;
       covariance_options.num_threads = 1;
-      if (ComputeCovariances(covariance_options, constraints, poses, {},
-                             &covariances, &covariance_summary)) {
+      if (ComputeCovariances(covariance_options, constraints, priors,
+                             graph.fixed_ids, poses, {}, &covariances,
+                             &covariance_summary)) {
         Require(covariances.size() == poses.size(), "a covariance per pose");
         for (const auto& [id, covariance] : covariances) {
           Require(covariance.allFinite(), "covariances are finite");
@@ -328,13 +360,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cbpgo::fuzz::Decoded graph;
   if (!cbpgo::fuzz::Decode(data, size, &graph)) return 0;
   if (graph.dimension == 2) {
-    cbpgo::fuzz::RunAll<cbpgo::VectorOfConstraints2d, cbpgo::MapOfPoses2d,
-                        cbpgo::MapOfCovariances2d>(graph, graph.constraints2d,
-                                                   graph.poses2d);
+    cbpgo::fuzz::RunAll<cbpgo::VectorOfConstraints2d,
+                        cbpgo::VectorOfPosePriors2d, cbpgo::MapOfPoses2d,
+                        cbpgo::MapOfCovariances2d>(
+        graph, graph.constraints2d, graph.priors2d, graph.poses2d);
   } else {
-    cbpgo::fuzz::RunAll<cbpgo::VectorOfConstraints, cbpgo::MapOfPoses,
-                        cbpgo::MapOfCovariances>(graph, graph.constraints3d,
-                                                 graph.poses3d);
+    cbpgo::fuzz::RunAll<cbpgo::VectorOfConstraints, cbpgo::VectorOfPosePriors,
+                        cbpgo::MapOfPoses, cbpgo::MapOfCovariances>(
+        graph, graph.constraints3d, graph.priors3d, graph.poses3d);
   }
   return 0;
 }
