@@ -218,7 +218,6 @@ bool Decode(const uint8_t* data, size_t size, Decoded* graph) {
       DecodeMotion(&in, &t, &angle, &axis);
       graph->poses2d[id] = Pose2d{t.x(), t.y(), angle};
       graph->poses3d[id] = MakePose3d(t, angle, axis);
-    }
     } else if (tag == 2) {
       if (!in.Has(kPriorBytes)) break;
       const int id = in.Byte() % num_vertices;
