@@ -1,14 +1,79 @@
 #include "cbpgo/robust/relative_pose_covariance.h"
 
 #include <algorithm>
+#include <numeric>
 #include <unordered_map>
 
 #include "Eigen/SparseCholesky"
 #include "Eigen/SparseCore"
+#include "cholmod.h"
 #include "cbpgo/robust/innovation.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
+namespace {
+
+// The fill-reducing ordering of H: nested dissection (METIS, through
+// CHOLMOD) of the pose graph, each pose's kDim columns kept together. A
+// covariance query's forward solve walks the elimination tree from its two
+// poses to the root, and nested dissection keeps that tree shallow: on
+// kitti_00 (a long chain with few loops) AMD's tree gives queries a reach of
+// ~2900 columns, this one ~70, for about the same nnz(L). AMD on the same
+// pose graph if METIS fails.
+template <int kDim>
+struct PoseNestedDissection {
+  template <typename MatrixType>
+  void operator()(const MatrixType& h,
+                  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic,
+                                           int>& permutation) const {
+    const int columns = static_cast<int>(h.cols());
+    const int poses = columns / kDim;
+    // The pose graph's pattern, lower triangle (CHOLMOD's stype -1).
+    std::vector<int> outer(1, 0), inner;
+    for (int pose = 0; pose < poses; ++pose) {
+      std::vector<int> rows(1, pose);
+      for (typename MatrixType::InnerIterator it(h, pose * kDim); it; ++it) {
+        const int row = static_cast<int>(it.row()) / kDim;
+        if (row > pose) rows.push_back(row);
+      }
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      inner.insert(inner.end(), rows.begin(), rows.end());
+      outer.push_back(static_cast<int>(inner.size()));
+    }
+    cholmod_common common;
+    cholmod_start(&common);
+    common.print = 0;
+    cholmod_sparse graph{};
+    graph.nrow = graph.ncol = poses;
+    graph.nzmax = inner.size();
+    graph.p = outer.data();
+    graph.i = inner.data();
+    graph.stype = -1;
+    graph.itype = CHOLMOD_INT;
+    graph.xtype = CHOLMOD_PATTERN;
+    graph.dtype = CHOLMOD_DOUBLE;
+    graph.sorted = 1;
+    graph.packed = 1;
+    std::vector<int> order(poses);
+    if (poses > 0 &&
+        !cholmod_metis(&graph, nullptr, 0, /*postorder=*/1, order.data(),
+                       &common) &&
+        !cholmod_amd(&graph, nullptr, 0, order.data(), &common)) {
+      std::iota(order.begin(), order.end(), 0);
+    }
+    cholmod_finish(&common);
+    // Eigen's convention, as CHOLMOD's: indices[new] = old.
+    permutation.resize(columns);
+    for (int k = 0; k < poses; ++k) {
+      for (int d = 0; d < kDim; ++d) {
+        permutation.indices()[k * kDim + d] = order[k] * kDim + d;
+      }
+    }
+  }
+};
+
+}  // namespace
 
 template <typename Traits>
 struct RelativePoseCovariance<Traits>::Factor {
@@ -17,7 +82,7 @@ struct RelativePoseCovariance<Traits>::Factor {
   std::vector<Group> poses;            // by index
   std::vector<int> block;              // by index: first column, -1: anchor
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
-                       Eigen::AMDOrdering<int>>
+                       PoseNestedDissection<Traits::kTangentSize>>
       llt;
   // The elimination tree of L: parent[j] = the first off-diagonal row of
   // column j (-1 at a root). The forward solve of a right-hand side with
