@@ -7,6 +7,7 @@
 #include "Eigen/SparseCholesky"
 #include "Eigen/SparseCore"
 #include "cholmod.h"
+#include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/robust/innovation.h"
 #include "glog/logging.h"
 
@@ -93,9 +94,15 @@ struct RelativePoseCovariance<Traits>::Factor {
   // accepted graph), the ordering and symbolic analysis are reused.
   std::vector<int> outer, inner;
   bool analyzed = false;
-  // Workspace of the forward solve: n x kDim, zero outside a solve.
-  mutable Eigen::Matrix<double, Eigen::Dynamic, kDim> work;
-  mutable std::vector<char> visited;
+  // Workspaces of the forward solve, one per thread of Covariances(): n x
+  // kDim (row-major: the solve works on rows), zero outside a solve.
+  struct Workspace {
+    Eigen::Matrix<double, Eigen::Dynamic, kDim, Eigen::RowMajor> y;
+    std::vector<char> visited;
+    std::vector<int> reach;
+  };
+  mutable std::vector<Workspace> workspaces;
+  Matrix Solve(int id_a, int id_b, Workspace* w) const;
 };
 
 template <typename Traits>
@@ -181,8 +188,11 @@ bool RelativePoseCovariance<Traits>::Compute(
     const int begin = l.outerIndexPtr()[j], end = l.outerIndexPtr()[j + 1];
     if (end - begin > 1) f.parent[j] = l.innerIndexPtr()[begin + 1];
   }
-  f.work.setZero(columns, kDim);
-  f.visited.assign(columns, 0);
+  f.workspaces.resize(1);
+  for (auto& w : f.workspaces) {
+    w.y.setZero(columns, kDim);
+    w.visited.assign(columns, 0);
+  }
   if (gauss_newton_step != nullptr) {
     *gauss_newton_step = -f.llt.solve(gradient);
     if (!gauss_newton_step->allFinite()) {
@@ -209,24 +219,25 @@ void RelativePoseCovariance<Traits>::Retract(
 
 template <typename Traits>
 typename RelativePoseCovariance<Traits>::Matrix
-RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
-  constexpr int kDim = Traits::kTangentSize;
-  CHECK(factor_ != nullptr);
-  const Factor& f = *factor_;
+RelativePoseCovariance<Traits>::Factor::Solve(int id_a, int id_b,
+                                              Workspace* w) const {
+  const Factor& f = *this;
   const int a = f.index.at(id_a);
   const int b = f.index.at(id_b);
   // U^T: the rows of pose a hold -Ad(T_b^-1 T_a)^T, those of b identity;
   // permuted into the factor's order (P H P^T = L L^T).
   const auto& permutation = f.llt.permutationP().indices();
-  Eigen::Matrix<double, Eigen::Dynamic, kDim>& y = f.work;
-  std::vector<int> reach;
+  auto& y = w->y;
+  std::vector<char>& visited = w->visited;
+  std::vector<int>& reach = w->reach;
+  reach.clear();
   auto set_rows = [&](int pose, const Matrix& block) {
     if (f.block[pose] < 0) return;
     for (int row = 0; row < kDim; ++row) {
       const int r = permutation[f.block[pose] + row];
       y.row(r) += block.row(row);
-      for (int j = r; j >= 0 && !f.visited[j]; j = f.parent[j]) {
-        f.visited[j] = 1;
+      for (int j = r; j >= 0 && !visited[j]; j = f.parent[j]) {
+        visited[j] = 1;
         reach.push_back(j);
       }
     }
@@ -250,9 +261,41 @@ RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
   }
   for (const int j : reach) {
     y.row(j).setZero();
-    f.visited[j] = 0;
+    visited[j] = 0;
   }
   return covariance;
+}
+
+template <typename Traits>
+typename RelativePoseCovariance<Traits>::Matrix
+RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
+  CHECK(factor_ != nullptr);
+  return factor_->Solve(id_a, id_b, &factor_->workspaces[0]);
+}
+
+template <typename Traits>
+void RelativePoseCovariance<Traits>::Covariances(
+    const std::vector<std::pair<int, int>>& pairs, int num_threads,
+    std::vector<Matrix, Eigen::aligned_allocator<Matrix>>* covariances) const {
+  CHECK(factor_ != nullptr);
+  const Factor& f = *factor_;
+  const int threads = std::max(
+      1, std::min(mcb::ResolveNumThreads(num_threads),
+                  static_cast<int>(pairs.size())));
+  const int columns = static_cast<int>(f.workspaces[0].y.rows());
+  while (static_cast<int>(f.workspaces.size()) < threads) {
+    typename Factor::Workspace w;
+    w.y.setZero(columns, Traits::kTangentSize);
+    w.visited.assign(columns, 0);
+    f.workspaces.push_back(std::move(w));
+  }
+  covariances->resize(pairs.size());
+  mcb::ParallelFor(0, static_cast<int>(pairs.size()), threads,
+                   [&](int thread, int i) {
+                     (*covariances)[i] = f.Solve(pairs[i].first,
+                                                 pairs[i].second,
+                                                 &f.workspaces[thread]);
+                   });
 }
 
 template class RelativePoseCovariance<CycleTraits2d>;

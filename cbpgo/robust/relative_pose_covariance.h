@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
@@ -49,6 +50,11 @@ class RelativePoseCovariance {
   // ids must be among them. Uses a workspace of the object: not safe to call
   // from several threads at once.
   Matrix Covariance(int id_a, int id_b) const;
+  // Covariance() of every (id_a, id_b) pair, on `num_threads` threads (0:
+  // the hardware's); not safe to call concurrently with the other queries.
+  void Covariances(
+      const std::vector<std::pair<int, int>>& pairs, int num_threads,
+      std::vector<Matrix, Eigen::aligned_allocator<Matrix>>* covariances) const;
 
  private:
   struct Factor;

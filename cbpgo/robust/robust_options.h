@@ -30,9 +30,12 @@ struct RobustOptions {
   double sharp_spread = 1.0;
   int max_rounds = 8;
   // Gauss-Newton iterations per round on the accepted graph (from the last
-  // round's estimate), and their stop: the largest step component.
+  // round's estimate), and their stop: the largest step component. The
+  // rounds' estimate only feeds the tests (a step of 1e-3 changes s of an
+  // edge of information 1e4 by ~0.01); the clean solve at the end converges
+  // to SolverOptions' own tolerances.
   int max_gauss_newton_iterations = 10;
-  double gauss_newton_tolerance = 1e-6;
+  double gauss_newton_tolerance = 1e-3;
 };
 
 // What the pipeline decided for one edge, and why.

@@ -118,11 +118,19 @@ void RobustPipeline<Traits>::Retest(
     const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
     std::vector<double>* chi2, std::vector<double>* spread,
     std::vector<EdgeDecision>* decisions, std::vector<double>* joint_s) const {
+  std::vector<int> edges;
+  std::vector<std::pair<int, int>> pairs;
   for (size_t k = 0; k < constraints_.size(); ++k) {
     if (kept_[k]) continue;
+    edges.push_back(static_cast<int>(k));
+    pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
+  }
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
+  posterior.Covariances(pairs, options_.num_threads, &predictions);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const int k = edges[i];
     const auto& c = constraints_[k];
-    const Matrix prediction_covariance =
-        posterior.Covariance(c.id_begin, c.id_end);
+    const Matrix& prediction_covariance = predictions[i];
     (*chi2)[k] = InnovationChiSquare(
         Traits::Measurement(c), covariances_[k],
         Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
@@ -280,17 +288,26 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // and is
     // tested again with the rest; a wrong one accepted early cannot then bend
     // the estimate against the true ones that follow.
-    int dropped = 0;
+    std::vector<int> accepted_edges;
+    std::vector<std::pair<int, int>> pairs;
     for (int k = 0; k < num_edges; ++k) {
       if (!kept_[k] || decisions[k].kind == EdgeDecision::Kind::kTrusted) {
         continue;
       }
+      accepted_edges.push_back(k);
+      pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
+    }
+    std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
+    posterior.Covariances(pairs, options_.num_threads, &predictions);
+    int dropped = 0;
+    for (size_t i = 0; i < accepted_edges.size(); ++i) {
+      const int k = accepted_edges[i];
       const auto& c = constraints_[k];
       const double loo = LeaveOneOutChiSquare(
           Traits::Measurement(c), covariances_[k],
           Traits::ToGroup(estimate.at(c.id_begin)).Inverse() *
               Traits::ToGroup(estimate.at(c.id_end)),
-          posterior.Covariance(c.id_begin, c.id_end));
+          predictions[i]);
       if (loo > kSecondChance * threshold) {
         kept_[k] = 0;
         decisions[k].kind = EdgeDecision::Kind::kRejected;

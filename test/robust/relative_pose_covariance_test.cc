@@ -73,14 +73,29 @@ void ExpectDense(unsigned seed) {
   RelativePoseCovariance<Traits> covariance;
   std::string error;
   ASSERT_TRUE(covariance.Compute(graph, poses, 0, &error)) << error;
-  for (const auto& [a, b] : std::vector<std::pair<int, int>>{
-           {0, 3}, {2, 4}, {4, 1}, {3, 3}, {1, 0}}) {
+  const std::vector<std::pair<int, int>> pairs{
+      {0, 3}, {2, 4}, {4, 1}, {3, 3}, {1, 0}, {4, 2}, {3, 1}};
+  for (const auto& [a, b] : pairs) {
     const auto expected = DenseCovariance<Traits>(graph, poses, 0, a, b);
     const auto actual = covariance.Covariance(a, b);
     EXPECT_LT((actual - expected).norm(), 1e-5 * (1.0 + expected.norm()))
         << a << " -> " << b << " seed " << seed << "\n"
         << actual << "\n\n"
         << expected;
+  }
+  // The batched queries on several threads (each its own workspace): the
+  // same numbers as one at a time, bit for bit.
+  for (const int threads : {1, 3}) {
+    std::vector<typename Traits::Jacobian,
+                Eigen::aligned_allocator<typename Traits::Jacobian>>
+        batch;
+    covariance.Covariances(pairs, threads, &batch);
+    ASSERT_EQ(batch.size(), pairs.size());
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      EXPECT_EQ(batch[i], covariance.Covariance(pairs[i].first,
+                                                pairs[i].second))
+          << threads << " threads, pair " << i;
+    }
   }
 }
 
