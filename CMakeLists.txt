@@ -53,6 +53,11 @@ endif()
 if(CBPGO_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CBPGO_FUZZ=ON needs clang (CXX=clang++)")
 endif()
+# The fuzz targets live in the ASan + UBSan build (cmake/asan_build.sh), so
+# the instrumented library is compiled once for the fuzzers and the tests.
+if(CBPGO_FUZZ AND NOT CBPGO_SANITIZE)
+  message(FATAL_ERROR "CBPGO_FUZZ=ON needs CBPGO_SANITIZE=ON")
+endif()
 # --- end hardening
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

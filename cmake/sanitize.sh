@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Builds with sanitizers and runs tests there.
+# Builds with sanitizers (-O1, line tables) and runs tests there.
 #   bash cmake/sanitize.sh [ctest arguments...]
 #       AddressSanitizer + UndefinedBehaviorSanitizer (CBPGO_SANITIZE=ON):
-#       everything in build-asan/, then the whole suite (or the subset that
-#       the ctest arguments select, e.g. -R io_).
+#       everything in build-asan/ (the fuzz targets too: it is the build
+#       fuzz/run_fuzzers.sh uses, cmake/asan_build.sh), then the whole suite
+#       (or the subset that the ctest arguments select, e.g. -R io_).
 #   bash cmake/sanitize.sh thread [ctest arguments...]
 #       ThreadSanitizer (CBPGO_SANITIZE_THREAD=ON) in build-tsan/: builds the
-#       concurrency test only and runs it (default ctest arguments:
-#       -R SolverConcurrency). cmake/tsan.supp is the suppressions file.
+#       library and the concurrency test only and runs it (default ctest
+#       arguments: -R SolverConcurrency). cmake/tsan.supp is the suppressions
+#       file.
 # Any sanitizer report fails the test that triggered it (UBSan does not
 # recover; ASan aborts on the first error; LeakSanitizer fails at exit; TSan
 # exits non-zero after a report).
@@ -22,24 +24,22 @@ if [ "${1:-}" = thread ]; then
 fi
 
 start=$(date +%s)
-# -O1 -g1 without NDEBUG: fast enough to build and run, with line numbers in
-# the reports, and with Eigen's and glog's debug assertions on.
+source "$root/cmake/asan_build.sh"
 if [ "$mode" = address ]; then
   build="${CBPGO_ASAN_BUILD_DIR:-$root/build-asan}"
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-        -DCBPGO_SANITIZE=ON -DCBPGO_INSTALL=OFF
+  cbpgo_asan_configure "$root" "$build"
   cmake --build "$build" -j "$jobs"
   ctest_args=("$@")
 else
   build="${CBPGO_TSAN_BUILD_DIR:-$root/build-tsan}"
   export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$root/cmake/tsan.supp}"
+  # As the ASan build: -O1 without NDEBUG, line tables for the reports.
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
         -DCBPGO_SANITIZE_THREAD=ON -DCBPGO_INSTALL=OFF \
-        -DCBPGO_BUILD_EXAMPLES=OFF
+        -DCBPGO_BUILD_EXAMPLES=OFF >/dev/null
   cmake --build "$build" -j "$jobs" --target solver_concurrency_test
   ctest_args=("$@")
   [ "${#ctest_args[@]}" -gt 0 ] || ctest_args=(-R SolverConcurrency)
