@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds with sanitizers (-O1, line tables) and runs tests there.
+# Builds with sanitizers (clang, -O1, line tables) and runs tests there.
 #   bash cmake/sanitize.sh [ctest arguments...]
 #       AddressSanitizer + UndefinedBehaviorSanitizer (CBPGO_SANITIZE=ON):
 #       everything in build-asan/ (the fuzz targets too: it is the build
@@ -35,8 +35,10 @@ if [ "$mode" = address ]; then
 else
   build="${CBPGO_TSAN_BUILD_DIR:-$root/build-tsan}"
   export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$root/cmake/tsan.supp}"
+  cbpgo_find_clang
   # As the ASan build: -O1 without NDEBUG, line tables for the reports.
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DCMAKE_CXX_COMPILER="$cbpgo_clang" \
         -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
         -DCBPGO_SANITIZE_THREAD=ON -DCBPGO_INSTALL=OFF \
         -DCBPGO_BUILD_EXAMPLES=OFF >/dev/null
