@@ -71,23 +71,34 @@ class CycleBasedSolver {
   using RelativePoses = std::vector<Group>;
   using Blocks = std::vector<Jacobian, Eigen::aligned_allocator<Jacobian>>;
 
+  // `basis` (may be null): a cycle basis of the graph of `constraints` to
+  // use instead of computing one (SolveCycleBasedOnBasis).
   CycleBasedSolver(const SolverOptions& options,
                    const Constraints& constraints, const SpanningTree& tree,
-                   SolverSummary* summary)
+                   SolverSummary* summary,
+                   const std::vector<mcb::Cycle>* basis = nullptr)
       : options_(options),
         constraints_(constraints),
         tree_(tree),
         summary_(summary),
         start_(Clock::now()),
         num_threads_(mcb::ResolveNumThreads(options.num_threads)),
-        loss_(options.loss_function.get()) {}
+        loss_(options.loss_function.get()),
+        given_basis_(basis) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
+  // The SQP from `relative` (one T_k per constraint), the anchor at
+  // `anchor_pose`; the robust starts only if `robust_starts`.
+  bool SolveFrom(RelativePoses relative, const Pose& anchor_pose,
+                 bool robust_starts, Poses* poses,
+                 std::vector<Pose>* relative_poses);
 
  private:
   // The edge terms, the cycle basis and the symbolic analysis: once.
   bool Setup();
+  // The minimum (or fundamental) cycle basis into cycles_ (Setup).
+  bool ComputeBasis();
   // One SQP run (and its polishing) from given relative poses.
   struct Run {
     RelativePoses relative;
@@ -191,24 +202,20 @@ class CycleBasedSolver {
   const Clock::time_point start_;
   const int num_threads_;
   const ceres::LossFunction* const loss_;  // null: squared loss
+  const std::vector<mcb::Cycle>* const given_basis_;  // null: compute one
 
   Pose anchor_pose_;
   std::vector<double> weights_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
-  std::vector<mcb::Cycle> cycles_;
+  std::vector<mcb::Cycle> cycles_;  // the computed basis
+  // The basis solved on: given_basis_ or &cycles_ (set by Setup).
+  const std::vector<mcb::Cycle>* basis_ = &cycles_;
   std::unique_ptr<CycleSpaceSystem<kDim>> system_;
 };
 
 template <typename Traits>
 bool CycleBasedSolver<Traits>::Setup() {
   const int num_edges = static_cast<int>(constraints_.size());
-  const std::vector<int>& ids = tree_.vertex_ids;
-  auto index_of = [&ids](int id) {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
-    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
-    return static_cast<int>(it - ids.begin());
-  };
-
   edges_.reserve(num_edges);
   for (int k = 0; k < num_edges; ++k) {
     std::string error;
@@ -223,6 +230,67 @@ bool CycleBasedSolver<Traits>::Setup() {
       return false;
     }
   }
+  if (given_basis_ != nullptr) {
+    basis_ = given_basis_;
+    summary_->nu = static_cast<int>(basis_->size());
+  } else if (!ComputeBasis()) {
+    return false;
+  }
+  int64_t num_entries = 0;
+  for (const mcb::Cycle& cycle : *basis_) {
+    num_entries += static_cast<int64_t>(cycle.size());
+  }
+  summary_->cycle_basis_total_weight = num_entries;
+
+  // max_memory_bytes, checked before each large allocation: the blocks of
+  // the system from the basis' length, then the Cholesky factor of N from
+  // the symbolic analysis, before the numeric factorization allocates it.
+  const auto over_memory = [this](const char* what, int64_t bytes) {
+    if (bytes <= options_.max_memory_bytes) return false;
+    summary_->message =
+        std::string("the cycle-space system needs more memory than allowed (") +
+        what + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
+        " MiB > max_memory_bytes " +
+        std::to_string(options_.max_memory_bytes >> 20) + " MiB)";
+    return true;
+  };
+  if (over_memory("blocks of the cycle basis",
+                  CycleSpaceSystem<kDim>::BlockBytes(num_entries,
+                                                     num_edges))) {
+    return false;
+  }
+  const auto stage = Clock::now();
+  std::vector<std::vector<int>> cycle_edges(basis_->size());
+  for (size_t i = 0; i < basis_->size(); ++i) {
+    for (const mcb::OrientedEdge& entry : (*basis_)[i]) {
+      cycle_edges[i].push_back(entry.edge);
+    }
+  }
+  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
+                                                      num_threads_);
+  std::string error;
+  const bool analyzed = system_->Analyze(&error);
+  summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
+  if (!analyzed) {
+    summary_->message = error;
+    return false;
+  }
+  if (over_memory("Cholesky factor of N = G W G^T",
+                  system_->MemoryBytes() + system_->FactorBytes())) {
+    return false;
+  }
+  return true;
+}
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::ComputeBasis() {
+  const int num_edges = static_cast<int>(constraints_.size());
+  const std::vector<int>& ids = tree_.vertex_ids;
+  auto index_of = [&ids](int id) {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
+    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
+    return static_cast<int>(it - ids.begin());
+  };
 
   // Loose edges: information below kLooseEdgeRatio of the median edge's.
   // W_k = J_k^-1 J_k^-T of such an edge dwarfs the other blocks of N, so
@@ -274,57 +342,15 @@ bool CycleBasedSolver<Traits>::Setup() {
     summary_->message = "cycle basis: " + mcb_summary.message;
     return false;
   }
-  // Edge index = constraint index from here on; the length of the basis in
-  // edges (its weight without the loose edges' extra).
-  int64_t num_entries = 0;
+  // Edge index = constraint index from here on.
   for (mcb::Cycle& cycle : cycles_) {
     for (mcb::OrientedEdge& entry : cycle) {
       entry.edge = constraint_of[entry.edge];
     }
-    num_entries += static_cast<int64_t>(cycle.size());
   }
   summary_->nu = static_cast<int>(cycles_.size());
   summary_->reduced_vertices = mcb_summary.reduced_vertices;
   summary_->reduced_edges = mcb_summary.reduced_edges;
-  summary_->cycle_basis_total_weight = num_entries;
-
-  // max_memory_bytes, checked before each large allocation: the blocks of
-  // the system from the basis' length, then the Cholesky factor of N from
-  // the symbolic analysis, before the numeric factorization allocates it.
-  const auto over_memory = [this](const char* what, int64_t bytes) {
-    if (bytes <= options_.max_memory_bytes) return false;
-    summary_->message =
-        std::string("the cycle-space system needs more memory than allowed (") +
-        what + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
-        " MiB > max_memory_bytes " +
-        std::to_string(options_.max_memory_bytes >> 20) + " MiB)";
-    return true;
-  };
-  if (over_memory("blocks of the cycle basis",
-                  CycleSpaceSystem<kDim>::BlockBytes(num_entries,
-                                                     num_edges))) {
-    return false;
-  }
-  stage = Clock::now();
-  std::vector<std::vector<int>> cycle_edges(cycles_.size());
-  for (size_t i = 0; i < cycles_.size(); ++i) {
-    for (const mcb::OrientedEdge& entry : cycles_[i]) {
-      cycle_edges[i].push_back(entry.edge);
-    }
-  }
-  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
-                                                      num_threads_);
-  std::string error;
-  const bool analyzed = system_->Analyze(&error);
-  summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
-  if (!analyzed) {
-    summary_->message = error;
-    return false;
-  }
-  if (over_memory("Cholesky factor of N = G W G^T",
-                  system_->MemoryBytes() + system_->FactorBytes())) {
-    return false;
-  }
   return true;
 }
 
@@ -454,7 +480,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
                                          Eigen::VectorXd* beta,
                                          double* edge_cost) {
   const int num_edges = static_cast<int>(relative.size());
-  const int num_cycles = static_cast<int>(cycles_.size());
+  const int num_cycles = static_cast<int>(basis_->size());
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
@@ -494,7 +520,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
   mcb::ParallelFor(0, num_cycles, num_threads_, [&](int thread, int i) {
     Blocks& blocks = thread_blocks[thread];
     Tangent cycle_residual;
-    if (!LinearizeCycle<Traits>(cycles_[i], relative, &cycle_residual,
+    if (!LinearizeCycle<Traits>((*basis_)[i], relative, &cycle_residual,
                                 &blocks) ||
         !cycle_residual.allFinite()) {
       return;
@@ -518,10 +544,10 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
 template <typename Traits>
 Eigen::VectorXd CycleBasedSolver<Traits>::CycleResiduals(
     const RelativePoses& relative) const {
-  Eigen::VectorXd beta(kDim * cycles_.size());
-  for (size_t i = 0; i < cycles_.size(); ++i) {
+  Eigen::VectorXd beta(kDim * basis_->size());
+  for (size_t i = 0; i < basis_->size(); ++i) {
     beta.template segment<kDim>(kDim * i) =
-        CycleProduct(cycles_[i], relative).Log();
+        CycleProduct((*basis_)[i], relative).Log();
   }
   return beta;
 }
@@ -621,17 +647,9 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
                                      Poses* poses,
                                      std::vector<Pose>* relative_poses) {
   CHECK(poses != nullptr);
-  CHECK(summary_ != nullptr);
   const int num_edges = static_cast<int>(constraints_.size());
-  summary_->method = options_.method;
-  summary_->dimension = Traits::kDimension;
-  summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
-  summary_->num_edges = num_edges;
-  summary_->iterations = 0;
-
   const auto anchor = poses->find(tree_.root_id);
   CHECK(anchor != poses->end()) << "no pose for the anchor " << tree_.root_id;
-  anchor_pose_ = anchor->second;
 
   // The variables: T_k from the measurements (CB) or from the given poses.
   RelativePoses relative(num_edges);
@@ -648,14 +666,32 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
                     Traits::ToGroup(end->second);
     }
   }
+  return SolveFrom(std::move(relative), anchor->second,
+                   start_from_measurements, poses, relative_poses);
+}
 
+template <typename Traits>
+bool CycleBasedSolver<Traits>::SolveFrom(RelativePoses relative,
+                                         const Pose& anchor_pose,
+                                         bool robust_starts, Poses* poses,
+                                         std::vector<Pose>* relative_poses) {
+  CHECK(poses != nullptr);
+  CHECK(summary_ != nullptr);
+  const int num_edges = static_cast<int>(constraints_.size());
+  CHECK_EQ(static_cast<int>(relative.size()), num_edges);
+  summary_->method = options_.method;
+  summary_->dimension = Traits::kDimension;
+  summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
+  summary_->num_edges = num_edges;
+  summary_->iterations = 0;
+  anchor_pose_ = anchor_pose;
   if (!Setup()) {
     summary_->termination_type = TerminationType::INVALID_INPUT;
     return false;
   }
   std::vector<RelativePoses> starts;
   std::vector<int> num_restarted;
-  if (loss_ != nullptr && start_from_measurements &&
+  if (loss_ != nullptr && robust_starts &&
       options_.robust_seed_confidence > 0.0) {
     const auto seed_start = Clock::now();
     const bool seeded = RobustStarts(relative, &starts, &num_restarted);
@@ -924,6 +960,53 @@ bool SolveCycleBased(const SolverOptions& options,
                      std::vector<Pose2d>* relative_poses) {
   return CycleBasedSolver<CycleTraits2d>(options, constraints, tree, summary)
       .Solve(start_from_measurements, poses, relative_poses);
+}
+
+namespace {
+
+template <typename Traits>
+bool SolveOnBasis(const SolverOptions& options,
+                  const typename Traits::Constraints& constraints,
+                  const SpanningTree& tree,
+                  const std::vector<mcb::Cycle>& cycles,
+                  const typename Traits::Pose& anchor_pose,
+                  std::vector<typename Traits::Pose>* relative_poses,
+                  typename Traits::Poses* poses, SolverSummary* summary) {
+  CHECK(relative_poses != nullptr);
+  CHECK_EQ(relative_poses->size(), constraints.size());
+  std::vector<typename Traits::Group> relative(relative_poses->size());
+  for (size_t k = 0; k < relative.size(); ++k) {
+    relative[k] = Traits::ToGroup((*relative_poses)[k]);
+  }
+  return CycleBasedSolver<Traits>(options, constraints, tree, summary, &cycles)
+      .SolveFrom(std::move(relative), anchor_pose, /*robust_starts=*/false,
+                 poses, relative_poses);
+}
+
+}  // namespace
+
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose3d& anchor_pose,
+                            std::vector<Pose3d>* relative_poses,
+                            MapOfPoses* poses, SolverSummary* summary) {
+  return SolveOnBasis<CycleTraits3d>(options, constraints, tree, cycles,
+                                     anchor_pose, relative_poses, poses,
+                                     summary);
+}
+
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints2d& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose2d& anchor_pose,
+                            std::vector<Pose2d>* relative_poses,
+                            MapOfPoses2d* poses, SolverSummary* summary) {
+  return SolveOnBasis<CycleTraits2d>(options, constraints, tree, cycles,
+                                     anchor_pose, relative_poses, poses,
+                                     summary);
 }
 
 }  // namespace cbpgo

@@ -82,6 +82,7 @@
 
 #include <vector>
 
+#include "cbpgo/mcb/graph.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "cbpgo/types.h"
@@ -110,6 +111,30 @@ bool SolveCycleBased(const SolverOptions& options,
                      const SpanningTree& tree, bool start_from_measurements,
                      MapOfPoses2d* poses, SolverSummary* summary,
                      std::vector<Pose2d>* relative_poses = nullptr);
+
+// The same SQP on a given cycle basis and from given relative poses: for the
+// incremental solver (incremental/incremental_solver.h), which keeps its own
+// basis up to date and warm-starts from its last solution. `cycles` must be a
+// cycle basis of the graph of `constraints` (edge = constraint index; Sec.
+// V-E: any basis gives the same minimizers, a short one a sparse system);
+// *relative_poses holds the start T_k, one per constraint, and receives the
+// result; *poses receives every pose of the tree, composed from
+// `anchor_pose` at tree.root_id. No robust starts (a loss_function still
+// reweights). Returns as SolveCycleBased.
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose3d& anchor_pose,
+                            std::vector<Pose3d>* relative_poses,
+                            MapOfPoses* poses, SolverSummary* summary);
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints2d& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose2d& anchor_pose,
+                            std::vector<Pose2d>* relative_poses,
+                            MapOfPoses2d* poses, SolverSummary* summary);
 
 }  // namespace cbpgo
 
