@@ -10,6 +10,7 @@ target_link_libraries(cbpgo_mcb PRIVATE Threads::Threads)
 target_sources(cbpgo_mcb PRIVATE
   fundamental_cycle_basis.cc
   graph.cc
+  incremental_cycle_basis.cc
   isometric_cycles.cc
   lex_dijkstra.cc
   minimum_cycle_basis.cc

@@ -1,0 +1,94 @@
+// A cycle basis of a growing multigraph, kept up to date edge by edge: the
+// basis of the incremental solver (incremental/incremental_solver.h).
+//
+// Growth, one edge at a time (the cycle-space facts the solver relies on):
+//  - an edge that joins two components (a new pose with its odometry edge)
+//    leaves ν = |E| - |V| + c unchanged: no cycle is added;
+//  - an edge e = (u, v) inside a component (a loop closure, a parallel edge,
+//    a self-loop) raises ν by one, and the basis gains N = e + P, P a
+//    shortest v -> u path of the graph before e (Dijkstra, stopped once u is
+//    settled, so it explores only the ball of radius d(v, u)). N is
+//    independent of the old cycles, the only one that contains e, so the
+//    result is a basis; it is the shortest cycle through e.
+//
+// Repair. A new edge can make old basis cycles non-minimal: a chord that
+// halves a long loop C. For every old cycle C that shares edges with N and
+// for which C + N (symmetric difference) is a single cycle lighter than C,
+// C is replaced by C + N. The exchange keeps a basis: C = (C + N) + N lies in
+// the span of the new set. On the chord example (P runs along C) this turns
+// C into the other half. It is a local repair, not a guarantee: the exact
+// minimum (Rebuild(), Algorithm 1 of the paper via MinimumCycleBasis) is
+// computed on request; the incremental solver measures the weight ratio
+// against it (test/mcb/incremental_cycle_basis_test.cc, the benchmark).
+//
+// Vertices are dense indices 0..NumVertices()-1, edges are numbered in
+// insertion order (the graph() of mcb::Graph); cycles refer to those edges.
+
+#ifndef CBPGO_MCB_INCREMENTAL_CYCLE_BASIS_H_
+#define CBPGO_MCB_INCREMENTAL_CYCLE_BASIS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cbpgo/mcb/graph.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+
+namespace cbpgo {
+namespace mcb {
+
+class IncrementalCycleBasis {
+ public:
+  // `repair`: replace old cycles by lighter ones through each new edge (see
+  // above); false keeps every cycle as it was added.
+  explicit IncrementalCycleBasis(bool repair = true) : repair_(repair) {}
+
+  // Returns the index of the new vertex.
+  int AddVertex();
+  // Adds the edge u - v (valid vertices, weight > 0) and returns its index.
+  // If u and v were already connected, appends the new cycle (index
+  // cycles().size() - 1 afterwards) and repairs; *new_cycle (may be null) is
+  // true then.
+  int AddEdge(int u, int v, int64_t weight, bool* new_cycle);
+
+  // Replaces the basis by an exact minimum cycle basis of graph(). False,
+  // with *error, if MinimumCycleBasis fails (its memory cap); the basis is
+  // then unchanged.
+  bool Rebuild(const MinimumCycleBasisOptions& options, std::string* error);
+
+  const Graph& graph() const { return graph_; }
+  // ν cycles: closed walks without repeated edges, GF(2)-independent.
+  const std::vector<Cycle>& cycles() const { return cycles_; }
+  int64_t total_weight() const { return total_weight_; }
+  // Cycles replaced by the repair since construction.
+  int num_repairs() const { return num_repairs_; }
+
+ private:
+  int Find(int x);
+  // The shortest path from `from` to `to` (connected) as oriented edges, by
+  // Dijkstra over the current graph.
+  Path ShortestPath(int from, int to);
+  // C + N as a closed walk if it is a single cycle; false otherwise.
+  bool SymmetricDifferenceCycle(const Cycle& a, const Cycle& b,
+                                Cycle* sum) const;
+  void IndexCycle(int index, int sign);
+  void Repair(int new_cycle);
+
+  const bool repair_;
+  Graph graph_;
+  std::vector<int> component_;  // union-find parent, per vertex
+  std::vector<Cycle> cycles_;
+  std::vector<std::vector<int>> edge_cycles_;  // per edge: cycles through it
+  int64_t total_weight_ = 0;
+  int num_repairs_ = 0;
+
+  // Dijkstra's workspace, reset through touched_ (O(ball) per query).
+  std::vector<int64_t> distance_;
+  std::vector<int> predecessor_edge_;
+  std::vector<int> touched_;
+};
+
+}  // namespace mcb
+}  // namespace cbpgo
+
+#endif  // CBPGO_MCB_INCREMENTAL_CYCLE_BASIS_H_
