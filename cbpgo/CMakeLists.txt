@@ -47,6 +47,7 @@ target_sources(cbpgo PRIVATE
 add_subdirectory(io)
 add_subdirectory(ceres_adapter)
 add_subdirectory(robust)
+add_subdirectory(incremental)
 
 # H14: fixed vertices and priors contracted into a ground vertex.
 target_sources(cbpgo PRIVATE

@@ -1,0 +1,454 @@
+#include "cbpgo/incremental/incremental_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
+
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/spanning_tree.h"
+#include "glog/logging.h"
+
+namespace cbpgo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The batch CB-MCB options the SQP of every update runs with.
+SolverOptions ToSolverOptions(const IncrementalSolverOptions& options) {
+  SolverOptions sqp;
+  sqp.method = Method::kCycleBasedMinimumBasis;
+  sqp.max_num_iterations = options.max_num_iterations;
+  sqp.step_tolerance = options.step_tolerance;
+  sqp.constraint_tolerance = options.constraint_tolerance;
+  sqp.globalization = options.globalization;
+  sqp.polish_constraints = options.polish_constraints;
+  sqp.num_threads = options.num_threads;
+  sqp.max_memory_bytes = options.max_memory_bytes;
+  sqp.iteration_callback = options.iteration_callback;
+  return sqp;
+}
+
+}  // namespace
+
+bool IncrementalSolverOptions::IsValid(std::string* error) const {
+  if (rebuild_basis_every < 0) {
+    *error = "rebuild_basis_every must be >= 0";
+    return false;
+  }
+  if (num_threads < 0) {
+    *error = "num_threads must be >= 0";
+    return false;
+  }
+  if (max_memory_bytes <= 0) {
+    *error = "max_memory_bytes must be positive";
+    return false;
+  }
+  return ToSolverOptions(*this).IsValid(error);
+}
+
+std::string IncrementalSolverSummary::BriefReport() const {
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "Incremental: %s, +%d poses +%d constraints (%d loop "
+                "closures), %d iterations, f %.6e -> %.6e, |V| %d |E| %d nu "
+                "%d, %.4f s",
+                TerminationTypeToString(termination_type), num_new_poses,
+                num_new_constraints, num_loop_closures, iterations,
+                initial_cost, final_cost, num_vertices, num_edges, nu,
+                total_seconds);
+  return line;
+}
+
+std::string IncrementalSolverSummary::FullReport() const {
+  std::string report = "cbpgo incremental update\n";
+  char line[256];
+  auto add = [&report, &line](const char* format, auto... values) {
+    std::snprintf(line, sizeof(line), format, values...);
+    report += line;
+  };
+  add("  %-28s %d poses, %d constraints, %d loop closures\n", "new",
+      num_new_poses, num_new_constraints, num_loop_closures);
+  add("  %-28s %d vertices, %d edges, nu %d, %d pending constraints\n",
+      "graph", num_vertices, num_edges, nu, num_pending_constraints);
+  add("  %-28s weight %lld%s, %d cycles repaired\n", "cycle basis",
+      static_cast<long long>(cycle_basis_total_weight),
+      basis_rebuilt ? " (exact rebuild)" : "", num_basis_repairs);
+  add("  %-28s %s, %d iterations\n", "SQP",
+      optimized ? "ran" : "not needed (no new cycle)", iterations);
+  add("  %-28s %.9e -> %.9e\n", "cost f", initial_cost, final_cost);
+  add("  %-28s %.3e\n", "max cycle residual", max_constraint_residual);
+  add("  %-28s basis %.6f, SQP %.6f, total %.6f\n", "time (s)",
+      basis_seconds, sqp_seconds, total_seconds);
+  add("  %-28s %s\n", "termination", TerminationTypeToString(termination_type));
+  if (!message.empty()) report += "  message: " + message + "\n";
+  return report;
+}
+
+template <int kDimension>
+struct IncrementalSolver<kDimension>::Impl {
+  using Traits =
+      std::conditional_t<kDimension == 2, CycleTraits2d, CycleTraits3d>;
+  using Group = typename Traits::Group;
+
+  explicit Impl(const IncrementalSolverOptions& o)
+      : options(o),
+        sqp_options(ToSolverOptions(o)),
+        basis(o.repair_cycle_basis) {}
+
+  // Null if the constraint cannot enter a solve (its message in *error).
+  static bool Validate(const Constraint& c, std::string* error);
+  // The constraint joins the graph: an endpoint is in it.
+  void Insert(const Constraint& c);
+  // Constraints waiting for `id`, now that it is in the graph.
+  void JoinPending(int id);
+  void FillState(IncrementalSolverSummary* summary) const;
+  bool Rebuild(std::string* error);
+
+  const IncrementalSolverOptions options;
+  const SolverOptions sqp_options;
+  Constraints constraints;   // in the order they joined
+  std::vector<Pose> relative;  // T_k, one per constraint
+  SpanningTree tree;         // grown: each new pose's first constraint
+  mcb::IncrementalCycleBasis basis;
+  std::unordered_map<int, int> vertex_index;  // id -> basis vertex
+  Poses poses;
+  Poses guesses;  // AddPose'd, not yet in the graph
+  Pose anchor_pose;
+  bool has_anchor = false;
+  typename Poses::const_iterator newest;
+  // Constraints with no endpoint in the graph, by endpoint id.
+  Constraints pending;
+  std::vector<char> pending_joined;
+  std::unordered_map<int, std::vector<int>> pending_at;
+  int num_pending = 0;
+
+  bool needs_solve = false;
+  int closures_since_rebuild = 0;
+  double cost = 0.0;
+  // Counts of the update in progress.
+  int new_poses = 0;
+  int new_constraints = 0;
+  int new_closures = 0;
+};
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::Impl::Validate(const Constraint& c,
+                                                   std::string* error) {
+  const Group z = Traits::Measurement(c);
+  if (!z.Log().allFinite()) {
+    *error = "the measurement is not finite";
+    return false;
+  }
+  // The SQP's own edge term: the check it would make when solving.
+  return EdgeLinearization<Traits>::Create(z, c.information, error) !=
+         nullptr;
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
+  const int k = static_cast<int>(constraints.size());
+  const auto begin = vertex_index.find(c.id_begin);
+  const auto end = vertex_index.find(c.id_end);
+  CHECK(begin != vertex_index.end() || end != vertex_index.end());
+  constraints.push_back(c);
+  relative.push_back(Traits::ToPose(Traits::Measurement(c)));
+  ++new_constraints;
+  if (begin != vertex_index.end() && end != vertex_index.end()) {
+    // A loop closure: one new cycle (Sec. V). Its residual at the current
+    // poses is what the SQP has to remove.
+    bool new_cycle = false;
+    basis.AddEdge(begin->second, end->second, 1, &new_cycle);
+    CHECK(new_cycle);
+    needs_solve = true;
+    ++new_closures;
+    ++closures_since_rebuild;
+    const Pose& a = poses.at(c.id_begin);
+    const Pose& b = poses.at(c.id_end);
+    const auto r = EdgeResidual(a, b, c);
+    cost += r.dot(c.information * r);
+    return;
+  }
+  // A new pose: T_k = Z_k is optimal and nothing else moves.
+  const bool forward = begin != vertex_index.end();
+  const int parent = forward ? c.id_begin : c.id_end;
+  const int child = forward ? c.id_end : c.id_begin;
+  const int index = basis.AddVertex();
+  vertex_index.emplace(child, index);
+  // Oriented id_begin -> id_end, as T_k = T_begin^-1 T_end (types.h).
+  const int parent_index = vertex_index.at(parent);
+  basis.AddEdge(forward ? parent_index : index, forward ? index : parent_index,
+                1, nullptr);
+  tree.edges.push_back({k, parent, child, forward});
+  tree.vertex_ids.insert(std::upper_bound(tree.vertex_ids.begin(),
+                                          tree.vertex_ids.end(), child),
+                         child);
+  tree.component_sizes = {static_cast<int>(tree.vertex_ids.size())};
+  const Group z = Traits::Measurement(c);
+  const Group pose = Traits::ToGroup(poses.at(parent)) *
+                     (forward ? z : z.Inverse());
+  newest = poses.insert_or_assign(child, Traits::ToPose(pose)).first;
+  guesses.erase(child);
+  ++new_poses;
+  JoinPending(child);
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::JoinPending(int id) {
+  const auto waiting = pending_at.find(id);
+  if (waiting == pending_at.end()) return;
+  const std::vector<int> indices = std::move(waiting->second);
+  pending_at.erase(waiting);
+  for (const int p : indices) {
+    if (pending_joined[p]) continue;  // via its other endpoint
+    pending_joined[p] = 1;
+    --num_pending;
+    Insert(pending[p]);  // may add poses, which join their own
+  }
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::FillState(
+    IncrementalSolverSummary* summary) const {
+  summary->num_vertices = static_cast<int>(poses.size());
+  summary->num_edges = static_cast<int>(constraints.size());
+  summary->nu = static_cast<int>(basis.cycles().size());
+  summary->num_pending_constraints = num_pending;
+  summary->cycle_basis_total_weight = basis.total_weight();
+  summary->num_new_poses = new_poses;
+  summary->num_new_constraints = new_constraints;
+  summary->num_loop_closures = new_closures;
+  summary->final_cost = cost;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
+  mcb::MinimumCycleBasisOptions mcb_options;
+  mcb_options.num_threads = options.num_threads;
+  mcb_options.max_memory_bytes = options.max_memory_bytes;
+  if (!basis.Rebuild(mcb_options, error)) return false;
+  closures_since_rebuild = 0;
+  return true;
+}
+
+template <int kDimension>
+IncrementalSolver<kDimension>::IncrementalSolver(
+    const IncrementalSolverOptions& options) {
+  std::string error;
+  CHECK(options.IsValid(&error)) << error;
+  impl_ = std::make_unique<Impl>(options);
+}
+
+template <int kDimension>
+IncrementalSolver<kDimension>::~IncrementalSolver() = default;
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::AddPose(int id, const Pose& guess,
+                                            std::string* error) {
+  Impl& s = *impl_;
+  if (s.vertex_index.count(id) > 0 || s.guesses.count(id) > 0) {
+    *error = "pose " + std::to_string(id) + " was already added";
+    return false;
+  }
+  if (s.has_anchor) {
+    s.guesses.emplace(id, guess);
+    return true;
+  }
+  s.has_anchor = true;
+  s.anchor_pose = guess;
+  s.vertex_index.emplace(id, s.basis.AddVertex());
+  s.tree.root_id = id;
+  s.tree.vertex_ids = {id};
+  s.tree.component_sizes = {1};
+  s.newest = s.poses.emplace(id, guess).first;
+  ++s.new_poses;
+  return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::AddConstraint(const Constraint& c,
+                                                  std::string* error) {
+  Impl& s = *impl_;
+  std::string why;
+  if (!Impl::Validate(c, &why)) {
+    *error = "constraint " + std::to_string(c.id_begin) + " -> " +
+             std::to_string(c.id_end) + ": " + why;
+    return false;
+  }
+  if (!s.has_anchor) CHECK(AddPose(c.id_begin, Pose(), error));
+  if (s.vertex_index.count(c.id_begin) > 0 ||
+      s.vertex_index.count(c.id_end) > 0) {
+    s.Insert(c);
+    return true;
+  }
+  const int p = static_cast<int>(s.pending.size());
+  s.pending.push_back(c);
+  s.pending_joined.push_back(0);
+  s.pending_at[c.id_begin].push_back(p);
+  if (c.id_end != c.id_begin) s.pending_at[c.id_end].push_back(p);
+  ++s.num_pending;
+  return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::Optimize(
+    IncrementalSolverSummary* summary) {
+  CHECK(summary != nullptr);
+  Impl& s = *impl_;
+  const auto start = Clock::now();
+  *summary = IncrementalSolverSummary();
+  summary->termination_type = TerminationType::CONVERGENCE;
+  const int rebuild_every = s.options.rebuild_basis_every;
+  if (rebuild_every > 0 && s.closures_since_rebuild >= rebuild_every) {
+    const auto basis_start = Clock::now();
+    std::string error;
+    if (!s.Rebuild(&error)) {
+      summary->termination_type = TerminationType::INVALID_INPUT;
+      summary->message = error;
+      s.FillState(summary);
+      return false;
+    }
+    summary->basis_rebuilt = true;
+    summary->basis_seconds = SecondsSince(basis_start);
+  }
+  summary->initial_cost = s.cost;
+  if (s.needs_solve) {
+    const auto sqp_start = Clock::now();
+    const int repairs_before = s.basis.num_repairs();
+    SolverSummary& sqp = summary->sqp_summary;
+    const bool ok = SolveCycleBasedOnBasis(
+        s.sqp_options, s.constraints, s.tree, s.basis.cycles(),
+        s.anchor_pose, &s.relative, &s.poses, &sqp);
+    summary->sqp_seconds = SecondsSince(sqp_start);
+    summary->num_basis_repairs = s.basis.num_repairs() - repairs_before;
+    if (!ok) {
+      summary->termination_type = TerminationType::INVALID_INPUT;
+      summary->message = sqp.message;
+      s.FillState(summary);
+      return false;
+    }
+    summary->optimized = true;
+    summary->iterations = sqp.iterations;
+    summary->initial_cost = sqp.initial_cost;
+    summary->max_constraint_residual = sqp.max_constraint_residual;
+    summary->termination_type = sqp.termination_type;
+    summary->message = sqp.message;
+    s.cost = sqp.final_cost;
+    s.needs_solve = false;
+  } else {
+    summary->message = "no new cycle: the estimate is the optimum";
+  }
+  s.FillState(summary);
+  s.new_poses = s.new_constraints = s.new_closures = 0;
+  summary->total_seconds = SecondsSince(start);
+  return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::Update(const Constraints& new_constraints,
+                                           const Poses& new_guesses,
+                                           IncrementalSolverSummary* summary) {
+  CHECK(summary != nullptr);
+  const auto start = Clock::now();
+  Impl& s = *impl_;
+  auto reject = [summary, &s](const std::string& message) {
+    *summary = IncrementalSolverSummary();
+    summary->termination_type = TerminationType::INVALID_INPUT;
+    summary->message = message;
+    s.FillState(summary);
+    return false;
+  };
+  for (const auto& [id, guess] : new_guesses) {
+    if (s.vertex_index.count(id) > 0 || s.guesses.count(id) > 0) {
+      return reject("pose " + std::to_string(id) + " was already added");
+    }
+  }
+  for (size_t i = 0; i < new_constraints.size(); ++i) {
+    std::string why;
+    if (!Impl::Validate(new_constraints[i], &why)) {
+      return reject("new constraint " + std::to_string(i) + " (" +
+                    std::to_string(new_constraints[i].id_begin) + " -> " +
+                    std::to_string(new_constraints[i].id_end) + "): " + why);
+    }
+  }
+  std::string error;
+  for (const auto& [id, guess] : new_guesses) CHECK(AddPose(id, guess, &error));
+  for (const Constraint& c : new_constraints) CHECK(AddConstraint(c, &error));
+  const bool ok = Optimize(summary);
+  summary->total_seconds = SecondsSince(start);
+  return ok;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::RebuildCycleBasis(std::string* error) {
+  return impl_->Rebuild(error);
+}
+
+template <int kDimension>
+const typename IncrementalSolver<kDimension>::Poses&
+IncrementalSolver<kDimension>::poses() const {
+  return impl_->poses;
+}
+
+template <int kDimension>
+const typename IncrementalSolver<kDimension>::Pose&
+IncrementalSolver<kDimension>::NewestPose() const {
+  CHECK(impl_->has_anchor) << "no pose yet";
+  return impl_->newest->second;
+}
+
+template <int kDimension>
+int IncrementalSolver<kDimension>::newest_id() const {
+  CHECK(impl_->has_anchor) << "no pose yet";
+  return impl_->newest->first;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::GetPose(int id, Pose* pose) const {
+  const auto it = impl_->poses.find(id);
+  if (it == impl_->poses.end()) return false;
+  *pose = it->second;
+  return true;
+}
+
+template <int kDimension>
+const typename IncrementalSolver<kDimension>::Constraints&
+IncrementalSolver<kDimension>::constraints() const {
+  return impl_->constraints;
+}
+
+template <int kDimension>
+const std::vector<typename IncrementalSolver<kDimension>::Pose>&
+IncrementalSolver<kDimension>::relative_poses() const {
+  return impl_->relative;
+}
+
+template <int kDimension>
+const mcb::IncrementalCycleBasis&
+IncrementalSolver<kDimension>::cycle_basis() const {
+  return impl_->basis;
+}
+
+template <int kDimension>
+double IncrementalSolver<kDimension>::cost() const {
+  return impl_->cost;
+}
+
+template <int kDimension>
+int IncrementalSolver<kDimension>::num_pending_constraints() const {
+  return impl_->num_pending;
+}
+
+template class IncrementalSolver<2>;
+template class IncrementalSolver<3>;
+
+}  // namespace cbpgo

@@ -1,0 +1,209 @@
+// cbpgo::IncrementalSolver — online pose graph optimization in the cycle
+// space: poses and constraints arrive one by one (a robot's front end), the
+// estimate is kept at the optimum of the graph so far.
+//
+//   cbpgo::IncrementalSolverOptions options;
+//   cbpgo::IncrementalSolver3d solver(options);
+//   cbpgo::IncrementalSolverSummary summary;
+//   solver.AddPose(0, Pose3d(), &error);        // the anchor, held fixed
+//   for (each arrival) {
+//     if (!solver.Update(new_constraints, new_guesses, &summary)) {
+//       LOG(ERROR) << summary.message;          // rejected, nothing changed
+//     }
+//     use(solver.NewestPose());                 // O(1)
+//   }
+//   const MapOfPoses& map = solver.poses();     // the whole map, no copy
+//
+// Why the cycle space suits it (Sec. V of the paper): the variables are the
+// relative poses T_k of the edges, constrained to compose to the identity
+// around the cycles of a basis (Eq. (4)). A constraint that brings a new
+// pose (odometry) adds a variable and no cycle: at the optimum T_k = Z_k,
+// its residual is 0 and no other variable moves, so the new pose is the
+// parent's composed with the measurement, O(1), and the estimate stays the
+// optimum without solving. A constraint between two poses of the graph (a
+// loop closure) adds one cycle (mcb/incremental_cycle_basis.h); the SQP of
+// cycle_based_solver.h then runs on the grown basis, warm-started at the
+// last optimum with the new edge at its measurement — every old cycle is
+// closed there, only the new one is violated — until the batch stopping rule
+// holds (step and cycle residuals below the tolerances, then polishing), so
+// the estimate is the batch optimum of the graph so far.
+//
+// The anchor (gauge) is the first pose added (AddPose), or id_begin of the
+// first constraint at the identity when AddConstraint comes first; it keeps
+// its pose, as the smallest id does in Solve(). A replay in id order thus
+// has Solve()'s anchor. The graph grows from the anchor: a constraint with
+// neither endpoint in the anchor's component waits (pending) until one is;
+// a pose added by AddPose joins when a constraint reaches it, and its guess
+// is then replaced by the composed pose (CB starts from the measurements,
+// Sec. IX). Not supported: robust losses, priors and FIX.
+
+#ifndef CBPGO_INCREMENTAL_INCREMENTAL_SOLVER_H_
+#define CBPGO_INCREMENTAL_INCREMENTAL_SOLVER_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cbpgo/mcb/incremental_cycle_basis.h"
+#include "cbpgo/solver.h"
+#include "cbpgo/types.h"
+
+namespace cbpgo {
+
+struct IncrementalSolverOptions {
+  // The SQP and its stopping rule, as SolverOptions (batch CB-MCB).
+  int max_num_iterations = 50;
+  double step_tolerance = 1e-3;
+  double constraint_tolerance = 1e-3;
+  bool globalization = true;
+  bool polish_constraints = true;
+  // Threads of the SQP's linearization and assembly. 1 by default: one
+  // update is a small problem, where starting threads costs more than it
+  // saves. 0 = all cores.
+  int num_threads = 1;
+  int64_t max_memory_bytes = int64_t{16} << 30;
+
+  // The cycle basis (mcb/incremental_cycle_basis.h): repair old cycles
+  // through each new loop closure; and an exact minimum cycle basis
+  // (Algorithm 1) every `rebuild_basis_every` loop closures (0: only on
+  // RebuildCycleBasis()).
+  bool repair_cycle_basis = true;
+  int rebuild_basis_every = 0;
+
+  // Called after every SQP iteration of every update. Must not throw.
+  std::function<void(const IterationSummary&)> iteration_callback;
+
+  bool IsValid(std::string* error) const;
+};
+
+// What one Update() / Optimize() did, and the state after it.
+struct IncrementalSolverSummary {
+  // CONVERGENCE also when nothing had to be solved (no new cycle);
+  // INVALID_INPUT: the update was rejected and the solver is unchanged.
+  TerminationType termination_type = TerminationType::CONVERGENCE;
+  std::string message;
+
+  // This update.
+  int num_new_poses = 0;        // poses that joined the graph
+  int num_new_constraints = 0;  // constraints that joined the graph
+  int num_loop_closures = 0;    // of them, those that added a cycle
+  bool optimized = false;       // the SQP ran
+  bool basis_rebuilt = false;   // an exact minimum cycle basis was computed
+  int num_basis_repairs = 0;    // cycles the repair replaced
+  int iterations = 0;
+  double initial_cost = 0.0;  // f before the SQP (new edges at Z_k)
+  double final_cost = 0.0;    // f of the estimate after the update
+  double max_constraint_residual = 0.0;
+  double basis_seconds = 0.0;
+  double sqp_seconds = 0.0;
+  double total_seconds = 0.0;
+  // The SQP's own summary (stage times, iteration log) when it ran.
+  SolverSummary sqp_summary;
+
+  // The state after the update.
+  int num_vertices = 0;
+  int num_edges = 0;
+  int nu = 0;
+  int num_pending_constraints = 0;
+  int64_t cycle_basis_total_weight = 0;
+
+  bool IsSolutionUsable() const {
+    return termination_type == TerminationType::CONVERGENCE ||
+           termination_type == TerminationType::NO_CONVERGENCE;
+  }
+  bool converged() const {
+    return termination_type == TerminationType::CONVERGENCE;
+  }
+  std::string BriefReport() const;  // one line
+  std::string FullReport() const;   // several lines
+};
+
+template <int kDimension>
+struct IncrementalTypes;
+template <>
+struct IncrementalTypes<2> {
+  using Pose = Pose2d;
+  using Poses = MapOfPoses2d;
+  using Constraint = Constraint2d;
+  using Constraints = VectorOfConstraints2d;
+};
+template <>
+struct IncrementalTypes<3> {
+  using Pose = Pose3d;
+  using Poses = MapOfPoses;
+  using Constraint = Constraint3d;
+  using Constraints = VectorOfConstraints;
+};
+
+template <int kDimension>
+class IncrementalSolver {
+ public:
+  using Pose = typename IncrementalTypes<kDimension>::Pose;
+  using Poses = typename IncrementalTypes<kDimension>::Poses;
+  using Constraint = typename IncrementalTypes<kDimension>::Constraint;
+  using Constraints = typename IncrementalTypes<kDimension>::Constraints;
+
+  // CHECKs options.IsValid().
+  explicit IncrementalSolver(const IncrementalSolverOptions& options);
+  ~IncrementalSolver();
+  IncrementalSolver(const IncrementalSolver&) = delete;
+  IncrementalSolver& operator=(const IncrementalSolver&) = delete;
+
+  // Adds the pose `id` (see the header comment: the first is the anchor).
+  // False, with *error, if the id is already known; nothing changes then.
+  bool AddPose(int id, const Pose& guess, std::string* error);
+  // Adds a constraint (joins the graph now or when an endpoint does). False,
+  // with *error, if its information matrix is not symmetric positive
+  // definite or its measurement not finite; nothing changes then. Does not
+  // optimize: call Optimize().
+  bool AddConstraint(const Constraint& constraint, std::string* error);
+  // Re-optimizes if a loop closure arrived since the last call (else the
+  // estimate is already the optimum: nothing to do). False only if the
+  // cycle basis could not be rebuilt (memory cap; summary->message). The
+  // SQP's outcome is summary->termination_type; a FAILURE keeps its last
+  // finite iterate.
+  bool Optimize(IncrementalSolverSummary* summary);
+  // The guesses (AddPose, increasing id) and the constraints
+  // (AddConstraint, in order), then Optimize(). All are validated first: an
+  // invalid one rejects the whole update (INVALID_INPUT) and nothing
+  // changes.
+  bool Update(const Constraints& new_constraints, const Poses& new_guesses,
+              IncrementalSolverSummary* summary);
+
+  // Replaces the basis by an exact minimum cycle basis of the graph (the
+  // optimum does not change: the cycle space is the same).
+  bool RebuildCycleBasis(std::string* error);
+
+  // The estimate of every pose of the graph (the anchor's component).
+  const Poses& poses() const;
+  // The pose that joined the graph last, and its id; O(1). CHECKs that the
+  // graph has a pose.
+  const Pose& NewestPose() const;
+  int newest_id() const;
+  // False if `id` is not in the graph.
+  bool GetPose(int id, Pose* pose) const;
+  // The constraints of the graph in the order they joined it (the edge
+  // indices of cycle_basis()), and their estimated relative poses T_k.
+  const Constraints& constraints() const;
+  const std::vector<Pose>& relative_poses() const;
+  const mcb::IncrementalCycleBasis& cycle_basis() const;
+  // f (objective.h) of poses() on constraints().
+  double cost() const;
+  int num_pending_constraints() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+using IncrementalSolver2d = IncrementalSolver<2>;
+using IncrementalSolver3d = IncrementalSolver<3>;
+
+extern template class IncrementalSolver<2>;
+extern template class IncrementalSolver<3>;
+
+}  // namespace cbpgo
+
+#endif  // CBPGO_INCREMENTAL_INCREMENTAL_SOLVER_H_

@@ -1,0 +1,330 @@
+#include "cbpgo/incremental/incremental_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/incremental/arrival_order.h"
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/solver.h"
+#include "cbpgo/spanning_tree.h"
+#include "gtest/gtest.h"
+#include "test/mcb/cycle_basis_checks.h"
+#include "test/random_pose_graph.h"
+#include "test/test_data.h"
+
+namespace cbpgo {
+namespace {
+
+template <int kDimension>
+struct Types;
+template <>
+struct Types<2> {
+  using Traits = CycleTraits2d;
+};
+template <>
+struct Types<3> {
+  using Traits = CycleTraits3d;
+};
+
+// Checks that the solver's basis is a cycle basis of its graph (closed
+// walks, GF(2)-independent, |E| - |V| + 1 of them) and that its relative
+// poses compose to the identity around every cycle.
+template <int kDimension>
+void ExpectValidBasis(const IncrementalSolver<kDimension>& solver) {
+  using Traits = typename Types<kDimension>::Traits;
+  const mcb::IncrementalCycleBasis& basis = solver.cycle_basis();
+  EXPECT_EQ(basis.graph().NumEdges(),
+            static_cast<int>(solver.constraints().size()));
+  EXPECT_EQ(basis.graph().NumVertices(),
+            static_cast<int>(solver.poses().size()));
+  EXPECT_EQ(static_cast<int>(basis.cycles().size()),
+            basis.graph().NumEdges() - basis.graph().NumVertices() + 1);
+  EXPECT_EQ(mcb::testing::ExpectCycleBasis(basis.graph(), basis.cycles()),
+            basis.total_weight());
+  std::vector<typename Traits::Group> relative;
+  for (const auto& t : solver.relative_poses()) {
+    relative.push_back(Traits::ToGroup(t));
+  }
+  for (const mcb::Cycle& cycle : basis.cycles()) {
+    EXPECT_LT(CycleProduct(cycle, relative).Log().norm(), 1e-8);
+  }
+}
+
+struct ReplayOptions {
+  // The SQP's step and constraint tolerances, for both; at 1e-9 the batch's
+  // line search can stall at roundoff before the step norm gets there.
+  double tolerance = 1e-7;
+  int batch_size = 1;       // arrivals per Update
+  bool repair = true;
+  int rebuild_every = 0;
+};
+
+// Replays `constraints` as a robot would (arrival_order.h) and compares the
+// estimate after every update with the batch CB-MCB optimum of the graph so
+// far: the same f (relative 1e-9) and the same poses (1e-6).
+template <typename Constraints, typename Poses>
+void ReplayAgainstBatch(const Constraints& constraints,
+                        const ReplayOptions& replay) {
+  constexpr int kDimension =
+      std::is_same_v<Poses, MapOfPoses2d> ? 2 : 3;
+  IncrementalSolverOptions options;
+  options.step_tolerance = options.constraint_tolerance = replay.tolerance;
+  options.repair_cycle_basis = replay.repair;
+  options.rebuild_basis_every = replay.rebuild_every;
+  IncrementalSolver<kDimension> solver(options);
+  SolverOptions batch_options;
+  batch_options.step_tolerance = batch_options.constraint_tolerance =
+      replay.tolerance;
+  batch_options.num_threads = 1;
+
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(constraints));
+  std::string error;
+  ASSERT_TRUE(solver.AddPose(arrivals.front().id,
+                             typename Poses::mapped_type(), &error));
+  Constraints prefix;
+  Constraints batch;
+  int loop_closures = 0;
+  for (size_t a = 0; a < arrivals.size(); ++a) {
+    for (const int k : arrivals[a].constraints) {
+      batch.push_back(constraints[k]);
+      prefix.push_back(constraints[k]);
+    }
+    if ((a + 1) % replay.batch_size != 0 && a + 1 != arrivals.size()) {
+      continue;
+    }
+    IncrementalSolverSummary summary;
+    ASSERT_TRUE(solver.Update(batch, Poses(), &summary)) << summary.message;
+    batch.clear();
+    SCOPED_TRACE("arrival " + std::to_string(a));
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+    loop_closures += summary.num_loop_closures;
+    EXPECT_EQ(solver.newest_id(), arrivals[a].id);
+    ExpectValidBasis(solver);
+    // The f it reports is the f of its poses.
+    EXPECT_NEAR(solver.cost(), Objective(solver.poses(), solver.constraints()),
+                1e-9 * (1.0 + solver.cost()));
+    if (prefix.empty()) continue;
+    Poses optimum;
+    SolverSummary batch_summary;
+    ASSERT_TRUE(Solve(batch_options, prefix, &optimum, &batch_summary))
+        << batch_summary.message;
+    ASSERT_TRUE(batch_summary.converged()) << batch_summary.FullReport();
+    EXPECT_NEAR(solver.cost(), batch_summary.final_cost,
+                1e-9 * (1.0 + batch_summary.final_cost));
+    ASSERT_EQ(solver.poses().size(), optimum.size());
+    EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-6);
+    EXPECT_LT(testing::MaxRotationError(solver.poses(), optimum), 1e-6);
+  }
+  EXPECT_GT(loop_closures, 0);
+}
+
+testing::RandomGraphOptions NoisyGraph(unsigned seed) {
+  testing::RandomGraphOptions options;
+  options.num_poses = 30;
+  options.num_loop_closures = 12;
+  options.translation_noise = 0.1;
+  options.rotation_noise = 0.05;
+  options.seed = seed;
+  return options;
+}
+
+TEST(IncrementalSolver, EqualsBatchAtEveryStep2d) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    MapOfPoses2d truth;
+    VectorOfConstraints2d constraints;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth, &constraints);
+    ReplayAgainstBatch<VectorOfConstraints2d, MapOfPoses2d>(constraints, {});
+  }
+}
+
+TEST(IncrementalSolver, EqualsBatchAtEveryStep3d) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    MapOfPoses truth;
+    VectorOfConstraints constraints;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth, &constraints);
+    ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints, {});
+  }
+}
+
+// Several arrivals per update, no repair, an exact rebuild every 3 loop
+// closures: other bases and batches, the same optima.
+TEST(IncrementalSolver, EqualsBatchWithBatchesAndRebuilds) {
+  ReplayOptions replay;
+  replay.batch_size = 4;
+  replay.repair = false;
+  replay.rebuild_every = 3;
+  for (unsigned seed = 5; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    MapOfPoses2d truth2;
+    VectorOfConstraints2d constraints2;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth2, &constraints2);
+    ReplayAgainstBatch<VectorOfConstraints2d, MapOfPoses2d>(constraints2,
+                                                            replay);
+    MapOfPoses truth3;
+    VectorOfConstraints constraints3;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth3, &constraints3);
+    ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints3, replay);
+  }
+}
+
+// A new pose with its odometry edge: composed in O(1), no SQP.
+TEST(IncrementalSolver, NewPoseIsComposedWithoutSolving) {
+  IncrementalSolver2d solver(IncrementalSolverOptions{});
+  std::string error;
+  Pose2d anchor;
+  anchor.x = 1.0;
+  anchor.yaw_radians = M_PI / 2;
+  ASSERT_TRUE(solver.AddPose(7, anchor, &error));
+  Constraint2d odometry;
+  odometry.id_begin = 7;
+  odometry.id_end = 8;
+  odometry.x = 2.0;
+  IncrementalSolverSummary summary;
+  ASSERT_TRUE(solver.Update({odometry}, {}, &summary));
+  EXPECT_FALSE(summary.optimized);
+  EXPECT_EQ(summary.num_new_poses, 2);  // the anchor joined since no update
+  EXPECT_EQ(summary.num_loop_closures, 0);
+  EXPECT_EQ(solver.newest_id(), 8);
+  EXPECT_NEAR(solver.NewestPose().x, 1.0, 1e-12);
+  EXPECT_NEAR(solver.NewestPose().y, 2.0, 1e-12);
+  EXPECT_NEAR(solver.NewestPose().yaw_radians, M_PI / 2, 1e-12);
+  // A reversed edge brings a pose too: 9 -> 8 measures T_9^-1 T_8.
+  Constraint2d reversed;
+  reversed.id_begin = 9;
+  reversed.id_end = 8;
+  reversed.x = -1.0;
+  ASSERT_TRUE(solver.Update({reversed}, {}, &summary));
+  EXPECT_EQ(solver.newest_id(), 9);
+  EXPECT_NEAR(solver.NewestPose().x, 1.0, 1e-12);
+  EXPECT_NEAR(solver.NewestPose().y, 3.0, 1e-12);
+  EXPECT_EQ(solver.cost(), 0.0);
+}
+
+// A constraint between two poses not yet in the graph waits, then joins
+// (with the poses it brings) when one of them does; same optimum as batch.
+TEST(IncrementalSolver, PendingConstraintsJoinWhenReached) {
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  testing::RandomPoseGraph(NoisyGraph(9), &truth, &constraints);
+  // Every constraint that does not touch the anchor 0 first, high ids
+  // first: all of them wait; then those of vertex 0 bring the rest in.
+  VectorOfConstraints2d early;
+  VectorOfConstraints2d late;
+  for (auto it = constraints.rbegin(); it != constraints.rend(); ++it) {
+    (it->id_begin == 0 || it->id_end == 0 ? late : early).push_back(*it);
+  }
+  IncrementalSolverOptions options;
+  options.step_tolerance = options.constraint_tolerance = 1e-7;
+  IncrementalSolver2d solver(options);
+  std::string error;
+  ASSERT_TRUE(solver.AddPose(0, Pose2d(), &error));
+  for (const Constraint2d& c : early) {
+    ASSERT_TRUE(solver.AddConstraint(c, &error)) << error;
+  }
+  EXPECT_EQ(solver.num_pending_constraints(), static_cast<int>(early.size()));
+  EXPECT_EQ(solver.poses().size(), 1u);
+  IncrementalSolverSummary summary;
+  ASSERT_TRUE(solver.Update(late, {}, &summary));
+  ASSERT_TRUE(summary.converged()) << summary.FullReport();
+  EXPECT_EQ(solver.num_pending_constraints(), 0);
+  EXPECT_EQ(solver.constraints().size(), constraints.size());
+  ExpectValidBasis(solver);
+  SolverOptions batch_options;
+  batch_options.step_tolerance = batch_options.constraint_tolerance = 1e-7;
+  MapOfPoses2d optimum;
+  SolverSummary batch_summary;
+  ASSERT_TRUE(Solve(batch_options, constraints, &optimum, &batch_summary));
+  EXPECT_NEAR(solver.cost(), batch_summary.final_cost,
+              1e-9 * (1.0 + batch_summary.final_cost));
+  EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-6);
+}
+
+TEST(IncrementalSolver, InvalidUpdateChangesNothing) {
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  testing::RandomPoseGraph(NoisyGraph(2), &truth, &constraints);
+  IncrementalSolver3d solver(IncrementalSolverOptions{});
+  IncrementalSolverSummary summary;
+  const VectorOfConstraints first(constraints.begin(),
+                                  constraints.begin() + 10);
+  ASSERT_TRUE(solver.Update(first, {}, &summary));
+  const MapOfPoses before = solver.poses();
+  VectorOfConstraints bad(constraints.begin() + 10, constraints.begin() + 12);
+  bad[1].information(2, 2) = -1.0;  // not positive definite
+  EXPECT_FALSE(solver.Update(bad, {}, &summary));
+  EXPECT_EQ(summary.termination_type, TerminationType::INVALID_INPUT);
+  EXPECT_NE(summary.message.find("new constraint 1"), std::string::npos)
+      << summary.message;
+  EXPECT_EQ(solver.constraints().size(), 10u);
+  EXPECT_EQ(solver.poses().size(), before.size());
+  MapOfPoses duplicate;
+  duplicate[3] = Pose3d();
+  EXPECT_FALSE(solver.Update({}, duplicate, &summary));
+  EXPECT_NE(summary.message.find("pose 3"), std::string::npos);
+  std::string error;
+  EXPECT_TRUE(IncrementalSolverOptions{}.IsValid(&error)) << error;
+  IncrementalSolverOptions invalid;
+  invalid.step_tolerance = 0.0;
+  EXPECT_FALSE(invalid.IsValid(&error));
+}
+
+// Replaying a dataset reaches the batch optimum f* (REFERENCE.md), and at
+// checkpoints the estimate is the batch optimum of the graph so far.
+void ReplayDataset2d(const char* file, double f_star, int checkpoints) {
+  PoseGraph2d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath(file), &graph, &error))
+      << error;
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(graph.constraints));
+  IncrementalSolver2d solver(IncrementalSolverOptions{});
+  const auto anchor = graph.poses.find(arrivals.front().id);
+  ASSERT_TRUE(solver.AddPose(arrivals.front().id,
+                             anchor == graph.poses.end() ? Pose2d()
+                                                         : anchor->second,
+                             &error));
+  VectorOfConstraints2d prefix;
+  for (size_t a = 0; a < arrivals.size(); ++a) {
+    VectorOfConstraints2d arriving;
+    for (const int k : arrivals[a].constraints) {
+      arriving.push_back(graph.constraints[k]);
+      prefix.push_back(graph.constraints[k]);
+    }
+    IncrementalSolverSummary summary;
+    ASSERT_TRUE(solver.Update(arriving, {}, &summary)) << summary.message;
+    ASSERT_TRUE(summary.converged()) << "arrival " << a << "\n"
+                                     << summary.FullReport();
+    const size_t every = std::max<size_t>(1, arrivals.size() / checkpoints);
+    if ((a + 1) % every == 0 && a + 1 < arrivals.size()) {
+      MapOfPoses2d optimum;
+      SolverSummary batch;
+      ASSERT_TRUE(Solve(SolverOptions(), prefix, &optimum, &batch));
+      EXPECT_NEAR(solver.cost(), batch.final_cost,
+                  1e-3 * batch.final_cost + 1e-9)
+          << "arrival " << a;
+    }
+  }
+  ExpectValidBasis(solver);
+  EXPECT_LE(solver.cost(), f_star * (1.0 + 1e-4));
+  EXPECT_GE(solver.cost(), f_star * (1.0 - 1e-4));
+}
+
+TEST(IncrementalSolverDataset, MitReachesFStar) {
+  CBPGO_REQUIRE_DATASET("MIT.g2o");
+  ReplayDataset2d("MIT.g2o", 41.20694705, 5);
+}
+
+TEST(IncrementalSolverDataset, IntelReachesFStar) {
+  CBPGO_REQUIRE_DATASET("intel.g2o");
+  ReplayDataset2d("intel.g2o", 45.00423309, 5);
+}
+
+}  // namespace
+}  // namespace cbpgo
