@@ -6,4 +6,5 @@ add_subdirectory(pose_graph)   # cbpgo_pose_graph_2d / _3d
 add_subdirectory(mcb)          # cbpgo_mcb
 add_subdirectory(simulate)     # cbpgo_simulate
 add_subdirectory(objective)    # cbpgo_objective
+add_subdirectory(incremental)  # cbpgo_incremental
 add_subdirectory(benchmark)    # benchmarks (print numbers; not tests)

@@ -40,9 +40,11 @@ if(CBPGO_BUILD_EXAMPLES)
   add_dependencies(tools_pose_graph_tool_test
                    cbpgo_pose_graph_2d cbpgo_pose_graph_3d cbpgo_objective)
   add_dependencies(tools_simulate_tool_test cbpgo_simulate)
+  add_dependencies(tools_incremental_tool_test cbpgo_incremental)
   add_dependencies(mcb_cbpgo_mcb_tool_test cbpgo_mcb_tool)
   add_dependencies(tools_tool_help_test cbpgo_pose_graph_2d cbpgo_pose_graph_3d
                    cbpgo_simulate cbpgo_objective cbpgo_mcb_tool mcb_benchmark
+                   cbpgo_incremental
                    cbpgo_monte_carlo)
 endif()
 

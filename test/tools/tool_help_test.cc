@@ -33,6 +33,8 @@ const std::vector<Tool>& Tools() {
        "--input"},
       {"examples/simulate/cbpgo_simulate", "cbpgo_simulate", "--corrupt"},
       {"examples/objective/cbpgo_objective", "cbpgo_objective", "--input"},
+      {"examples/incremental/cbpgo_incremental", "cbpgo_incremental",
+       "--batch_size"},
       {"examples/mcb/cbpgo_mcb", "cbpgo_mcb", "--input"},
       {"examples/benchmark/mcb_benchmark", "mcb_benchmark", "--repetitions"},
       {"examples/benchmark/cbpgo_monte_carlo", "cbpgo_monte_carlo",

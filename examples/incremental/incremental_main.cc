@@ -1,0 +1,547 @@
+// cbpgo_incremental — replays a pose graph file as a robot would have
+// produced it and keeps the estimate optimal with cbpgo::IncrementalSolver:
+// vertices in id order, each edge with the later of its two vertices
+// (cbpgo/incremental/arrival_order.h), an update after every arrival (or
+// every --batch_size arrivals), reading the newest pose after each.
+//
+//   cbpgo_incremental --input=intel.g2o --summary_json=intel.json
+//   cbpgo_incremental --input=MIT.g2o --check_steps=20   # vs batch prefixes
+//   cbpgo_incremental --input=MIT.g2o --baseline=batch   # Solve() per closure
+//
+// Writes poses_optimized.txt (--output_dir) in the format of the Ceres
+// examples, like the other tools. Exit status: 0 every update converged;
+// 1 bad input, options or I/O (nothing written); 2 some update stopped at
+// --max_num_iterations (outputs written); 3 numerical failure (nothing
+// written).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cbpgo/incremental/arrival_order.h"
+#include "cbpgo/incremental/incremental_solver.h"
+#include "cbpgo/io/atomic_file.h"
+#include "cbpgo/io/json_writer.h"
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/io/pose_graph_writer.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
+#include "cbpgo/solver.h"
+#include "cbpgo/spanning_tree.h"
+#include "examples/common/tool_flags.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(input, "", "The pose graph to replay (g2o or TORO, 2D or 3D).");
+DEFINE_int32(batch_size, 1, "Arrivals (vertices with their edges) per update.");
+DEFINE_string(baseline, "",
+              "batch: instead of the incremental solver, solve the whole "
+              "graph so far with batch CB-MCB (Solve) after every update "
+              "with a loop closure, for comparison.");
+DEFINE_int32(max_num_iterations, 50, "Maximum SQP iterations per update.");
+DEFINE_double(step_tolerance, 1e-3, "Converged when the step norm is below.");
+DEFINE_double(constraint_tolerance, 1e-3,
+              "Converged only when every cycle residual is below.");
+DEFINE_int32(rebuild_basis_every, 0,
+             "Exact minimum cycle basis every this many loop closures (0: "
+             "never; the basis grows and is repaired locally).");
+DEFINE_bool(repair_basis, true,
+            "Replace basis cycles made non-minimal by a new loop closure.");
+DEFINE_int32(check_steps, 0,
+             "At this many evenly spaced updates, solve the graph so far "
+             "with batch CB-MCB and compute its exact minimum cycle basis, "
+             "and report f and the basis weight against them (untimed).");
+DEFINE_int32(threads, 1, "SQP threads (0 = all cores).");
+DEFINE_string(output_dir, ".", "Where poses_optimized.txt goes.");
+DEFINE_string(summary_json, "",
+              "Write steps, per-step latency, total time and final f as JSON "
+              "here.");
+DEFINE_bool(progress, true, "Print one line per update with a loop closure.");
+
+namespace cbpgo {
+namespace {
+
+constexpr int kExitConverged = 0;
+constexpr int kExitBadInput = 1;
+constexpr int kExitNotConverged = 2;
+constexpr int kExitFailure = 3;
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+int Fail(const std::string& message) {
+  std::cerr << "ERROR: " << message << std::endl;
+  return kExitBadInput;
+}
+
+// The q-quantile of `values` (nearest rank); 0 if empty.
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t rank = static_cast<size_t>(
+      std::ceil(q * static_cast<double>(values.size())));
+  return values[std::min(values.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+void WriteLatency(const std::vector<double>& latencies, JsonWriter* json) {
+  double sum = 0.0;
+  for (const double t : latencies) sum += t;
+  json->BeginObject();
+  json->Key("count").Int(static_cast<int64_t>(latencies.size()));
+  json->Key("median").Double(Quantile(latencies, 0.5));
+  json->Key("p99").Double(Quantile(latencies, 0.99));
+  json->Key("max").Double(Quantile(latencies, 1.0));
+  json->Key("mean").Double(latencies.empty() ? 0.0 : sum / latencies.size());
+  json->Key("sum").Double(sum);
+  json->EndObject();
+}
+
+struct Checkpoint {
+  int step = 0;
+  int num_edges = 0;
+  double cost = 0.0;
+  double batch_cost = 0.0;
+  int64_t basis_weight = 0;
+  int64_t exact_weight = 0;
+};
+
+// What a replay measured, for the report and the JSON.
+struct ReplayResult {
+  bool baseline = false;
+  int num_steps = 0;
+  int num_vertices = 0;
+  int num_edges = 0;
+  int nu = 0;
+  std::vector<double> latencies;          // per update
+  std::vector<double> closure_latencies;  // updates with a loop closure
+  std::vector<Checkpoint> checkpoints;
+  int total_iterations = 0;
+  int num_not_converged = 0;
+  int num_loop_closures = 0;
+  int num_rebuilds = 0;
+  int num_repairs = 0;
+  int64_t basis_weight = 0;
+  double cost = 0.0;
+  double total_seconds = 0.0;
+  // The SQP's stages summed over the updates (SolverSummary::stage_seconds),
+  // and the basis maintenance.
+  SolverSummary stages;
+};
+
+SolverOptions BatchOptions() {
+  SolverOptions batch_options;
+  batch_options.max_num_iterations = FLAGS_max_num_iterations;
+  batch_options.step_tolerance = FLAGS_step_tolerance;
+  batch_options.constraint_tolerance = FLAGS_constraint_tolerance;
+  batch_options.num_threads = FLAGS_threads;
+  return batch_options;
+}
+
+// The updates (0-based) of --check_steps, evenly spaced, the last one last.
+std::vector<int> CheckSteps(int num_steps) {
+  std::vector<int> check_at;
+  for (int c = 1; c <= FLAGS_check_steps; ++c) {
+    check_at.push_back(std::max(0, c * num_steps / FLAGS_check_steps - 1));
+  }
+  return check_at;
+}
+
+template <int kDimension, typename Graph>
+int ReplayIncremental(const Graph& graph, ReplayResult* result,
+                      typename IncrementalSolver<kDimension>::Poses* poses) {
+  using Solver = IncrementalSolver<kDimension>;
+  using Poses = typename Solver::Poses;
+  using Constraints = typename Solver::Constraints;
+
+  IncrementalSolverOptions options;
+  options.max_num_iterations = FLAGS_max_num_iterations;
+  options.step_tolerance = FLAGS_step_tolerance;
+  options.constraint_tolerance = FLAGS_constraint_tolerance;
+  options.num_threads = FLAGS_threads;
+  options.rebuild_basis_every = FLAGS_rebuild_basis_every;
+  options.repair_cycle_basis = FLAGS_repair_basis;
+  std::string error;
+  if (!options.IsValid(&error)) return Fail(error);
+  const SolverOptions batch_options = BatchOptions();
+
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(graph.constraints));
+  Solver solver(options);
+  const int anchor = arrivals.front().id;
+  const auto anchor_pose = graph.poses.find(anchor);
+  CHECK(solver.AddPose(anchor,
+                       anchor_pose == graph.poses.end()
+                           ? typename Solver::Pose()
+                           : anchor_pose->second,
+                       &error));
+
+  const int num_arrivals = static_cast<int>(arrivals.size());
+  const int num_steps = (num_arrivals + FLAGS_batch_size - 1) /
+                        FLAGS_batch_size;
+  result->num_steps = num_steps;
+  const std::vector<int> check_at = CheckSteps(num_steps);
+  Constraints arriving;
+  std::vector<int> arriving_index;  // file index of each arriving constraint
+  Constraints prefix;               // only for the checks
+  const auto replay_start = Clock::now();
+  double excluded_seconds = 0.0;  // the checks' batch solves
+  for (int step = 0; step < num_steps; ++step) {
+    arriving.clear();
+    arriving_index.clear();
+    const int first = step * FLAGS_batch_size;
+    const int last = std::min(num_arrivals, first + FLAGS_batch_size);
+    for (int a = first; a < last; ++a) {
+      for (const int k : arrivals[a].constraints) {
+        arriving.push_back(graph.constraints[k]);
+        arriving_index.push_back(k);
+      }
+    }
+    const auto update_start = Clock::now();
+    IncrementalSolverSummary summary;
+    const bool ok = solver.Update(arriving, Poses(), &summary);
+    const typename Solver::Pose newest = solver.NewestPose();
+    (void)newest;  // what a robot reads after each update
+    const double latency = SecondsSince(update_start);
+    if (!ok) {
+      // Which file line: "new constraint i" of the summary's message.
+      int line = 0;
+      const size_t at = summary.message.find("new constraint ");
+      if (at != std::string::npos) {
+        const int i = std::atoi(summary.message.c_str() + at + 15);
+        if (i >= 0 && i < static_cast<int>(arriving_index.size())) {
+          line = graph.constraint_lines[arriving_index[i]];
+        }
+      }
+      return Fail(FLAGS_input + (line > 0 ? ":" + std::to_string(line) : "") +
+                  ": " + summary.message);
+    }
+    if (!summary.IsSolutionUsable()) {
+      std::cerr << "ERROR: " << FLAGS_input << ": update " << step + 1
+                << " failed (" << summary.message << "); no poses written"
+                << std::endl;
+      return kExitFailure;
+    }
+    result->latencies.push_back(latency);
+    result->total_iterations += summary.iterations;
+    result->num_loop_closures += summary.num_loop_closures;
+    result->num_rebuilds += summary.basis_rebuilt ? 1 : 0;
+    result->cost = summary.final_cost;
+    for (const auto& [stage, seconds] : summary.sqp_summary.stage_seconds) {
+      result->stages.AddStageTime(stage, seconds);
+    }
+    result->stages.AddStageTime("basis_rebuild", summary.basis_seconds);
+    if (summary.num_loop_closures > 0) {
+      result->closure_latencies.push_back(latency);
+      if (!summary.converged()) ++result->num_not_converged;
+      if (FLAGS_progress) {
+        std::printf(
+            "step %6d/%d  id %6d  closures %5d  nu %5d  iter %2d  f "
+            "%.9e  %8.5f s%s\n",
+            step + 1, num_steps, solver.newest_id(),
+            result->num_loop_closures, summary.nu, summary.iterations,
+            summary.final_cost, latency,
+            summary.converged() ? "" : "  (not converged)");
+      }
+    }
+    if (!check_at.empty()) {
+      prefix.insert(prefix.end(), arriving.begin(), arriving.end());
+    }
+    if (std::binary_search(check_at.begin(), check_at.end(), step)) {
+      const auto check_start = Clock::now();
+      Checkpoint check;
+      check.step = step + 1;
+      check.num_edges = static_cast<int>(prefix.size());
+      check.cost = summary.final_cost;
+      check.basis_weight = solver.cycle_basis().total_weight();
+      if (!prefix.empty()) {
+        Poses optimum;
+        SolverSummary batch;
+        if (!Solve(batch_options, prefix, &optimum, &batch)) {
+          return Fail(FLAGS_input + ": batch check: " + batch.message);
+        }
+        check.batch_cost = batch.final_cost;
+      }
+      mcb::MinimumCycleBasisOptions mcb_options;
+      mcb_options.num_threads = FLAGS_threads;
+      mcb::MinimumCycleBasisSummary mcb_summary;
+      mcb::MinimumCycleBasis(solver.cycle_basis().graph(), mcb_options,
+                             &mcb_summary);
+      check.exact_weight = mcb_summary.total_weight;
+      result->checkpoints.push_back(check);
+      excluded_seconds += SecondsSince(check_start);
+    }
+  }
+  result->total_seconds = SecondsSince(replay_start) - excluded_seconds;
+  if (solver.num_pending_constraints() > 0) {
+    return Fail(FLAGS_input + ": the graph is disconnected: " +
+                std::to_string(solver.num_pending_constraints()) +
+                " constraints never reach vertex " + std::to_string(anchor));
+  }
+  result->num_vertices = static_cast<int>(solver.poses().size());
+  result->num_edges = static_cast<int>(solver.constraints().size());
+  result->nu = static_cast<int>(solver.cycle_basis().cycles().size());
+  result->basis_weight = solver.cycle_basis().total_weight();
+  result->num_repairs = solver.cycle_basis().num_repairs();
+  *poses = solver.poses();
+  return kExitConverged;
+}
+
+// --baseline=batch: Solve() on the whole graph so far after every update
+// that brings a loop closure (an edge between two vertices that already
+// arrived), nothing between them; a last solve if poses arrived after the
+// last loop closure, so that every pose has an estimate.
+template <int kDimension, typename Graph>
+int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
+                        typename IncrementalSolver<kDimension>::Poses* poses) {
+  using Constraints = typename IncrementalSolver<kDimension>::Constraints;
+  result->baseline = true;
+  const SolverOptions batch_options = BatchOptions();
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(graph.constraints));
+  const int anchor = arrivals.front().id;
+  const auto anchor_pose = graph.poses.find(anchor);
+  const int num_arrivals = static_cast<int>(arrivals.size());
+  const int num_steps = (num_arrivals + FLAGS_batch_size - 1) /
+                        FLAGS_batch_size;
+  result->num_steps = num_steps;
+  std::vector<char> arrived(num_arrivals, 0);
+  auto arrival_of = [&arrivals](int id) {
+    return std::lower_bound(arrivals.begin(), arrivals.end(), id,
+                            [](const Arrival& a, int x) { return a.id < x; }) -
+           arrivals.begin();
+  };
+  arrived[0] = 1;
+  Constraints prefix;
+  bool solved_all = true;
+  const auto replay_start = Clock::now();
+  for (int step = 0; step < num_steps; ++step) {
+    const auto update_start = Clock::now();
+    const int first = step * FLAGS_batch_size;
+    const int last = std::min(num_arrivals, first + FLAGS_batch_size);
+    int closures = 0;
+    for (int a = first; a < last; ++a) {
+      for (const int k : arrivals[a].constraints) {
+        const auto& c = graph.constraints[k];
+        prefix.push_back(c);
+        char& begin = arrived[arrival_of(c.id_begin)];
+        char& end = arrived[arrival_of(c.id_end)];
+        if (begin && end) {
+          ++closures;
+        } else {
+          begin = end = 1;
+        }
+      }
+    }
+    solved_all = false;
+    if (closures > 0) {
+      poses->clear();
+      if (anchor_pose != graph.poses.end()) (*poses)[anchor] = anchor_pose->second;
+      SolverSummary batch;
+      if (!Solve(batch_options, prefix, poses, &batch)) {
+        return Fail(FLAGS_input + ": " + batch.message);
+      }
+      if (!batch.IsSolutionUsable()) {
+        std::cerr << "ERROR: " << FLAGS_input << ": batch solve failed ("
+                  << batch.message << ")" << std::endl;
+        return kExitFailure;
+      }
+      solved_all = true;
+      result->num_loop_closures += closures;
+      result->total_iterations += batch.iterations;
+      result->cost = batch.final_cost;
+      result->nu = batch.nu;
+      for (const auto& [stage, seconds] : batch.stage_seconds) {
+        result->stages.AddStageTime(stage, seconds);
+      }
+      if (!batch.converged()) ++result->num_not_converged;
+    }
+    const double latency = SecondsSince(update_start);
+    result->latencies.push_back(latency);
+    if (closures > 0) {
+      result->closure_latencies.push_back(latency);
+      if (FLAGS_progress) {
+        std::printf("step %6d/%d  closures %5d  nu %5d  f %.9e  %8.5f s\n",
+                    step + 1, num_steps, result->num_loop_closures,
+                    result->nu, result->cost, latency);
+      }
+    }
+  }
+  if (!solved_all) {
+    poses->clear();
+    if (anchor_pose != graph.poses.end()) (*poses)[anchor] = anchor_pose->second;
+    SolverSummary batch;
+    if (!Solve(batch_options, prefix, poses, &batch)) {
+      return Fail(FLAGS_input + ": " + batch.message);
+    }
+    result->cost = batch.final_cost;
+  }
+  result->total_seconds = SecondsSince(replay_start);
+  result->num_vertices = static_cast<int>(poses->size());
+  result->num_edges = static_cast<int>(prefix.size());
+  return kExitConverged;
+}
+
+template <int kDimension, typename Graph>
+int Replay(const Graph& graph) {
+  typename IncrementalSolver<kDimension>::Poses poses;
+  ReplayResult result;
+  const int status =
+      FLAGS_baseline == "batch"
+          ? ReplayBatchBaseline<kDimension>(graph, &result, &poses)
+          : ReplayIncremental<kDimension>(graph, &result, &poses);
+  if (status != kExitConverged) return status;
+  std::string error;
+  std::printf(
+      "Replayed %s: %d vertices, %d edges, %d loop closures in %d updates "
+      "(batch size %d)%s\n",
+      FLAGS_input.c_str(), result.num_vertices, result.num_edges,
+      result.num_loop_closures, result.num_steps, FLAGS_batch_size,
+      result.baseline ? ", baseline: batch CB-MCB per loop closure" : "");
+  std::printf("Total %.4f s; per update: median %.3e s, p99 %.3e s, max "
+              "%.3e s; SQP iterations %d\n",
+              result.total_seconds, Quantile(result.latencies, 0.5),
+              Quantile(result.latencies, 0.99),
+              Quantile(result.latencies, 1.0), result.total_iterations);
+  std::printf("Final f %.10e; cycle basis weight %lld (%d rebuilds, %d "
+              "repairs)\n",
+              result.cost, static_cast<long long>(result.basis_weight),
+              result.num_rebuilds, result.num_repairs);
+  std::printf("Time per stage (s):");
+  for (const auto& [stage, seconds] : result.stages.stage_seconds) {
+    std::printf(" %s %.3f", stage.c_str(), seconds);
+  }
+  std::printf("\n");
+  double worst_cost_ratio = 0.0;
+  double worst_weight_ratio = 0.0;
+  for (const Checkpoint& check : result.checkpoints) {
+    const double cost_ratio =
+        check.batch_cost > 0.0
+            ? std::abs(check.cost - check.batch_cost) / check.batch_cost
+            : std::abs(check.cost);
+    const double weight_ratio =
+        check.exact_weight > 0
+            ? static_cast<double>(check.basis_weight) / check.exact_weight
+            : 1.0;
+    worst_cost_ratio = std::max(worst_cost_ratio, cost_ratio);
+    worst_weight_ratio = std::max(worst_weight_ratio, weight_ratio);
+  }
+  if (!result.checkpoints.empty()) {
+    std::printf("Checks at %d updates: max |f - f_batch| / f_batch %.3e, "
+                "max basis weight / MCB weight %.4f\n",
+                static_cast<int>(result.checkpoints.size()), worst_cost_ratio,
+                worst_weight_ratio);
+  }
+
+  if (!FLAGS_summary_json.empty()) {
+    JsonWriter json;
+    json.BeginObject();
+    json.Key("input").String(FLAGS_input);
+    json.Key("mode").String(result.baseline ? "batch_per_loop_closure"
+                                            : "incremental");
+    json.Key("dimension").Int(kDimension);
+    json.Key("num_vertices").Int(result.num_vertices);
+    json.Key("num_edges").Int(result.num_edges);
+    json.Key("nu").Int(result.nu);
+    json.Key("batch_size").Int(FLAGS_batch_size);
+    json.Key("steps").Int(result.num_steps);
+    json.Key("loop_closures").Int(result.num_loop_closures);
+    json.Key("updates_not_converged").Int(result.num_not_converged);
+    json.Key("sqp_iterations").Int(result.total_iterations);
+    json.Key("total_seconds").Double(result.total_seconds);
+    json.Key("latency_seconds");
+    WriteLatency(result.latencies, &json);
+    json.Key("loop_closure_latency_seconds");
+    WriteLatency(result.closure_latencies, &json);
+    json.Key("final_cost").Double(result.cost);
+    json.Key("stage_seconds").BeginObject();
+    for (const auto& [stage, seconds] : result.stages.stage_seconds) {
+      json.Key(stage).Double(seconds);
+    }
+    json.EndObject();
+    json.Key("cycle_basis").BeginObject();
+    json.Key("weight").Int(result.basis_weight);
+    json.Key("rebuilds").Int(result.num_rebuilds);
+    json.Key("repairs").Int(result.num_repairs);
+    json.EndObject();
+    json.Key("checks").BeginArray();
+    for (const Checkpoint& check : result.checkpoints) {
+      json.BeginObject();
+      json.Key("step").Int(check.step);
+      json.Key("num_edges").Int(check.num_edges);
+      json.Key("cost").Double(check.cost);
+      json.Key("batch_cost").Double(check.batch_cost);
+      json.Key("basis_weight").Int(check.basis_weight);
+      json.Key("mcb_weight").Int(check.exact_weight);
+      json.EndObject();
+    }
+    json.EndArray();
+    json.Key("step_latencies").BeginArray();
+    for (const double t : result.latencies) json.Double(t);
+    json.EndArray();
+    json.EndObject();
+    if (!WriteFileAtomically(FLAGS_summary_json, json.str(), &error)) {
+      return Fail(error);
+    }
+  }
+  const std::string directory =
+      FLAGS_output_dir.empty() ? "." : FLAGS_output_dir;
+  if (!WritePoses(directory + "/poses_optimized.txt", poses, &error)) {
+    return Fail(error);
+  }
+  if (result.num_not_converged > 0) {
+    std::cerr << "WARNING: " << FLAGS_input << ": " << result.num_not_converged
+              << " updates did not converge within "
+              << FLAGS_max_num_iterations << " iterations" << std::endl;
+    return kExitNotConverged;
+  }
+  return kExitConverged;
+}
+
+int Run() {
+  if (FLAGS_input.empty()) return Fail("--input=FILE is required");
+  if (FLAGS_batch_size < 1) return Fail("--batch_size must be >= 1");
+  if (FLAGS_check_steps < 0) return Fail("--check_steps must be >= 0");
+  if (!FLAGS_baseline.empty() && FLAGS_baseline != "batch") {
+    return Fail("unknown --baseline '" + FLAGS_baseline +
+                "' (expected batch)");
+  }
+  PoseGraphFile file;
+  std::string error;
+  if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
+  const bool has_fix_or_priors =
+      file.dimension == 2
+          ? !file.graph2d.fixed_ids.empty() || !file.graph2d.priors.empty()
+          : !file.graph3d.fixed_ids.empty() || !file.graph3d.priors.empty();
+  if (has_fix_or_priors) {
+    return Fail(FLAGS_input +
+                ": FIX and priors are not supported by the incremental "
+                "solver yet");
+  }
+  return file.dimension == 2 ? Replay<2>(file.graph2d)
+                             : Replay<3>(file.graph3d);
+}
+
+}  // namespace
+}  // namespace cbpgo
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  gflags::SetUsageMessage(
+      "cbpgo_incremental: replay a pose graph as a robot would have built "
+      "it, optimizing in the cycle space after every arrival.\n  " +
+      std::string(argv[0]) + " --input=FILE.g2o [--batch_size=K]");
+  cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
+  if (argc > 1) {
+    std::cerr << "ERROR: unexpected argument '" << argv[1]
+              << "' (flags are --name=value; see --help)" << std::endl;
+    return 1;
+  }
+  return cbpgo::Run();
+}

@@ -1,0 +1,163 @@
+// cbpgo_incremental: replays a file, writes the batch optimum's poses and a
+// summary; bad input names FILE:LINE and leaves no output behind.
+
+#include <stdlib.h>
+#include <sys/stat.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/io/pose_graph_writer.h"
+#include "cbpgo/objective.h"
+#include "cbpgo/solver.h"
+#include "gtest/gtest.h"
+#include "test/random_pose_graph.h"
+#include "test/tools/run_command.h"
+
+namespace cbpgo {
+namespace {
+
+const std::string kTool =
+    CBPGO_BINARY_DIR "/examples/incremental/cbpgo_incremental";
+
+using ::cbpgo::testing::CommandResult;
+using ::cbpgo::testing::RunCommand;
+
+class IncrementalToolTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/cbpgo_incremental_tool_test_XXXXXX";
+    ASSERT_NE(mkdtemp(pattern), nullptr);
+    directory_ = pattern;
+  }
+  void TearDown() override { RunCommand("rm -rf '" + directory_ + "'"); }
+
+  std::string Path(const std::string& name) const {
+    return directory_ + "/" + name;
+  }
+  bool Exists(const std::string& name) const {
+    struct stat info;
+    return stat(Path(name).c_str(), &info) == 0;
+  }
+  std::string Read(const std::string& name) const {
+    std::ifstream in(Path(name));
+    std::stringstream contents;
+    contents << in.rdbuf();
+    return contents.str();
+  }
+  CommandResult Tool(const std::string& arguments) {
+    return RunCommand(kTool + " --progress=false --output_dir='" +
+                      directory_ + "' " + arguments);
+  }
+
+  std::string directory_;
+};
+
+testing::RandomGraphOptions Graph(unsigned seed) {
+  testing::RandomGraphOptions options;
+  options.num_poses = 40;
+  options.num_loop_closures = 10;
+  options.translation_noise = 0.05;
+  options.rotation_noise = 0.02;
+  options.seed = seed;
+  return options;
+}
+
+TEST_F(IncrementalToolTest, ReplayEndsAtTheBatchOptimum2dAnd3d) {
+  std::string error;
+  MapOfPoses2d truth2;
+  VectorOfConstraints2d constraints2;
+  testing::RandomPoseGraph(Graph(1), &truth2, &constraints2);
+  ASSERT_TRUE(WriteG2o(Path("graph2d.g2o"), MapOfPoses2d(), constraints2,
+                       &error))
+      << error;
+  MapOfPoses truth3;
+  VectorOfConstraints constraints3;
+  testing::RandomPoseGraph(Graph(2), &truth3, &constraints3);
+  ASSERT_TRUE(
+      WriteG2o(Path("graph3d.g2o"), MapOfPoses(), constraints3, &error))
+      << error;
+
+  for (const char* baseline : {"", "--baseline=batch"}) {
+    SCOPED_TRACE(baseline);
+    CommandResult run = Tool("--input='" + Path("graph2d.g2o") +
+                             "' --summary_json='" + Path("s2.json") + "' " +
+                             baseline);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    MapOfPoses2d poses2;
+    ASSERT_TRUE(ReadPoses(Path("poses_optimized.txt"), &poses2, &error))
+        << error;
+    MapOfPoses2d optimum2;
+    SolverSummary summary;
+    ASSERT_TRUE(Solve(SolverOptions(), constraints2, &optimum2, &summary));
+    EXPECT_NEAR(Objective(poses2, constraints2), summary.final_cost,
+                1e-6 * summary.final_cost);
+    const std::string json = Read("s2.json");
+    for (const char* key : {"\"steps\":40", "\"median\"", "\"p99\"",
+                            "\"max\"", "\"total_seconds\"",
+                            "\"final_cost\"", "\"loop_closures\":11"}) {
+      // 10 loop closures and the parallel edge (random_pose_graph.h).
+      EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+    }
+
+    run = Tool("--input='" + Path("graph3d.g2o") + "' --batch_size=7 " +
+               baseline);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    MapOfPoses poses3;
+    ASSERT_TRUE(ReadPoses(Path("poses_optimized.txt"), &poses3, &error));
+    MapOfPoses optimum3;
+    ASSERT_TRUE(Solve(SolverOptions(), constraints3, &optimum3, &summary));
+    EXPECT_NEAR(Objective(poses3, constraints3), summary.final_cost,
+                1e-6 * summary.final_cost);
+  }
+}
+
+TEST_F(IncrementalToolTest, ChecksCompareWithBatchPrefixes) {
+  std::string error;
+  MapOfPoses2d truth;
+  VectorOfConstraints2d constraints;
+  testing::RandomPoseGraph(Graph(3), &truth, &constraints);
+  ASSERT_TRUE(WriteG2o(Path("graph.g2o"), MapOfPoses2d(), constraints,
+                       &error));
+  const CommandResult run = Tool("--input='" + Path("graph.g2o") +
+                                 "' --check_steps=5 --summary_json='" +
+                                 Path("s.json") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("Checks at 5 updates"), std::string::npos)
+      << run.output;
+  EXPECT_NE(Read("s.json").find("\"mcb_weight\""), std::string::npos);
+}
+
+TEST_F(IncrementalToolTest, BadInputNamesFileAndLineAndWritesNothing) {
+  std::ofstream(Path("bad.g2o"))
+      << "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0\n";
+  CommandResult run = Tool("--input='" + Path("bad.g2o") + "' --summary_json='" +
+                           Path("s.json") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("bad.g2o:3:"), std::string::npos) << run.output;
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+  EXPECT_FALSE(Exists("s.json"));
+
+  // Disconnected: an edge that never reaches the first vertex.
+  std::ofstream(Path("split.g2o"))
+      << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+         "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\n";
+  run = Tool("--input='" + Path("split.g2o") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("disconnected"), std::string::npos) << run.output;
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+
+  run = Tool("--input='" + Path("split.g2o") + "' --batch_size=0");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  run = Tool("");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("--input"), std::string::npos);
+  run = Tool("--input=/nonexistent/graph.g2o");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_FALSE(Exists("poses_optimized.txt"));
+}
+
+}  // namespace
+}  // namespace cbpgo
