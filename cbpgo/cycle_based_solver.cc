@@ -84,7 +84,8 @@ class CycleBasedSolver {
         start_(Clock::now()),
         num_threads_(mcb::ResolveNumThreads(options.num_threads)),
         loss_(options.loss_function.get()),
-        given_basis_(basis) {}
+        given_basis_(basis),
+        recover_each_iteration_(basis == nullptr) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
@@ -164,6 +165,15 @@ class CycleBasedSolver {
   // result) and their robust cost F_rho.
   double Recover(const RelativePoses& relative, Poses* poses,
                  double* robust_cost) const;
+  // The cost of an iterate for the log: Recover()'s, or without
+  // recover_each_iteration_ the edge-space cost (poses left untouched).
+  double IterateCost(const RelativePoses& relative, Poses* poses,
+                     double* robust_cost) const {
+    if (recover_each_iteration_) return Recover(relative, poses, robust_cost);
+    *robust_cost = RobustRelativePoseObjective(constraints_, relative, loss_);
+    return loss_ == nullptr ? *robust_cost
+                            : RelativePoseObjective(constraints_, relative);
+  }
   void Record(int iteration, double cost, double robust_cost,
               const Eigen::VectorXd& beta, double step_norm, double step_size);
 
@@ -203,6 +213,12 @@ class CycleBasedSolver {
   const int num_threads_;
   const ceres::LossFunction* const loss_;  // null: squared loss
   const std::vector<mcb::Cycle>* const given_basis_;  // null: compute one
+  // Compose the poses after every iteration (their f is the iteration log's
+  // cost, Sec. IX). Off on a given basis (the incremental solver): the log
+  // then has the edge-space cost of Eq. (4), equal to f once the cycles
+  // close, and the poses are composed once, at the end — composing all |V|
+  // poses every iteration was a fifth of an incremental update's time.
+  const bool recover_each_iteration_;
 
   Pose anchor_pose_;
   std::vector<double> weights_;
@@ -762,7 +778,7 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   auto stage = Clock::now();
   Poses current;
   double robust_cost = 0.0;
-  double cost = Recover(relative, &current, &robust_cost);
+  double cost = IterateCost(relative, &current, &robust_cost);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
   run->initial_cost = cost;
@@ -883,7 +899,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     stage = Clock::now();
     Poses next_poses;
     double next_robust_cost = 0.0;
-    const double next_cost = Recover(next, &next_poses, &next_robust_cost);
+    const double next_cost =
+        IterateCost(next, &next_poses, &next_robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
     if (!std::isfinite(next_cost)) {
       termination = TerminationType::FAILURE;
@@ -912,8 +929,9 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
 
   // Close every cycle to ~1e-10: simplified Newton projections with the last
   // factorization; kept only while they improve the closure.
-  if (options_.polish_constraints && factorized &&
-      termination != TerminationType::FAILURE) {
+  const bool polish = options_.polish_constraints && factorized &&
+                      termination != TerminationType::FAILURE;
+  if (polish) {
     stage = Clock::now();
     for (int step = 0; step < kMaxPolishSteps; ++step) {
       const double closure = MaxBlockNorm(beta);
@@ -929,6 +947,10 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       relative.swap(polished);
       beta.swap(polished_beta);
     }
+    summary_->AddStageTime("recovery", SecondsSince(stage));
+  }
+  if (polish || !recover_each_iteration_) {
+    stage = Clock::now();
     cost = Recover(relative, &current, &robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
   }

@@ -338,7 +338,6 @@ bool IncrementalSolver<kDimension>::Optimize(
     }
     summary->optimized = true;
     summary->iterations = sqp.iterations;
-    summary->initial_cost = sqp.initial_cost;
     summary->max_constraint_residual = sqp.max_constraint_residual;
     summary->termination_type = sqp.termination_type;
     summary->message = sqp.message;
