@@ -420,10 +420,9 @@ int Replay(const Graph& graph) {
   double worst_cost_ratio = 0.0;
   double worst_weight_ratio = 0.0;
   for (const Checkpoint& check : result.checkpoints) {
+    // Relative, with an absolute floor for graphs without cycles (f ~ 1e-30).
     const double cost_ratio =
-        check.batch_cost > 0.0
-            ? std::abs(check.cost - check.batch_cost) / check.batch_cost
-            : std::abs(check.cost);
+        std::abs(check.cost - check.batch_cost) / (check.batch_cost + 1e-12);
     const double weight_ratio =
         check.exact_weight > 0
             ? static_cast<double>(check.basis_weight) / check.exact_weight
