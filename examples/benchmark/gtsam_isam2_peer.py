@@ -21,20 +21,15 @@ GTSAM's error for BetweenFactor graphs).
 import argparse
 import json
 import math
+import os
+import sys
 import time
 
 import gtsam
 import numpy as np
 
-
-def upper_to_matrix(values, n):
-    m = np.zeros((n, n))
-    k = 0
-    for r in range(n):
-        for c in range(r, n):
-            m[r, c] = m[c, r] = values[k]
-            k += 1
-    return m
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gtsam_covariance_peer import upper_to_matrix  # noqa: E402
 
 
 def read_g2o(path):
