@@ -134,6 +134,7 @@ struct IncrementalSolver<kDimension>::Impl {
 
   bool needs_solve = false;
   int closures_since_rebuild = 0;
+  int repairs_at_last_update = 0;  // basis.num_repairs() then
   double cost = 0.0;
   // Counts of the update in progress.
   int new_poses = 0;
@@ -227,6 +228,7 @@ void IncrementalSolver<kDimension>::Impl::FillState(
   summary->num_new_poses = new_poses;
   summary->num_new_constraints = new_constraints;
   summary->num_loop_closures = new_closures;
+  summary->num_basis_repairs = basis.num_repairs() - repairs_at_last_update;
   summary->final_cost = cost;
 }
 
@@ -323,13 +325,11 @@ bool IncrementalSolver<kDimension>::Optimize(
   summary->initial_cost = s.cost;
   if (s.needs_solve) {
     const auto sqp_start = Clock::now();
-    const int repairs_before = s.basis.num_repairs();
     SolverSummary& sqp = summary->sqp_summary;
     const bool ok = SolveCycleBasedOnBasis(
         s.sqp_options, s.constraints, s.tree, s.basis.cycles(),
         s.anchor_pose, &s.relative, &s.poses, &sqp);
     summary->sqp_seconds = SecondsSince(sqp_start);
-    summary->num_basis_repairs = s.basis.num_repairs() - repairs_before;
     if (!ok) {
       summary->termination_type = TerminationType::INVALID_INPUT;
       summary->message = sqp.message;
@@ -348,6 +348,7 @@ bool IncrementalSolver<kDimension>::Optimize(
   }
   s.FillState(summary);
   s.new_poses = s.new_constraints = s.new_closures = 0;
+  s.repairs_at_last_update = s.basis.num_repairs();
   summary->total_seconds = SecondsSince(start);
   return true;
 }

@@ -8,6 +8,7 @@
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/incremental/arrival_order.h"
 #include "cbpgo/io/pose_graph_reader.h"
+#include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
@@ -275,55 +276,85 @@ TEST(IncrementalSolver, InvalidUpdateChangesNothing) {
   EXPECT_FALSE(invalid.IsValid(&error));
 }
 
-// Replaying a dataset reaches the batch optimum f* (REFERENCE.md), and at
-// checkpoints the estimate is the batch optimum of the graph so far.
-void ReplayDataset2d(const char* file, double f_star, int checkpoints) {
-  PoseGraph2d graph;
-  std::string error;
-  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath(file), &graph, &error))
-      << error;
+// Replaying a dataset reaches the batch optimum f* (REFERENCE.md); at
+// checkpoints the estimate is the batch optimum of the graph so far and the
+// basis weight is within 10% of the exact minimum cycle basis'.
+template <int kDimension, typename Graph>
+void ReplayDataset(const Graph& graph, double f_star, int checkpoints) {
+  using Solver = IncrementalSolver<kDimension>;
   const std::vector<Arrival> arrivals =
       ArrivalOrder(EdgeEndpoints(graph.constraints));
-  IncrementalSolver2d solver(IncrementalSolverOptions{});
+  Solver solver(IncrementalSolverOptions{});
+  std::string error;
   const auto anchor = graph.poses.find(arrivals.front().id);
   ASSERT_TRUE(solver.AddPose(arrivals.front().id,
-                             anchor == graph.poses.end() ? Pose2d()
-                                                         : anchor->second,
+                             anchor == graph.poses.end()
+                                 ? typename Solver::Pose()
+                                 : anchor->second,
                              &error));
-  VectorOfConstraints2d prefix;
+  typename Solver::Constraints prefix;
+  int repairs = 0;
   for (size_t a = 0; a < arrivals.size(); ++a) {
-    VectorOfConstraints2d arriving;
+    typename Solver::Constraints arriving;
     for (const int k : arrivals[a].constraints) {
       arriving.push_back(graph.constraints[k]);
       prefix.push_back(graph.constraints[k]);
     }
     IncrementalSolverSummary summary;
-    ASSERT_TRUE(solver.Update(arriving, {}, &summary)) << summary.message;
+    ASSERT_TRUE(solver.Update(arriving, typename Solver::Poses(), &summary))
+        << summary.message;
     ASSERT_TRUE(summary.converged()) << "arrival " << a << "\n"
                                      << summary.FullReport();
+    repairs += summary.num_basis_repairs;
     const size_t every = std::max<size_t>(1, arrivals.size() / checkpoints);
     if ((a + 1) % every == 0 && a + 1 < arrivals.size()) {
-      MapOfPoses2d optimum;
+      typename Solver::Poses optimum;
       SolverSummary batch;
       ASSERT_TRUE(Solve(SolverOptions(), prefix, &optimum, &batch));
       EXPECT_NEAR(solver.cost(), batch.final_cost,
                   1e-3 * batch.final_cost + 1e-9)
           << "arrival " << a;
+      mcb::MinimumCycleBasisOptions mcb_options;
+      mcb::MinimumCycleBasisSummary mcb_summary;
+      mcb::MinimumCycleBasis(solver.cycle_basis().graph(), mcb_options,
+                             &mcb_summary);
+      ASSERT_TRUE(mcb_summary.success);
+      EXPECT_LE(solver.cycle_basis().total_weight(),
+                1.1 * mcb_summary.total_weight)
+          << "arrival " << a;
     }
   }
   ExpectValidBasis(solver);
+  EXPECT_EQ(repairs, solver.cycle_basis().num_repairs());
   EXPECT_LE(solver.cost(), f_star * (1.0 + 1e-4));
   EXPECT_GE(solver.cost(), f_star * (1.0 - 1e-4));
 }
 
+void ReplayDataset(const char* file, double f_star, int checkpoints) {
+  PoseGraphFile graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraphFile(testing::DatasetPath(file), &graph, &error))
+      << error;
+  if (graph.dimension == 2) {
+    ReplayDataset<2>(graph.graph2d, f_star, checkpoints);
+  } else {
+    ReplayDataset<3>(graph.graph3d, f_star, checkpoints);
+  }
+}
+
 TEST(IncrementalSolverDataset, MitReachesFStar) {
   CBPGO_REQUIRE_DATASET("MIT.g2o");
-  ReplayDataset2d("MIT.g2o", 41.20694705, 5);
+  ReplayDataset("MIT.g2o", 41.20694705, 5);
 }
 
 TEST(IncrementalSolverDataset, IntelReachesFStar) {
   CBPGO_REQUIRE_DATASET("intel.g2o");
-  ReplayDataset2d("intel.g2o", 45.00423309, 5);
+  ReplayDataset("intel.g2o", 45.00423309, 5);
+}
+
+TEST(IncrementalSolverDataset, SmallGrid3dReachesFStar) {
+  CBPGO_REQUIRE_DATASET("smallGrid3D.g2o");
+  ReplayDataset("smallGrid3D.g2o", 1035.850665, 5);
 }
 
 }  // namespace
