@@ -105,7 +105,7 @@ struct IncrementalSolver<kDimension>::Impl {
         sqp_options(ToSolverOptions(o)),
         basis(o.repair_cycle_basis) {}
 
-  // Null if the constraint cannot enter a solve (its message in *error).
+  // False if the constraint cannot enter a solve (the reason in *error).
   static bool Validate(const Constraint& c, std::string* error);
   // The constraint joins the graph: an endpoint is in it.
   void Insert(const Constraint& c);

@@ -160,10 +160,11 @@ class IncrementalSolver {
   // optimize: call Optimize().
   bool AddConstraint(const Constraint& constraint, std::string* error);
   // Re-optimizes if a loop closure arrived since the last call (else the
-  // estimate is already the optimum: nothing to do). False only if the
-  // cycle basis could not be rebuilt (memory cap; summary->message). The
-  // SQP's outcome is summary->termination_type; a FAILURE keeps its last
-  // finite iterate.
+  // estimate is already the optimum: nothing to do). False, with
+  // summary->message, only if a memory cap (max_memory_bytes) stopped the
+  // basis rebuild or the SQP's system; the constraints stay in and the next
+  // call tries again. The SQP's outcome is summary->termination_type; a
+  // FAILURE keeps its last finite iterate.
   bool Optimize(IncrementalSolverSummary* summary);
   // The guesses (AddPose, increasing id) and the constraints
   // (AddConstraint, in order), then Optimize(). All are validated first: an
