@@ -317,6 +317,14 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
            arrivals.begin();
   };
   arrived[0] = 1;
+  // Solve() from the measurements, the anchor at its file pose (as the
+  // incremental solver's).
+  auto reset_poses = [&]() {
+    poses->clear();
+    if (anchor_pose != graph.poses.end()) {
+      (*poses)[anchor] = anchor_pose->second;
+    }
+  };
   Constraints prefix;
   bool solved_all = true;
   const auto replay_start = Clock::now();
@@ -340,8 +348,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     }
     solved_all = false;
     if (closures > 0) {
-      poses->clear();
-      if (anchor_pose != graph.poses.end()) (*poses)[anchor] = anchor_pose->second;
+      reset_poses();
       SolverSummary batch;
       if (!Solve(batch_options, prefix, poses, &batch)) {
         return Fail(FLAGS_input + ": " + batch.message);
@@ -373,8 +380,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     }
   }
   if (!solved_all) {
-    poses->clear();
-    if (anchor_pose != graph.poses.end()) (*poses)[anchor] = anchor_pose->second;
+    reset_poses();
     SolverSummary batch;
     if (!Solve(batch_options, prefix, poses, &batch)) {
       return Fail(FLAGS_input + ": " + batch.message);

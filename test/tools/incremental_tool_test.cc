@@ -133,8 +133,8 @@ TEST_F(IncrementalToolTest, ChecksCompareWithBatchPrefixes) {
 TEST_F(IncrementalToolTest, BadInputNamesFileAndLineAndWritesNothing) {
   std::ofstream(Path("bad.g2o"))
       << "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0\n";
-  CommandResult run = Tool("--input='" + Path("bad.g2o") + "' --summary_json='" +
-                           Path("s.json") + "'");
+  CommandResult run = Tool("--input='" + Path("bad.g2o") +
+                           "' --summary_json='" + Path("s.json") + "'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("bad.g2o:3:"), std::string::npos) << run.output;
   EXPECT_FALSE(Exists("poses_optimized.txt"));
