@@ -3,6 +3,7 @@
 #include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
 #include "cbpgo/ceres_adapter/se2_manifold.h"
 #include "cbpgo/ceres_adapter/se3_manifold.h"
+#include "ceres/autodiff_cost_function.h"
 #include "ceres/cost_function.h"
 #include "glog/logging.h"
 
@@ -27,21 +28,29 @@ struct CeresSide<CycleTraits2d> {
   using CycleTerm = CycleEdge2dTerm;
 };
 
-// Evaluates a one-block cost function at `group` and its tangent Jacobian.
+// Evaluates a one-block cost function at `group` and its tangent Jacobian:
+// TangentJacobian (pose_graph_cost_functions.h) in fixed sizes, with no heap
+// allocation — it runs once per edge and per cycle entry in every SQP
+// iteration (a third of the time of an incremental replay went to the
+// allocations of the dynamic version and of a cost function per entry).
 template <typename Traits>
 bool Evaluate(const ceres::CostFunction& cost, const typename Traits::Group& x,
               typename Traits::Tangent* residual,
               typename Traits::Jacobian* jacobian) {
   using Manifold = typename CeresSide<Traits>::Manifold;
+  constexpr int kAmbient = Manifold::kAmbientSize;
+  constexpr int kTangent = Traits::kTangentSize;
   static const Manifold manifold;
-  double ambient[Manifold::kAmbientSize];
+  double ambient[kAmbient];
   Manifold::FromGroup(x, ambient);
-  Eigen::MatrixXd tangent_jacobian;
-  if (!TangentJacobian(cost, manifold, ambient, residual->data(),
-                       &tangent_jacobian)) {
-    return false;
-  }
-  *jacobian = tangent_jacobian;
+  // Ceres' Jacobians are row-major.
+  Eigen::Matrix<double, kTangent, kAmbient, Eigen::RowMajor> ambient_jacobian;
+  double* jacobians[1] = {ambient_jacobian.data()};
+  const double* parameters[1] = {ambient};
+  if (!cost.Evaluate(parameters, residual->data(), jacobians)) return false;
+  Eigen::Matrix<double, kAmbient, kTangent, Eigen::RowMajor> plus;
+  if (!manifold.PlusJacobian(ambient, plus.data())) return false;
+  *jacobian = ambient_jacobian * plus;
   return true;
 }
 
@@ -96,11 +105,13 @@ bool LinearizeCycle(
   Group prefix;
   for (int h = 0; h < length; ++h) {
     const mcb::OrientedEdge& entry = cycle[h];
-    const std::unique_ptr<ceres::CostFunction> term(
-        CeresSide<Traits>::CycleTerm::Create(prefix, suffix[h],
-                                             entry.direction));
+    // The term and its cost function on the stack (not Create()'s heap).
+    using Term = typename CeresSide<Traits>::CycleTerm;
+    Term functor(prefix, suffix[h], entry.direction);
+    const ceres::AutoDiffCostFunction<Term, Term::kTangent, Term::kAmbient>
+        term(&functor, ceres::DO_NOT_TAKE_OWNERSHIP);
     typename Traits::Tangent residual;
-    if (!Evaluate<Traits>(*term, relative_poses[entry.edge], &residual,
+    if (!Evaluate<Traits>(term, relative_poses[entry.edge], &residual,
                           &(*blocks)[h])) {
       return false;
     }
