@@ -53,6 +53,9 @@ constexpr double kMinWeight = 1e-12;
 constexpr int kMaxRefinements = 3;
 constexpr double kRefinementFraction = 1e-3;
 constexpr double kRefinementFloor = 1e-12;
+// Warm-started solves (reuse_factor_): corrections allowed when the step is
+// computed with the previous iteration's factor.
+constexpr int kMaxStaleRefinements = 8;
 // An edge whose information (largest diagonal entry) is below this fraction
 // of the median edge's is "loose": the basis is chosen so that it lies on one
 // cycle (Setup). The threshold only selects the basis, never the answer.
@@ -85,7 +88,8 @@ class CycleBasedSolver {
         num_threads_(mcb::ResolveNumThreads(options.num_threads)),
         loss_(options.loss_function.get()),
         given_basis_(basis),
-        recover_each_iteration_(basis == nullptr) {}
+        recover_each_iteration_(basis == nullptr),
+        reuse_factor_(basis != nullptr) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
@@ -159,8 +163,12 @@ class CycleBasedSolver {
   Eigen::VectorXd Projection(const Eigen::VectorXd& beta) const;
   // Iterative refinement of the QP step xi with the last factorization until
   // G xi = -beta holds (kRefinementFraction); returns G xi + beta.
-  Eigen::VectorXd RefineStep(const Eigen::VectorXd& beta,
-                             Eigen::VectorXd* xi) const;
+  Eigen::VectorXd RefineStep(const Eigen::VectorXd& beta, Eigen::VectorXd* xi,
+                             int max_refinements = kMaxRefinements) const;
+  static double RefinementTarget(const Eigen::VectorXd& beta) {
+    return std::max(kRefinementFloor,
+                    kRefinementFraction * MaxBlockNorm(beta));
+  }
   // Poses composed along the tree from the anchor, their objective f (the
   // result) and their robust cost F_rho.
   double Recover(const RelativePoses& relative, Poses* poses,
@@ -219,6 +227,18 @@ class CycleBasedSolver {
   // close, and the poses are composed once, at the end — composing all |V|
   // poses every iteration was a fifth of an incremental update's time.
   const bool recover_each_iteration_;
+  // After the first iteration, first try the QP step with the previous
+  // iteration's Cholesky factor (on a given basis, i.e. warm-started solves,
+  // where one step moves the relative poses little). The blocks W_k, G_ih and
+  // q_k are this iteration's and the step keeps the form xi = W G^T lambda - q
+  // of the QP's stationarity; the old factor of N only preconditions the
+  // refinement of lambda, accepted once G xi = -beta holds to RefineStep's
+  // target (kRefinementFraction of |beta|, the batch's target for reweighted
+  // steps; without a loss its fresh factor is exact to roundoff). Otherwise
+  // N is refactorized as before. Replays: intel takes the old factor in every
+  // second iteration, smallGrid3D in 63% of them; the tests compare with the
+  // batch optimum at every update.
+  const bool reuse_factor_;
 
   Pose anchor_pose_;
   std::vector<double> weights_;
@@ -600,7 +620,8 @@ Eigen::VectorXd CycleBasedSolver<Traits>::Projection(
 
 template <typename Traits>
 Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
-    const Eigen::VectorXd& beta, Eigen::VectorXd* xi) const {
+    const Eigen::VectorXd& beta, Eigen::VectorXd* xi,
+    int max_refinements) const {
   // With a redescending loss the IRLS weights span 1e-12..1, so N = G W G^T
   // is ill-conditioned and the step from its Cholesky factor misses the
   // linearized constraints by ~1e-3 (manhattan with 5% wrong loop closures),
@@ -609,11 +630,10 @@ Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
   // the error e back out; kept only while e shrinks. Without a loss e is at
   // roundoff (~1e-14) and nothing is done.
   Eigen::VectorXd error = system_->MultiplyG(*xi) + beta;
-  const double target =
-      std::max(kRefinementFloor, kRefinementFraction * MaxBlockNorm(beta));
+  const double target = RefinementTarget(beta);
   double error_norm = MaxBlockNorm(error);
   for (int refinement = 0;
-       refinement < kMaxRefinements && error_norm > target; ++refinement) {
+       refinement < max_refinements && error_norm > target; ++refinement) {
     Eigen::VectorXd refined = *xi + Projection(error);
     Eigen::VectorXd refined_error = system_->MultiplyG(refined) + beta;
     const double refined_norm = MaxBlockNorm(refined_error);
@@ -813,17 +833,28 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     // The QP (5) as the minimum-norm problem (6): lambda = N^-1 (G q - beta),
     // xi = W G^T lambda - q (cycle_space_system.h).
     stage = Clock::now();
-    std::string error;
-    factorized = system_->Factorize(&error);
-    if (!factorized) {
-      summary_->AddStageTime("factorization", SecondsSince(stage));
-      termination = TerminationType::FAILURE;
-      message = error + " at iteration " + std::to_string(iteration);
-      break;
+    Eigen::VectorXd lambda, xi, linearized_error;
+    bool have_step = false;
+    if (reuse_factor_ && factorized) {
+      lambda = system_->Solve(system_->MultiplyG(q) - beta);
+      xi = system_->MultiplyWGTranspose(lambda) - q;
+      linearized_error = RefineStep(beta, &xi, kMaxStaleRefinements);
+      have_step = xi.allFinite() &&
+                  MaxBlockNorm(linearized_error) <= RefinementTarget(beta);
     }
-    const Eigen::VectorXd lambda = system_->Solve(system_->MultiplyG(q) - beta);
-    Eigen::VectorXd xi = system_->MultiplyWGTranspose(lambda) - q;
-    const Eigen::VectorXd linearized_error = RefineStep(beta, &xi);
+    if (!have_step) {
+      std::string error;
+      factorized = system_->Factorize(&error);
+      if (!factorized) {
+        summary_->AddStageTime("factorization", SecondsSince(stage));
+        termination = TerminationType::FAILURE;
+        message = error + " at iteration " + std::to_string(iteration);
+        break;
+      }
+      lambda = system_->Solve(system_->MultiplyG(q) - beta);
+      xi = system_->MultiplyWGTranspose(lambda) - q;
+      linearized_error = RefineStep(beta, &xi);
+    }
     summary_->AddStageTime("factorization", SecondsSince(stage));
     if (!xi.allFinite()) {
       termination = TerminationType::FAILURE;
