@@ -102,6 +102,8 @@ void WriteLatency(const std::vector<double>& latencies, JsonWriter* json) {
   json->EndObject();
 }
 
+// One --check_steps row: the estimate against Solve() and the exact MCB of
+// the graph so far.
 struct Checkpoint {
   int step = 0;
   int num_edges = 0;
