@@ -53,6 +53,9 @@ constexpr double kMinWeight = 1e-12;
 constexpr int kMaxRefinements = 3;
 constexpr double kRefinementFraction = 1e-3;
 constexpr double kRefinementFloor = 1e-12;
+// Warm-started solves (reuse_factor_): corrections allowed when the step is
+// computed with the previous iteration's factor.
+constexpr int kMaxStaleRefinements = 8;
 // An edge whose information (largest diagonal entry) is below this fraction
 // of the median edge's is "loose": the basis is chosen so that it lies on one
 // cycle (Setup). The threshold only selects the basis, never the answer.
@@ -71,23 +74,36 @@ class CycleBasedSolver {
   using RelativePoses = std::vector<Group>;
   using Blocks = std::vector<Jacobian, Eigen::aligned_allocator<Jacobian>>;
 
+  // `basis` (may be null): a cycle basis of the graph of `constraints` to
+  // use instead of computing one (SolveCycleBasedOnBasis).
   CycleBasedSolver(const SolverOptions& options,
                    const Constraints& constraints, const SpanningTree& tree,
-                   SolverSummary* summary)
+                   SolverSummary* summary,
+                   const std::vector<mcb::Cycle>* basis = nullptr)
       : options_(options),
         constraints_(constraints),
         tree_(tree),
         summary_(summary),
         start_(Clock::now()),
         num_threads_(mcb::ResolveNumThreads(options.num_threads)),
-        loss_(options.loss_function.get()) {}
+        loss_(options.loss_function.get()),
+        given_basis_(basis),
+        recover_each_iteration_(basis == nullptr),
+        reuse_factor_(basis != nullptr) {}
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
+  // The SQP from `relative` (one T_k per constraint), the anchor at
+  // `anchor_pose`; the robust starts only if `robust_starts`.
+  bool SolveFrom(RelativePoses relative, const Pose& anchor_pose,
+                 bool robust_starts, Poses* poses,
+                 std::vector<Pose>* relative_poses);
 
  private:
   // The edge terms, the cycle basis and the symbolic analysis: once.
   bool Setup();
+  // The minimum (or fundamental) cycle basis into cycles_ (Setup).
+  bool ComputeBasis();
   // One SQP run (and its polishing) from given relative poses.
   struct Run {
     RelativePoses relative;
@@ -147,12 +163,25 @@ class CycleBasedSolver {
   Eigen::VectorXd Projection(const Eigen::VectorXd& beta) const;
   // Iterative refinement of the QP step xi with the last factorization until
   // G xi = -beta holds (kRefinementFraction); returns G xi + beta.
-  Eigen::VectorXd RefineStep(const Eigen::VectorXd& beta,
-                             Eigen::VectorXd* xi) const;
+  Eigen::VectorXd RefineStep(const Eigen::VectorXd& beta, Eigen::VectorXd* xi,
+                             int max_refinements = kMaxRefinements) const;
+  static double RefinementTarget(const Eigen::VectorXd& beta) {
+    return std::max(kRefinementFloor,
+                    kRefinementFraction * MaxBlockNorm(beta));
+  }
   // Poses composed along the tree from the anchor, their objective f (the
   // result) and their robust cost F_rho.
   double Recover(const RelativePoses& relative, Poses* poses,
                  double* robust_cost) const;
+  // The cost of an iterate for the log: Recover()'s, or without
+  // recover_each_iteration_ the edge-space cost (poses left untouched).
+  double IterateCost(const RelativePoses& relative, Poses* poses,
+                     double* robust_cost) const {
+    if (recover_each_iteration_) return Recover(relative, poses, robust_cost);
+    *robust_cost = RobustRelativePoseObjective(constraints_, relative, loss_);
+    return loss_ == nullptr ? *robust_cost
+                            : RelativePoseObjective(constraints_, relative);
+  }
   void Record(int iteration, double cost, double robust_cost,
               const Eigen::VectorXd& beta, double step_norm, double step_size);
 
@@ -191,24 +220,38 @@ class CycleBasedSolver {
   const Clock::time_point start_;
   const int num_threads_;
   const ceres::LossFunction* const loss_;  // null: squared loss
+  const std::vector<mcb::Cycle>* const given_basis_;  // null: compute one
+  // Compose the poses after every iteration (their f is the iteration log's
+  // cost, Sec. IX). Off on a given basis (the incremental solver): the log
+  // then has the edge-space cost of Eq. (4), equal to f once the cycles
+  // close, and the poses are composed once, at the end — composing all |V|
+  // poses every iteration was a fifth of an incremental update's time.
+  const bool recover_each_iteration_;
+  // After the first iteration, first try the QP step with the previous
+  // iteration's Cholesky factor (on a given basis, i.e. warm-started solves,
+  // where one step moves the relative poses little). The blocks W_k, G_ih and
+  // q_k are this iteration's and the step keeps the form xi = W G^T lambda - q
+  // of the QP's stationarity; the old factor of N only preconditions the
+  // refinement of lambda, accepted once G xi = -beta holds to RefineStep's
+  // target (kRefinementFraction of |beta|, the batch's target for reweighted
+  // steps; without a loss its fresh factor is exact to roundoff). Otherwise
+  // N is refactorized as before. Replays: intel takes the old factor in every
+  // second iteration, smallGrid3D in 63% of them; the tests compare with the
+  // batch optimum at every update.
+  const bool reuse_factor_;
 
   Pose anchor_pose_;
   std::vector<double> weights_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
-  std::vector<mcb::Cycle> cycles_;
+  std::vector<mcb::Cycle> cycles_;  // the computed basis
+  // The basis solved on: given_basis_ or &cycles_ (set by Setup).
+  const std::vector<mcb::Cycle>* basis_ = &cycles_;
   std::unique_ptr<CycleSpaceSystem<kDim>> system_;
 };
 
 template <typename Traits>
 bool CycleBasedSolver<Traits>::Setup() {
   const int num_edges = static_cast<int>(constraints_.size());
-  const std::vector<int>& ids = tree_.vertex_ids;
-  auto index_of = [&ids](int id) {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
-    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
-    return static_cast<int>(it - ids.begin());
-  };
-
   edges_.reserve(num_edges);
   for (int k = 0; k < num_edges; ++k) {
     std::string error;
@@ -223,6 +266,67 @@ bool CycleBasedSolver<Traits>::Setup() {
       return false;
     }
   }
+  if (given_basis_ != nullptr) {
+    basis_ = given_basis_;
+    summary_->nu = static_cast<int>(basis_->size());
+  } else if (!ComputeBasis()) {
+    return false;
+  }
+  int64_t num_entries = 0;
+  for (const mcb::Cycle& cycle : *basis_) {
+    num_entries += static_cast<int64_t>(cycle.size());
+  }
+  summary_->cycle_basis_total_weight = num_entries;
+
+  // max_memory_bytes, checked before each large allocation: the blocks of
+  // the system from the basis' length, then the Cholesky factor of N from
+  // the symbolic analysis, before the numeric factorization allocates it.
+  const auto over_memory = [this](const char* what, int64_t bytes) {
+    if (bytes <= options_.max_memory_bytes) return false;
+    summary_->message =
+        std::string("the cycle-space system needs more memory than allowed (") +
+        what + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
+        " MiB > max_memory_bytes " +
+        std::to_string(options_.max_memory_bytes >> 20) + " MiB)";
+    return true;
+  };
+  if (over_memory("blocks of the cycle basis",
+                  CycleSpaceSystem<kDim>::BlockBytes(num_entries,
+                                                     num_edges))) {
+    return false;
+  }
+  const auto stage = Clock::now();
+  std::vector<std::vector<int>> cycle_edges(basis_->size());
+  for (size_t i = 0; i < basis_->size(); ++i) {
+    for (const mcb::OrientedEdge& entry : (*basis_)[i]) {
+      cycle_edges[i].push_back(entry.edge);
+    }
+  }
+  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
+                                                      num_threads_);
+  std::string error;
+  const bool analyzed = system_->Analyze(&error);
+  summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
+  if (!analyzed) {
+    summary_->message = error;
+    return false;
+  }
+  if (over_memory("Cholesky factor of N = G W G^T",
+                  system_->MemoryBytes() + system_->FactorBytes())) {
+    return false;
+  }
+  return true;
+}
+
+template <typename Traits>
+bool CycleBasedSolver<Traits>::ComputeBasis() {
+  const int num_edges = static_cast<int>(constraints_.size());
+  const std::vector<int>& ids = tree_.vertex_ids;
+  auto index_of = [&ids](int id) {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
+    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
+    return static_cast<int>(it - ids.begin());
+  };
 
   // Loose edges: information below kLooseEdgeRatio of the median edge's.
   // W_k = J_k^-1 J_k^-T of such an edge dwarfs the other blocks of N, so
@@ -274,57 +378,15 @@ bool CycleBasedSolver<Traits>::Setup() {
     summary_->message = "cycle basis: " + mcb_summary.message;
     return false;
   }
-  // Edge index = constraint index from here on; the length of the basis in
-  // edges (its weight without the loose edges' extra).
-  int64_t num_entries = 0;
+  // Edge index = constraint index from here on.
   for (mcb::Cycle& cycle : cycles_) {
     for (mcb::OrientedEdge& entry : cycle) {
       entry.edge = constraint_of[entry.edge];
     }
-    num_entries += static_cast<int64_t>(cycle.size());
   }
   summary_->nu = static_cast<int>(cycles_.size());
   summary_->reduced_vertices = mcb_summary.reduced_vertices;
   summary_->reduced_edges = mcb_summary.reduced_edges;
-  summary_->cycle_basis_total_weight = num_entries;
-
-  // max_memory_bytes, checked before each large allocation: the blocks of
-  // the system from the basis' length, then the Cholesky factor of N from
-  // the symbolic analysis, before the numeric factorization allocates it.
-  const auto over_memory = [this](const char* what, int64_t bytes) {
-    if (bytes <= options_.max_memory_bytes) return false;
-    summary_->message =
-        std::string("the cycle-space system needs more memory than allowed (") +
-        what + ": ~" + std::to_string((bytes + (1 << 20) - 1) >> 20) +
-        " MiB > max_memory_bytes " +
-        std::to_string(options_.max_memory_bytes >> 20) + " MiB)";
-    return true;
-  };
-  if (over_memory("blocks of the cycle basis",
-                  CycleSpaceSystem<kDim>::BlockBytes(num_entries,
-                                                     num_edges))) {
-    return false;
-  }
-  stage = Clock::now();
-  std::vector<std::vector<int>> cycle_edges(cycles_.size());
-  for (size_t i = 0; i < cycles_.size(); ++i) {
-    for (const mcb::OrientedEdge& entry : cycles_[i]) {
-      cycle_edges[i].push_back(entry.edge);
-    }
-  }
-  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
-                                                      num_threads_);
-  std::string error;
-  const bool analyzed = system_->Analyze(&error);
-  summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
-  if (!analyzed) {
-    summary_->message = error;
-    return false;
-  }
-  if (over_memory("Cholesky factor of N = G W G^T",
-                  system_->MemoryBytes() + system_->FactorBytes())) {
-    return false;
-  }
   return true;
 }
 
@@ -454,7 +516,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
                                          Eigen::VectorXd* beta,
                                          double* edge_cost) {
   const int num_edges = static_cast<int>(relative.size());
-  const int num_cycles = static_cast<int>(cycles_.size());
+  const int num_cycles = static_cast<int>(basis_->size());
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
@@ -494,7 +556,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
   mcb::ParallelFor(0, num_cycles, num_threads_, [&](int thread, int i) {
     Blocks& blocks = thread_blocks[thread];
     Tangent cycle_residual;
-    if (!LinearizeCycle<Traits>(cycles_[i], relative, &cycle_residual,
+    if (!LinearizeCycle<Traits>((*basis_)[i], relative, &cycle_residual,
                                 &blocks) ||
         !cycle_residual.allFinite()) {
       return;
@@ -518,10 +580,10 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
 template <typename Traits>
 Eigen::VectorXd CycleBasedSolver<Traits>::CycleResiduals(
     const RelativePoses& relative) const {
-  Eigen::VectorXd beta(kDim * cycles_.size());
-  for (size_t i = 0; i < cycles_.size(); ++i) {
+  Eigen::VectorXd beta(kDim * basis_->size());
+  for (size_t i = 0; i < basis_->size(); ++i) {
     beta.template segment<kDim>(kDim * i) =
-        CycleProduct(cycles_[i], relative).Log();
+        CycleProduct((*basis_)[i], relative).Log();
   }
   return beta;
 }
@@ -558,7 +620,8 @@ Eigen::VectorXd CycleBasedSolver<Traits>::Projection(
 
 template <typename Traits>
 Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
-    const Eigen::VectorXd& beta, Eigen::VectorXd* xi) const {
+    const Eigen::VectorXd& beta, Eigen::VectorXd* xi,
+    int max_refinements) const {
   // With a redescending loss the IRLS weights span 1e-12..1, so N = G W G^T
   // is ill-conditioned and the step from its Cholesky factor misses the
   // linearized constraints by ~1e-3 (manhattan with 5% wrong loop closures),
@@ -567,11 +630,10 @@ Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
   // the error e back out; kept only while e shrinks. Without a loss e is at
   // roundoff (~1e-14) and nothing is done.
   Eigen::VectorXd error = system_->MultiplyG(*xi) + beta;
-  const double target =
-      std::max(kRefinementFloor, kRefinementFraction * MaxBlockNorm(beta));
+  const double target = RefinementTarget(beta);
   double error_norm = MaxBlockNorm(error);
   for (int refinement = 0;
-       refinement < kMaxRefinements && error_norm > target; ++refinement) {
+       refinement < max_refinements && error_norm > target; ++refinement) {
     Eigen::VectorXd refined = *xi + Projection(error);
     Eigen::VectorXd refined_error = system_->MultiplyG(refined) + beta;
     const double refined_norm = MaxBlockNorm(refined_error);
@@ -621,17 +683,9 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
                                      Poses* poses,
                                      std::vector<Pose>* relative_poses) {
   CHECK(poses != nullptr);
-  CHECK(summary_ != nullptr);
   const int num_edges = static_cast<int>(constraints_.size());
-  summary_->method = options_.method;
-  summary_->dimension = Traits::kDimension;
-  summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
-  summary_->num_edges = num_edges;
-  summary_->iterations = 0;
-
   const auto anchor = poses->find(tree_.root_id);
   CHECK(anchor != poses->end()) << "no pose for the anchor " << tree_.root_id;
-  anchor_pose_ = anchor->second;
 
   // The variables: T_k from the measurements (CB) or from the given poses.
   RelativePoses relative(num_edges);
@@ -648,14 +702,32 @@ bool CycleBasedSolver<Traits>::Solve(bool start_from_measurements,
                     Traits::ToGroup(end->second);
     }
   }
+  return SolveFrom(std::move(relative), anchor->second,
+                   start_from_measurements, poses, relative_poses);
+}
 
+template <typename Traits>
+bool CycleBasedSolver<Traits>::SolveFrom(RelativePoses relative,
+                                         const Pose& anchor_pose,
+                                         bool robust_starts, Poses* poses,
+                                         std::vector<Pose>* relative_poses) {
+  CHECK(poses != nullptr);
+  CHECK(summary_ != nullptr);
+  const int num_edges = static_cast<int>(constraints_.size());
+  CHECK_EQ(static_cast<int>(relative.size()), num_edges);
+  summary_->method = options_.method;
+  summary_->dimension = Traits::kDimension;
+  summary_->num_vertices = static_cast<int>(tree_.vertex_ids.size());
+  summary_->num_edges = num_edges;
+  summary_->iterations = 0;
+  anchor_pose_ = anchor_pose;
   if (!Setup()) {
     summary_->termination_type = TerminationType::INVALID_INPUT;
     return false;
   }
   std::vector<RelativePoses> starts;
   std::vector<int> num_restarted;
-  if (loss_ != nullptr && start_from_measurements &&
+  if (loss_ != nullptr && robust_starts &&
       options_.robust_seed_confidence > 0.0) {
     const auto seed_start = Clock::now();
     const bool seeded = RobustStarts(relative, &starts, &num_restarted);
@@ -726,7 +798,7 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   auto stage = Clock::now();
   Poses current;
   double robust_cost = 0.0;
-  double cost = Recover(relative, &current, &robust_cost);
+  double cost = IterateCost(relative, &current, &robust_cost);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
   run->initial_cost = cost;
@@ -761,17 +833,28 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     // The QP (5) as the minimum-norm problem (6): lambda = N^-1 (G q - beta),
     // xi = W G^T lambda - q (cycle_space_system.h).
     stage = Clock::now();
-    std::string error;
-    factorized = system_->Factorize(&error);
-    if (!factorized) {
-      summary_->AddStageTime("factorization", SecondsSince(stage));
-      termination = TerminationType::FAILURE;
-      message = error + " at iteration " + std::to_string(iteration);
-      break;
+    Eigen::VectorXd lambda, xi, linearized_error;
+    bool have_step = false;
+    if (reuse_factor_ && factorized) {
+      lambda = system_->Solve(system_->MultiplyG(q) - beta);
+      xi = system_->MultiplyWGTranspose(lambda) - q;
+      linearized_error = RefineStep(beta, &xi, kMaxStaleRefinements);
+      have_step = xi.allFinite() &&
+                  MaxBlockNorm(linearized_error) <= RefinementTarget(beta);
     }
-    const Eigen::VectorXd lambda = system_->Solve(system_->MultiplyG(q) - beta);
-    Eigen::VectorXd xi = system_->MultiplyWGTranspose(lambda) - q;
-    const Eigen::VectorXd linearized_error = RefineStep(beta, &xi);
+    if (!have_step) {
+      std::string error;
+      factorized = system_->Factorize(&error);
+      if (!factorized) {
+        summary_->AddStageTime("factorization", SecondsSince(stage));
+        termination = TerminationType::FAILURE;
+        message = error + " at iteration " + std::to_string(iteration);
+        break;
+      }
+      lambda = system_->Solve(system_->MultiplyG(q) - beta);
+      xi = system_->MultiplyWGTranspose(lambda) - q;
+      linearized_error = RefineStep(beta, &xi);
+    }
     summary_->AddStageTime("factorization", SecondsSince(stage));
     if (!xi.allFinite()) {
       termination = TerminationType::FAILURE;
@@ -847,7 +930,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     stage = Clock::now();
     Poses next_poses;
     double next_robust_cost = 0.0;
-    const double next_cost = Recover(next, &next_poses, &next_robust_cost);
+    const double next_cost =
+        IterateCost(next, &next_poses, &next_robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
     if (!std::isfinite(next_cost)) {
       termination = TerminationType::FAILURE;
@@ -876,8 +960,9 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
 
   // Close every cycle to ~1e-10: simplified Newton projections with the last
   // factorization; kept only while they improve the closure.
-  if (options_.polish_constraints && factorized &&
-      termination != TerminationType::FAILURE) {
+  const bool polish = options_.polish_constraints && factorized &&
+                      termination != TerminationType::FAILURE;
+  if (polish) {
     stage = Clock::now();
     for (int step = 0; step < kMaxPolishSteps; ++step) {
       const double closure = MaxBlockNorm(beta);
@@ -893,6 +978,10 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       relative.swap(polished);
       beta.swap(polished_beta);
     }
+    summary_->AddStageTime("recovery", SecondsSince(stage));
+  }
+  if (polish || !recover_each_iteration_) {
+    stage = Clock::now();
     cost = Recover(relative, &current, &robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
   }
@@ -924,6 +1013,53 @@ bool SolveCycleBased(const SolverOptions& options,
                      std::vector<Pose2d>* relative_poses) {
   return CycleBasedSolver<CycleTraits2d>(options, constraints, tree, summary)
       .Solve(start_from_measurements, poses, relative_poses);
+}
+
+namespace {
+
+template <typename Traits>
+bool SolveOnBasis(const SolverOptions& options,
+                  const typename Traits::Constraints& constraints,
+                  const SpanningTree& tree,
+                  const std::vector<mcb::Cycle>& cycles,
+                  const typename Traits::Pose& anchor_pose,
+                  std::vector<typename Traits::Pose>* relative_poses,
+                  typename Traits::Poses* poses, SolverSummary* summary) {
+  CHECK(relative_poses != nullptr);
+  CHECK_EQ(relative_poses->size(), constraints.size());
+  std::vector<typename Traits::Group> relative(relative_poses->size());
+  for (size_t k = 0; k < relative.size(); ++k) {
+    relative[k] = Traits::ToGroup((*relative_poses)[k]);
+  }
+  return CycleBasedSolver<Traits>(options, constraints, tree, summary, &cycles)
+      .SolveFrom(std::move(relative), anchor_pose, /*robust_starts=*/false,
+                 poses, relative_poses);
+}
+
+}  // namespace
+
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose3d& anchor_pose,
+                            std::vector<Pose3d>* relative_poses,
+                            MapOfPoses* poses, SolverSummary* summary) {
+  return SolveOnBasis<CycleTraits3d>(options, constraints, tree, cycles,
+                                     anchor_pose, relative_poses, poses,
+                                     summary);
+}
+
+bool SolveCycleBasedOnBasis(const SolverOptions& options,
+                            const VectorOfConstraints2d& constraints,
+                            const SpanningTree& tree,
+                            const std::vector<mcb::Cycle>& cycles,
+                            const Pose2d& anchor_pose,
+                            std::vector<Pose2d>* relative_poses,
+                            MapOfPoses2d* poses, SolverSummary* summary) {
+  return SolveOnBasis<CycleTraits2d>(options, constraints, tree, cycles,
+                                     anchor_pose, relative_poses, poses,
+                                     summary);
 }
 
 }  // namespace cbpgo

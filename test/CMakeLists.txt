@@ -9,7 +9,8 @@ set(CBPGO_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets")
 # starts them first, so that a parallel run does not end waiting on one of
 # them (without timings of its own, ctest orders by the COST property).
 set(CBPGO_LONG_TESTS tools_pose_graph_tool_outputs_test cycle_based_solver_test
-    mcb_minimum_cycle_basis_test mcb_isometric_cycles_test)
+    mcb_minimum_cycle_basis_test mcb_isometric_cycles_test
+    incremental_incremental_solver_test)
 
 # One executable per *_test.cc, named after the file (test/mcb/graph_test.cc ->
 # mcb_graph_test), so a failure names the concept it tests.
@@ -40,9 +41,11 @@ if(CBPGO_BUILD_EXAMPLES)
   add_dependencies(tools_pose_graph_tool_test
                    cbpgo_pose_graph_2d cbpgo_pose_graph_3d cbpgo_objective)
   add_dependencies(tools_simulate_tool_test cbpgo_simulate)
+  add_dependencies(tools_incremental_tool_test cbpgo_incremental)
   add_dependencies(mcb_cbpgo_mcb_tool_test cbpgo_mcb_tool)
   add_dependencies(tools_tool_help_test cbpgo_pose_graph_2d cbpgo_pose_graph_3d
                    cbpgo_simulate cbpgo_objective cbpgo_mcb_tool mcb_benchmark
+                   cbpgo_incremental
                    cbpgo_monte_carlo)
 endif()
 
