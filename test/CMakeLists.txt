@@ -9,7 +9,9 @@ set(CBPGO_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets")
 # starts them first, so that a parallel run does not end waiting on one of
 # them (without timings of its own, ctest orders by the COST property).
 set(CBPGO_LONG_TESTS tools_pose_graph_tool_outputs_test cycle_based_solver_test
-    mcb_minimum_cycle_basis_test mcb_isometric_cycles_test)
+    mcb_minimum_cycle_basis_test mcb_isometric_cycles_test
+    robust_robust_solver_test solver_concurrency_test tools_pose_graph_tool_test
+    solver_priors_test)
 
 # One executable per *_test.cc, named after the file (test/mcb/graph_test.cc ->
 # mcb_graph_test), so a failure names the concept it tests.
