@@ -25,13 +25,15 @@ if(CBPGO_BUILD_TESTS)
          "set_tests_properties(benchmark_run_benchmarks_smoke PROPERTIES\n"
          "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n"
          # The robust benchmark (issue #11) on a 200-pose simulated graph with
-         # a few false loop closures: seconds, no datasets, no gtsam.
+         # a few false loop closures: seconds, no datasets, no gtsam (~60 s
+         # instrumented, 120 s on a loaded machine: the bound is only a hang
+         # guard).
          "add_test(benchmark_run_robust_benchmark_smoke [==[${CBPGO_PYTHON3}]==]\n"
          "  [==[${PROJECT_SOURCE_DIR}/test/benchmark/run_robust_benchmark_smoke_test.py]==]\n"
          "  --build [==[${PROJECT_BINARY_DIR}]==]\n"
          "  --out [==[${CMAKE_CURRENT_BINARY_DIR}/robust_smoke_results]==])\n"
          "set_tests_properties(benchmark_run_robust_benchmark_smoke PROPERTIES\n"
-         "  SKIP_RETURN_CODE 77 TIMEOUT 120)\n")
+         "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n")
     set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY
                  TEST_INCLUDE_FILES ${smoke_file})
   endif()
