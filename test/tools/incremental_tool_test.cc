@@ -15,6 +15,7 @@
 #include "gtest/gtest.h"
 #include "test/random_pose_graph.h"
 #include "test/tools/run_command.h"
+#include "test/tools/tool_test_directory.h"
 
 namespace cbpgo {
 namespace {
@@ -25,34 +26,12 @@ const std::string kTool =
 using ::cbpgo::testing::CommandResult;
 using ::cbpgo::testing::RunCommand;
 
-class IncrementalToolTest : public ::testing::Test {
+class IncrementalToolTest : public testing::ToolTestDirectory {
  protected:
-  void SetUp() override {
-    char pattern[] = "/tmp/cbpgo_incremental_tool_test_XXXXXX";
-    ASSERT_NE(mkdtemp(pattern), nullptr);
-    directory_ = pattern;
-  }
-  void TearDown() override { RunCommand("rm -rf '" + directory_ + "'"); }
-
-  std::string Path(const std::string& name) const {
-    return directory_ + "/" + name;
-  }
-  bool Exists(const std::string& name) const {
-    struct stat info;
-    return stat(Path(name).c_str(), &info) == 0;
-  }
-  std::string Read(const std::string& name) const {
-    std::ifstream in(Path(name));
-    std::stringstream contents;
-    contents << in.rdbuf();
-    return contents.str();
-  }
   CommandResult Tool(const std::string& arguments) {
     return RunCommand(kTool + " --progress=false --output_dir='" +
                       directory_ + "' " + arguments);
   }
-
-  std::string directory_;
 };
 
 testing::RandomGraphOptions Graph(unsigned seed) {

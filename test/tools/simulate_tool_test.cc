@@ -16,6 +16,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "test/tools/run_command.h"
+#include "test/tools/tool_test_directory.h"
 
 namespace cbpgo {
 namespace {
@@ -25,33 +26,14 @@ using testing::RunCommand;
 
 const std::string kTool = CBPGO_BINARY_DIR "/examples/simulate/cbpgo_simulate";
 
-class SimulateToolTest : public ::testing::Test {
+class SimulateToolTest : public testing::ToolTestDirectory {
  protected:
   void SetUp() override {
     ASSERT_EQ(access(kTool.c_str(), X_OK), 0)
         << kTool << " is not built (cmake --build BUILD --target "
         << "cbpgo_simulate)";
-    char pattern[] = "/tmp/cbpgo_simulate_test_XXXXXX";
-    ASSERT_NE(mkdtemp(pattern), nullptr);
-    directory_ = pattern;
+    ToolTestDirectory::SetUp();
   }
-  void TearDown() override { RunCommand("rm -rf '" + directory_ + "'"); }
-
-  std::string Path(const std::string& name) const {
-    return directory_ + "/" + name;
-  }
-  bool Exists(const std::string& name) const {
-    struct stat info;
-    return stat(Path(name).c_str(), &info) == 0;
-  }
-  std::string Read(const std::string& name) const {
-    std::ifstream in(Path(name));
-    std::stringstream contents;
-    contents << in.rdbuf();
-    return contents.str();
-  }
-
-  std::string directory_;
 };
 
 TEST_F(SimulateToolTest, Writes2dGraphWithOdometryVerticesAndGroundTruth) {
