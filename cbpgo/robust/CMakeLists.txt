@@ -4,4 +4,5 @@ target_sources(cbpgo PRIVATE
   relative_pose_covariance.cc
   robust_options.cc
   robust_solver.cc
+  tail_reach.cc
 )

@@ -89,21 +89,44 @@ double InnovationChiSquare(const Group& z, const Matrix& z_covariance,
 // with the joint posterior covariance `joint_covariance` of that relative
 // pose has covariance Q = Sigma_z' - Sigma_joint', and e^T Q^-1 e is its
 // innovation chi2 against the other measurements (leave one out), without
-// re-solving. 0 when Q is not positive definite: the measurement alone
-// determines its relative pose, nothing else tests it.
+// re-solving. Computed in the measurement's whitened frame, where Q's
+// eigenvalues are the redundancy numbers in [0, 1]: a direction with
+// redundancy below kMinRedundancy is one the measurement alone determines
+// (nothing else tests it, and e vanishes there with it) and is left out;
+// a direct inverse of Q there loses the whole test to round-off (MIT: half
+// of its loop closures came out 0, one at a true cost of 64).
 template <typename Group, typename Matrix>
 double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
                             const Group& joint,
                             const Matrix& joint_covariance) {
+  constexpr double kMinRedundancy = 1e-6;
   const Group error = z.Inverse() * joint;
   const auto e = error.Log();
   const Matrix ad = error.Inverse().Adjoint();
   const Matrix j = RightJacobianInverse(e);
-  const Matrix q = j * (ad * z_covariance * ad.transpose() - joint_covariance) *
-                   j.transpose();
-  const Eigen::LLT<Matrix> llt(q);
-  if (llt.info() != Eigen::Success) return 0.0;
-  const double chi2 = e.dot(llt.solve(e));
+  const Matrix z_part = j * ad * z_covariance * ad.transpose() * j.transpose();
+  const Eigen::LLT<Matrix> z_llt(z_part);
+  if (z_llt.info() != Eigen::Success) return 0.0;
+  // L^-1 Q L^-T = I - L^-1 Sigma_joint' L^-T.
+  const Matrix joint_whitened = z_llt.matrixL().solve(
+      z_llt.matrixL()
+          .solve(j * joint_covariance * j.transpose())
+          .transpose());
+  const Matrix q_whitened =
+      Matrix::Identity() - 0.5 * (joint_whitened + joint_whitened.transpose());
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(q_whitened);
+  if (eigen.info() != Eigen::Success) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const auto projected =
+      (eigen.eigenvectors().transpose() * z_llt.matrixL().solve(e)).eval();
+  double chi2 = 0.0;
+  for (int i = 0; i < projected.size(); ++i) {
+    const double redundancy = eigen.eigenvalues()(i);
+    if (redundancy > kMinRedundancy) {
+      chi2 += projected(i) * projected(i) / redundancy;
+    }
+  }
   return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
 }
 

@@ -13,6 +13,7 @@
 #include "cbpgo/robust/innovation.h"
 #include "cbpgo/robust/odometry_cycles.h"
 #include "cbpgo/robust/relative_pose_covariance.h"
+#include "cbpgo/robust/tail_reach.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
@@ -21,12 +22,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The band of the second chance and of data snooping, in units of the
-// test's threshold: a rejected loop closure may join at the end while its
-// chi2 (its cost to the rest of the graph) is within it, and an accepted
-// one leaves only beyond it, so the two never trade a loop closure back and
-// forth.
+// The widest band of the last tests, and the rounds' data snooping band,
+// in units of the test's threshold: a rejected loop closure may join at the
+// end while its chi2 (its cost to the rest of the graph) is within it, and
+// an accepted one leaves only beyond it, so the two never trade a loop
+// closure back and forth. (The rounds keep the stated information's band:
+// their scaled Band() dropped true loop closures of intel, whose residuals
+// are 50x below their stated covariance and heavy-tailed.)
 constexpr double kSecondChance = 4.0;
+// How far beyond the accepted loop closures' own largest leave-one-out chi2
+// the second chance reaches (see there).
+constexpr double kTailMargin = 2.0;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -68,6 +74,20 @@ class RobustPipeline {
               std::vector<double>* chi2, std::vector<double>* spread,
               std::vector<EdgeDecision>* decisions,
               std::vector<double>* joint_s = nullptr) const;
+  // Leave-one-out chi2 (innovation.h) at `poses` of every accepted loop
+  // closure, into *edges and *loo.
+  void AcceptedLeaveOneOut(const Poses& poses,
+                           const RelativePoseCovariance<Traits>& posterior,
+                           std::vector<int>* edges,
+                           std::vector<double>* loo) const;
+  // How far a loop closure's chi2 may reach and be kept: kTailMargin times
+  // the reach of the accepted ones' leave-one-out chi2 `loo` as one tail
+  // (tail_reach.h), within [q, kSecondChance q] for q = threshold scale_.
+  double Band(const std::vector<double>& loo, double threshold) const {
+    const double q = threshold * scale_;
+    return std::clamp(kTailMargin * TailReach(loo, q, kTailMargin), q,
+                      kSecondChance * q);
+  }
   // The a-posteriori variance factor of the kept graph at `poses`: f over
   // its degrees of freedom d (|E_kept| - |V| + 1), the factor by which the
   // stated covariances are too small (> 1) or too large (< 1) on this graph
@@ -81,6 +101,7 @@ class RobustPipeline {
   const Constraints& constraints_;
   SolverSummary* summary_;
   std::vector<char> kept_;
+  std::vector<char> trusted_;  // the odometry tree's edges
   // Omega_k^-1 of every loop closure.
   std::vector<Matrix, Eigen::aligned_allocator<Matrix>> covariances_;
   double scale_ = 1.0;  // VarianceFactor() of the last estimate
@@ -145,6 +166,31 @@ void RobustPipeline<Traits>::Retest(
 }
 
 template <typename Traits>
+void RobustPipeline<Traits>::AcceptedLeaveOneOut(
+    const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
+    std::vector<int>* edges, std::vector<double>* loo) const {
+  edges->clear();
+  loo->clear();
+  std::vector<std::pair<int, int>> pairs;
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    if (!kept_[k] || trusted_[k]) continue;
+    edges->push_back(static_cast<int>(k));
+    pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
+  }
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
+  posterior.Covariances(pairs, options_.num_threads, &predictions);
+  for (size_t i = 0; i < edges->size(); ++i) {
+    const int k = (*edges)[i];
+    const auto& c = constraints_[k];
+    loo->push_back(LeaveOneOutChiSquare(
+        Traits::Measurement(c), covariances_[k],
+        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+            Traits::ToGroup(poses.at(c.id_end)),
+        predictions[i]));
+  }
+}
+
+template <typename Traits>
 double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
                                               int num_vertices) const {
   const Constraints kept = Kept();
@@ -200,7 +246,10 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   kept_.assign(num_edges, 0);
   std::vector<EdgeDecision> decisions(num_edges);
   covariances_.resize(num_edges);
-  for (const auto& edge : tree.edges) kept_[edge.constraint] = 1;
+  trusted_.assign(num_edges, 0);
+  for (const auto& edge : tree.edges) {
+    kept_[edge.constraint] = trusted_[edge.constraint] = 1;
+  }
   for (int k = 0; k < num_edges; ++k) {
     EdgeDecision& d = decisions[k];
     d.posterior_chi_square = d.spread = d.s = nan;
@@ -282,33 +331,18 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     stage_start = Clock::now();
     scale_ = VarianceFactor(estimate, static_cast<int>(tree.vertex_ids.size()));
     // Data snooping: an accepted loop closure that the others now contradict
-    // (leave-one-out chi2 beyond the second chance's band, below, at the
-    // stated information: the variance factor of a graph with a few wrong
-    // loop closures kept is no guide to drop true ones) leaves the kept set
-    // and is
-    // tested again with the rest; a wrong one accepted early cannot then bend
-    // the estimate against the true ones that follow.
+    // (leave-one-out chi2 beyond kSecondChance q at the stated information:
+    // the variance factor of a graph with a few wrong loop closures kept is
+    // no guide to drop true ones) leaves the kept set and is tested again
+    // with the rest; a wrong one accepted early cannot then bend the
+    // estimate against the true ones that follow.
     std::vector<int> accepted_edges;
-    std::vector<std::pair<int, int>> pairs;
-    for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] || decisions[k].kind == EdgeDecision::Kind::kTrusted) {
-        continue;
-      }
-      accepted_edges.push_back(k);
-      pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
-    }
-    std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
-    posterior.Covariances(pairs, options_.num_threads, &predictions);
+    std::vector<double> loo;
+    AcceptedLeaveOneOut(estimate, posterior, &accepted_edges, &loo);
     int dropped = 0;
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       const int k = accepted_edges[i];
-      const auto& c = constraints_[k];
-      const double loo = LeaveOneOutChiSquare(
-          Traits::Measurement(c), covariances_[k],
-          Traits::ToGroup(estimate.at(c.id_begin)).Inverse() *
-              Traits::ToGroup(estimate.at(c.id_end)),
-          predictions[i]);
-      if (loo > kSecondChance * threshold) {
+      if (loo[i] > kSecondChance * threshold) {
         kept_[k] = 0;
         decisions[k].kind = EdgeDecision::Kind::kRejected;
         decisions[k].reason = EdgeDecision::Reason::kPosterior;
@@ -334,25 +368,52 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     *summary_ = last_;
     return false;
   }
-  // Second chance at the optimum of the kept graph (tests scaled by its
-  // variance factor, as in the rounds): a loop closure rejected whose cost to
-  // the rest of the graph is moderate (chi2 <= kSecondChance q) and whose
-  // own residual at the joint optimum would be consistent (joint s <= q, the
-  // criterion GNC applies at its solution) joins, and the clean graph is
-  // solved again. It keeps a stiff true loop closure the rounds' tests at
-  // Gauss-Newton iterates found just inconsistent (manhattan: one of
-  // information 1e4 at chi2 30 > q = 21), which costs little to keep and a
-  // lot to drop (its s would be ~6500 at the result without it).
+  // Last tests at the optimum of the kept graph (scaled by its variance
+  // factor, as in the rounds), against Band(): an accepted loop closure
+  // beyond it leaves (a wrong one the rounds took before the true ones that
+  // contradict it arrived: MIT + 100 random, one at leave-one-out chi2 60
+  // where the true ones reach 7.6, 43x -> 1.02x); a rejected one within it
+  // whose own residual at the joint optimum would be consistent (joint s <=
+  // q, the criterion GNC applies at its solution) joins; the clean graph is
+  // solved again. The band keeps a stiff true loop closure the rounds'
+  // tests at Gauss-Newton iterates found just inconsistent (manhattan: one
+  // of information 1e4 at chi2 30 > q = 21), which costs little to keep and
+  // a lot to drop (its s would be ~6500 at the result without it).
   std::vector<double> joint_s(num_edges, 0.0);
-  for (int again = 0; again < 2 && last_.IsSolutionUsable(); ++again) {
+  for (int again = 0; again < 3 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
     RelativePoseCovariance<Traits>& posterior = posterior_;
     if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
     scale_ = VarianceFactor(*poses, static_cast<int>(tree.vertex_ids.size()));
     Retest(*poses, posterior, &chi2, &spread, &decisions, &joint_s);
+    // The band: as far out as the accepted loop closures' leave-one-out
+    // chi2 reach as one tail (tail_reach.h), kTailMargin beyond it, within
+    // [q, kSecondChance q]. An accepted one beyond the band leaves (a wrong
+    // one that the rounds took before the true ones that contradict it
+    // arrived), a rejected one within it may join.
+    std::vector<int> accepted_edges;
+    std::vector<double> loo;
+    AcceptedLeaveOneOut(*poses, posterior, &accepted_edges, &loo);
+    const double band = Band(loo, threshold);
+    int dropped = 0;
+    std::vector<char> just_dropped(num_edges, 0);
+    for (size_t i = 0; i < accepted_edges.size(); ++i) {
+      if (!(loo[i] <= band)) {
+        const int k = accepted_edges[i];
+        kept_[k] = 0;
+        just_dropped[k] = 1;
+        decisions[k].kind = EdgeDecision::Kind::kRejected;
+        decisions[k].reason = EdgeDecision::Reason::kPosterior;
+        decisions[k].posterior_chi_square = loo[i];
+        decisions[k].round = -1;
+        ++dropped;
+      }
+    }
+    VLOG(1) << "robust second chance: band " << band << " (q "
+            << threshold * scale_ << "), dropped " << dropped;
     int accepted = 0;
     for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k] || !(chi2[k] <= kSecondChance * threshold * scale_) ||
+      if (kept_[k] || just_dropped[k] || !(chi2[k] <= band) ||
           !(joint_s[k] <= threshold * scale_)) {
         continue;
       }
@@ -363,7 +424,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       ++accepted;
     }
     stages_.emplace_back("posterior_tests", SecondsSince(stage_start));
-    if (accepted == 0) break;
+    if (accepted == 0 && dropped == 0) break;
     if (!SolveKept(poses)) {
       *summary_ = last_;
       return false;
