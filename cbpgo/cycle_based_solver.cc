@@ -76,10 +76,13 @@ class CycleBasedSolver {
 
   // `basis` (may be null): a cycle basis of the graph of `constraints` to
   // use instead of computing one (SolveCycleBasedOnBasis).
+  // `relinearization_threshold` > 0 (on a given basis, without a loss):
+  // fluid relinearization, see edge_current_.
   CycleBasedSolver(const SolverOptions& options,
                    const Constraints& constraints, const SpanningTree& tree,
                    SolverSummary* summary,
-                   const std::vector<mcb::Cycle>* basis = nullptr)
+                   const std::vector<mcb::Cycle>* basis = nullptr,
+                   double relinearization_threshold = 0.0)
       : options_(options),
         constraints_(constraints),
         tree_(tree),
@@ -89,7 +92,20 @@ class CycleBasedSolver {
         loss_(options.loss_function.get()),
         given_basis_(basis),
         recover_each_iteration_(basis == nullptr),
-        reuse_factor_(basis != nullptr) {}
+        reuse_factor_(basis != nullptr),
+        fluid_(basis != nullptr && relinearization_threshold > 0.0 &&
+               loss_ == nullptr),
+        relinearization_threshold_(relinearization_threshold) {}
+
+  // Kept across solves (PersistentCycleBasedSolver): the next SolveFrom
+  // reports into *summary, on the graph grown since the last one. Edges and
+  // cycles may only have been appended, unless `cycles_rewritten` (a repair
+  // or a rebuild of the basis changed old cycles).
+  void Restart(SolverSummary* summary, bool cycles_rewritten) {
+    summary_ = summary;
+    start_ = Clock::now();
+    cycles_rewritten_ = cycles_rewritten;
+  }
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
@@ -217,7 +233,7 @@ class CycleBasedSolver {
   const Constraints& constraints_;
   const SpanningTree& tree_;
   SolverSummary* summary_;
-  const Clock::time_point start_;
+  Clock::time_point start_;
   const int num_threads_;
   const ceres::LossFunction* const loss_;  // null: squared loss
   const std::vector<mcb::Cycle>* const given_basis_;  // null: compute one
@@ -239,6 +255,26 @@ class CycleBasedSolver {
   // second iteration, smallGrid3D in 63% of them; the tests compare with the
   // batch optimum at every update.
   const bool reuse_factor_;
+  // Fluid relinearization (iSAM2's idea, in the edge space): an edge's
+  // Jacobian J_k (and M_k = J_k^-1, W_k) is recomputed only when T_k has
+  // moved more than relinearization_threshold_ (||Log(T_lin^-1 T_k)||) from
+  // where it was last linearized, and a cycle's blocks G_ih only when one of
+  // its edges was relinearized. The residuals r_k and beta_i, hence q_k, the
+  // merit and the stopping rule, are always evaluated exactly at the current
+  // T_k; a reused Jacobian only makes the QP step inexact, and its fixed
+  // point satisfies the KKT conditions up to O(threshold * |lambda|). State
+  // kept across solves of a persistent solver; new edges and cycles are
+  // linearized when first seen. Without a loss only (IRLS weights change
+  // W_k with every residual).
+  const bool fluid_;
+  const double relinearization_threshold_;
+  bool cycles_rewritten_ = false;
+  std::vector<char> edge_current_;      // per edge: J_k, M_k, W_k valid
+  RelativePoses linearization_point_;   // per edge
+  Blocks edge_jacobian_;                // J_k, per edge
+  Blocks edge_inverse_;                 // M_k, per edge
+  std::vector<char> relinearized_;      // per edge, this Linearize()
+  std::vector<char> cycle_current_;     // per cycle: its G_ih valid
 
   Pose anchor_pose_;
   std::vector<double> weights_;
@@ -252,8 +288,9 @@ class CycleBasedSolver {
 template <typename Traits>
 bool CycleBasedSolver<Traits>::Setup() {
   const int num_edges = static_cast<int>(constraints_.size());
+  // A persistent solver keeps the edge terms of the edges it has seen.
   edges_.reserve(num_edges);
-  for (int k = 0; k < num_edges; ++k) {
+  for (int k = static_cast<int>(edges_.size()); k < num_edges; ++k) {
     std::string error;
     edges_.push_back(EdgeLinearization<Traits>::Create(
         Traits::Measurement(constraints_[k]), constraints_[k].information,
@@ -277,6 +314,16 @@ bool CycleBasedSolver<Traits>::Setup() {
     num_entries += static_cast<int64_t>(cycle.size());
   }
   summary_->cycle_basis_total_weight = num_entries;
+  // A persistent solver on a grown graph: appended cycles keep the blocks
+  // G of the old ones (and their entry indices: entries are numbered cycle
+  // by cycle), rewritten cycles are linearized afresh; W is per edge.
+  const int num_cycles = static_cast<int>(basis_->size());
+  const bool appended = system_ != nullptr && !cycles_rewritten_;
+  if (appended && system_->num_cycles() == num_cycles &&
+      system_->num_edges() == num_edges) {
+    return true;
+  }
+  if (!appended) cycle_current_.clear();
 
   // max_memory_bytes, checked before each large allocation: the blocks of
   // the system from the basis' length, then the Cholesky factor of N from
@@ -302,8 +349,17 @@ bool CycleBasedSolver<Traits>::Setup() {
       cycle_edges[i].push_back(entry.edge);
     }
   }
-  system_ = std::make_unique<CycleSpaceSystem<kDim>>(cycle_edges, num_edges,
-                                                      num_threads_);
+  auto system = std::make_unique<CycleSpaceSystem<kDim>>(
+      cycle_edges, num_edges, num_threads_);
+  if (system_ != nullptr) {
+    for (int k = 0; k < system_->num_edges(); ++k) system->W(k) = system_->W(k);
+  }
+  if (appended) {
+    for (int e = 0; e < system_->num_entries(); ++e) {
+      system->G(e) = system_->G(e);
+    }
+  }
+  system_ = std::move(system);
   std::string error;
   const bool analyzed = system_->Analyze(&error);
   summary_->AddStageTime("symbolic_analysis", SecondsSince(stage));
@@ -522,21 +578,45 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
   jacobians->resize(num_edges);
   beta->resize(kDim * num_cycles);
   weights_.resize(num_edges);
+  edge_current_.resize(num_edges, 0);
+  linearization_point_.resize(num_edges);
+  edge_jacobian_.resize(num_edges);
+  edge_inverse_.resize(num_edges);
+  relinearized_.assign(num_edges, 0);
+  cycle_current_.resize(num_cycles, 0);
   std::vector<double> edge_costs(num_edges, 0.0);
   // Every edge and every cycle writes only its own slots, so both loops run
   // in parallel and give the same result for any number of threads.
   std::vector<char> edge_ok(num_edges, 0);
   mcb::ParallelFor(0, num_edges, num_threads_, [&](int, int k) {
     Tangent residual;
-    Jacobian& jacobian = (*jacobians)[k];
-    if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return;
-    // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
-    // By an LU with partial pivoting, not Eigen's closed-form inverse of
-    // fixed sizes <= 4 (2D), which divides the cofactors by det(J_k): for an
-    // information of 1e-300, det ~ (1e-150)^3 underflows to 0 although every
-    // entry of J_k^-1 (~1e150) is representable (fuzz/solver_fuzzer.cc).
-    const Jacobian m = jacobian.partialPivLu().inverse();
-    if (!m.allFinite() || !residual.allFinite()) return;
+    const bool reuse =
+        fluid_ && edge_current_[k] &&
+        (linearization_point_[k].Inverse() * relative[k]).Log().norm() <=
+            relinearization_threshold_;
+    if (reuse) {
+      if (!edges_[k]->Residual(relative[k], &residual) ||
+          !residual.allFinite()) {
+        return;
+      }
+    } else {
+      edge_current_[k] = 0;
+      Jacobian& jacobian = edge_jacobian_[k];
+      if (!edges_[k]->Linearize(relative[k], &residual, &jacobian)) return;
+      // J_k = S_k A_k (Appendix A-A); M_k = J_k^-1 maps y_k back to xi_k.
+      // By an LU with partial pivoting, not Eigen's closed-form inverse of
+      // fixed sizes <= 4 (2D), which divides the cofactors by det(J_k): for
+      // an information of 1e-300, det ~ (1e-150)^3 underflows to 0 although
+      // every entry of J_k^-1 (~1e150) is representable
+      // (fuzz/solver_fuzzer.cc).
+      edge_inverse_[k] = jacobian.partialPivLu().inverse();
+      if (!edge_inverse_[k].allFinite() || !residual.allFinite()) return;
+      linearization_point_[k] = relative[k];
+      edge_current_[k] = 1;
+      relinearized_[k] = 1;
+    }
+    (*jacobians)[k] = edge_jacobian_[k];
+    const Jacobian& m = edge_inverse_[k];
     // IRLS (Gauss-Newton on sum_k rho(||r_k||^2) without the rho'' term): the
     // QP objective sum_k w_k ||r_k + J_k xi_k||^2 has the same unconstrained
     // minimizer xi_k = -q_k, so the weight only scales the block of Eq. (6):
@@ -548,16 +628,28 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     weights_[k] = std::max(weight, kMinWeight);
     r->template segment<kDim>(kDim * k) = residual;
     q->template segment<kDim>(kDim * k) = m * residual;
-    system_->W(k) = (m * m.transpose()) / weights_[k];
+    if (!reuse) system_->W(k) = (m * m.transpose()) / weights_[k];
     edge_ok[k] = 1;
   });
   std::vector<char> cycle_ok(num_cycles, 0);
   std::vector<Blocks> thread_blocks(num_threads_);
   mcb::ParallelFor(0, num_cycles, num_threads_, [&](int thread, int i) {
+    const mcb::Cycle& cycle = (*basis_)[i];
+    bool reuse = fluid_ && cycle_current_[i];
+    for (size_t h = 0; reuse && h < cycle.size(); ++h) {
+      reuse = !relinearized_[cycle[h].edge];
+    }
+    if (reuse) {
+      const Tangent cycle_residual = CycleProduct(cycle, relative).Log();
+      if (!cycle_residual.allFinite()) return;
+      beta->template segment<kDim>(kDim * i) = cycle_residual;
+      cycle_ok[i] = 1;
+      return;
+    }
+    cycle_current_[i] = 0;
     Blocks& blocks = thread_blocks[thread];
     Tangent cycle_residual;
-    if (!LinearizeCycle<Traits>((*basis_)[i], relative, &cycle_residual,
-                                &blocks) ||
+    if (!LinearizeCycle<Traits>(cycle, relative, &cycle_residual, &blocks) ||
         !cycle_residual.allFinite()) {
       return;
     }
@@ -567,6 +659,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
       if (!blocks[h].allFinite()) return;
       system_->G(first + static_cast<int>(h)) = blocks[h];
     }
+    cycle_current_[i] = 1;
     cycle_ok[i] = 1;
   });
   *edge_cost = 0.0;
@@ -1018,6 +1111,16 @@ bool SolveCycleBased(const SolverOptions& options,
 namespace {
 
 template <typename Traits>
+std::vector<typename Traits::Group> ToGroups(
+    const std::vector<typename Traits::Pose>& relative_poses) {
+  std::vector<typename Traits::Group> relative(relative_poses.size());
+  for (size_t k = 0; k < relative.size(); ++k) {
+    relative[k] = Traits::ToGroup(relative_poses[k]);
+  }
+  return relative;
+}
+
+template <typename Traits>
 bool SolveOnBasis(const SolverOptions& options,
                   const typename Traits::Constraints& constraints,
                   const SpanningTree& tree,
@@ -1027,13 +1130,9 @@ bool SolveOnBasis(const SolverOptions& options,
                   typename Traits::Poses* poses, SolverSummary* summary) {
   CHECK(relative_poses != nullptr);
   CHECK_EQ(relative_poses->size(), constraints.size());
-  std::vector<typename Traits::Group> relative(relative_poses->size());
-  for (size_t k = 0; k < relative.size(); ++k) {
-    relative[k] = Traits::ToGroup((*relative_poses)[k]);
-  }
   return CycleBasedSolver<Traits>(options, constraints, tree, summary, &cycles)
-      .SolveFrom(std::move(relative), anchor_pose, /*robust_starts=*/false,
-                 poses, relative_poses);
+      .SolveFrom(ToGroups<Traits>(*relative_poses), anchor_pose,
+                 /*robust_starts=*/false, poses, relative_poses);
 }
 
 }  // namespace
@@ -1061,5 +1160,44 @@ bool SolveCycleBasedOnBasis(const SolverOptions& options,
                                      anchor_pose, relative_poses, poses,
                                      summary);
 }
+
+template <int kDimension>
+struct PersistentCycleBasedSolver<kDimension>::Impl {
+  using Traits =
+      std::conditional_t<kDimension == 2, CycleTraits2d, CycleTraits3d>;
+  Impl(const SolverOptions& o, double threshold, const Constraints& constraints,
+       const SpanningTree& tree, const std::vector<mcb::Cycle>& cycles)
+      : options(o),
+        solver(options, constraints, tree, nullptr, &cycles, threshold) {}
+  const SolverOptions options;  // solver refers to it
+  CycleBasedSolver<Traits> solver;
+};
+
+template <int kDimension>
+PersistentCycleBasedSolver<kDimension>::PersistentCycleBasedSolver(
+    const SolverOptions& options, double relinearization_threshold,
+    const Constraints& constraints, const SpanningTree& tree,
+    const std::vector<mcb::Cycle>& cycles)
+    : impl_(std::make_unique<Impl>(options, relinearization_threshold,
+                                   constraints, tree, cycles)) {}
+
+template <int kDimension>
+PersistentCycleBasedSolver<kDimension>::~PersistentCycleBasedSolver() =
+    default;
+
+template <int kDimension>
+bool PersistentCycleBasedSolver<kDimension>::Solve(
+    bool cycles_rewritten, const Pose& anchor_pose,
+    std::vector<Pose>* relative_poses, Poses* poses, SolverSummary* summary) {
+  CHECK(relative_poses != nullptr);
+  CHECK(summary != nullptr);
+  impl_->solver.Restart(summary, cycles_rewritten);
+  return impl_->solver.SolveFrom(
+      ToGroups<typename Impl::Traits>(*relative_poses), anchor_pose,
+      /*robust_starts=*/false, poses, relative_poses);
+}
+
+template class PersistentCycleBasedSolver<2>;
+template class PersistentCycleBasedSolver<3>;
 
 }  // namespace cbpgo

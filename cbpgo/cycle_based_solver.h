@@ -80,6 +80,8 @@
 #ifndef CBPGO_CYCLE_BASED_SOLVER_H_
 #define CBPGO_CYCLE_BASED_SOLVER_H_
 
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "cbpgo/mcb/graph.h"
@@ -135,6 +137,53 @@ bool SolveCycleBasedOnBasis(const SolverOptions& options,
                             const Pose2d& anchor_pose,
                             std::vector<Pose2d>* relative_poses,
                             MapOfPoses2d* poses, SolverSummary* summary);
+
+// SolveCycleBasedOnBasis kept alive between solves of a graph that only
+// grows: the incremental solver's SQP. What one solve sets up is kept for
+// the next: the edge terms (one per constraint, built once), the blocks W_k
+// and G_ih of the cycle-space system (cycle_space_system.h; a new cycle is
+// linearized, the old ones keep theirs until relinearized), and, with
+// relinearization_threshold > 0 (and no loss_function), the linearization of
+// every edge whose relative pose T_k has not moved more than the threshold
+// (||Log(T_lin^-1 T_k)||) since it was last linearized — iSAM2's fluid
+// relinearization in the edge space. The residuals r_k and beta_i, the
+// merit function and the stopping rule always use the current T_k: a reused
+// Jacobian only makes the QP step inexact, and a fixed point is a KKT point
+// up to O(threshold * |lambda|). With threshold 0 every solve gives exactly
+// SolveCycleBasedOnBasis' iterates.
+//
+// `constraints`, `tree` and `cycles` are referenced, not copied, and must
+// outlive this object; between solves constraints and cycles may only be
+// appended, except that Solve()'s `cycles_rewritten` says old cycles changed
+// (a repair or a rebuild of the basis), which relinearizes every cycle.
+template <int kDimension>
+class PersistentCycleBasedSolver {
+ public:
+  using Pose = std::conditional_t<kDimension == 2, Pose2d, Pose3d>;
+  using Poses = std::conditional_t<kDimension == 2, MapOfPoses2d, MapOfPoses>;
+  using Constraints = std::conditional_t<kDimension == 2,
+                                         VectorOfConstraints2d,
+                                         VectorOfConstraints>;
+
+  PersistentCycleBasedSolver(const SolverOptions& options,
+                             double relinearization_threshold,
+                             const Constraints& constraints,
+                             const SpanningTree& tree,
+                             const std::vector<mcb::Cycle>& cycles);
+  ~PersistentCycleBasedSolver();
+
+  // As SolveCycleBasedOnBasis on the current graph.
+  bool Solve(bool cycles_rewritten, const Pose& anchor_pose,
+             std::vector<Pose>* relative_poses, Poses* poses,
+             SolverSummary* summary);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+extern template class PersistentCycleBasedSolver<2>;
+extern template class PersistentCycleBasedSolver<3>;
 
 }  // namespace cbpgo
 

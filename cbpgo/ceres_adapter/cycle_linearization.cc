@@ -84,6 +84,16 @@ bool EdgeLinearization<Traits>::Linearize(const Group& relative_pose,
 }
 
 template <typename Traits>
+bool EdgeLinearization<Traits>::Residual(const Group& relative_pose,
+                                         Tangent* residual) const {
+  using Manifold = typename CeresSide<Traits>::Manifold;
+  double ambient[Manifold::kAmbientSize];
+  Manifold::FromGroup(relative_pose, ambient);
+  const double* parameters[1] = {ambient};
+  return cost_->Evaluate(parameters, residual->data(), nullptr);
+}
+
+template <typename Traits>
 bool LinearizeCycle(
     const mcb::Cycle& cycle,
     const std::vector<typename Traits::Group>& relative_poses,

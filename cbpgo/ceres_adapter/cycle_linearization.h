@@ -117,6 +117,10 @@ class EdgeLinearization {
   // xi = 0. False if Ceres reports a failed evaluation.
   bool Linearize(const Group& relative_pose, Tangent* residual,
                  Jacobian* jacobian) const;
+  // r alone, without the Jacobian (the cost function's plain double
+  // evaluation): for edges whose Jacobian is reused (fluid relinearization
+  // in the cycle-based solver). False as Linearize.
+  bool Residual(const Group& relative_pose, Tangent* residual) const;
 
  private:
   explicit EdgeLinearization(ceres::CostFunction* cost);

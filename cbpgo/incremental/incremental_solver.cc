@@ -49,6 +49,10 @@ bool IncrementalSolverOptions::IsValid(std::string* error) const {
     *error = "num_threads must be >= 0";
     return false;
   }
+  if (!(relinearization_ratio >= 0.0)) {
+    *error = "relinearization_ratio must be >= 0";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -120,6 +124,11 @@ struct IncrementalSolver<kDimension>::Impl {
   std::vector<Pose> relative;  // T_k, one per constraint
   SpanningTree tree;         // grown: each new pose's first constraint
   mcb::IncrementalCycleBasis basis;
+  // The SQP with its state kept across updates (made at the first solve).
+  std::unique_ptr<PersistentCycleBasedSolver<kDimension>> sqp;
+  // Old cycles changed since the last solve (repair or rebuild).
+  bool cycles_rewritten = false;
+  int repairs_at_last_solve = 0;
   std::unordered_map<int, int> vertex_index;  // id -> basis vertex
   Poses poses;
   Poses guesses;  // AddPose'd, not yet in the graph
@@ -239,6 +248,7 @@ bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
   mcb_options.max_memory_bytes = options.max_memory_bytes;
   if (!basis.Rebuild(mcb_options, error)) return false;
   closures_since_rebuild = 0;
+  cycles_rewritten = true;
   return true;
 }
 
@@ -326,9 +336,19 @@ bool IncrementalSolver<kDimension>::Optimize(
   if (s.needs_solve) {
     const auto sqp_start = Clock::now();
     SolverSummary& sqp = summary->sqp_summary;
-    const bool ok = SolveCycleBasedOnBasis(
-        s.sqp_options, s.constraints, s.tree, s.basis.cycles(),
-        s.anchor_pose, &s.relative, &s.poses, &sqp);
+    if (s.sqp == nullptr) {
+      s.sqp = std::make_unique<PersistentCycleBasedSolver<kDimension>>(
+          s.sqp_options,
+          s.options.relinearization_ratio * s.options.step_tolerance,
+          s.constraints,
+          s.tree, s.basis.cycles());
+    }
+    const bool rewritten = s.cycles_rewritten ||
+                           s.basis.num_repairs() != s.repairs_at_last_solve;
+    s.cycles_rewritten = false;
+    s.repairs_at_last_solve = s.basis.num_repairs();
+    const bool ok = s.sqp->Solve(rewritten, s.anchor_pose, &s.relative,
+                                 &s.poses, &sqp);
     summary->sqp_seconds = SecondsSince(sqp_start);
     if (!ok) {
       summary->termination_type = TerminationType::INVALID_INPUT;

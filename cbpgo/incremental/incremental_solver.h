@@ -64,6 +64,16 @@ struct IncrementalSolverOptions {
   // saves. 0 = all cores.
   int num_threads = 1;
   int64_t max_memory_bytes = int64_t{16} << 30;
+  // Fluid relinearization (cycle_based_solver.h, PersistentCycleBasedSolver):
+  // an edge's Jacobian is recomputed only once its relative pose has moved
+  // more than relinearization_ratio * step_tolerance (tangent norm) since its
+  // last linearization; residuals are always exact. Relative to the step
+  // tolerance, so that the inexact QP step stays below the stopping rule's
+  // resolution whatever the tolerance. 0: every edge and cycle in every
+  // iteration (the batch SQP's iterates). Measured (docs/incremental.md):
+  // at 0.1, intel's replay ends at the same f to 2e-10 relative with 3.3x
+  // less linearization time.
+  double relinearization_ratio = 0.1;
 
   // The cycle basis (mcb/incremental_cycle_basis.h): repair old cycles
   // through each new loop closure; and an exact minimum cycle basis

@@ -45,6 +45,10 @@ DEFINE_int32(max_num_iterations, 50, "Maximum SQP iterations per update.");
 DEFINE_double(step_tolerance, 1e-3, "Converged when the step norm is below.");
 DEFINE_double(constraint_tolerance, 1e-3,
               "Converged only when every cycle residual is below.");
+DEFINE_double(relinearization_ratio, 0.1,
+              "Fluid relinearization: recompute an edge's Jacobian once its "
+              "relative pose moved more than this times --step_tolerance "
+              "(0: every iteration).");
 DEFINE_int32(rebuild_basis_every, 0,
              "Exact minimum cycle basis every this many loop closures (0: "
              "never; the basis grows and is repaired locally).");
@@ -167,6 +171,7 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   options.constraint_tolerance = FLAGS_constraint_tolerance;
   options.num_threads = FLAGS_threads;
   options.rebuild_basis_every = FLAGS_rebuild_basis_every;
+  options.relinearization_ratio = FLAGS_relinearization_ratio;
   options.repair_cycle_basis = FLAGS_repair_basis;
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);

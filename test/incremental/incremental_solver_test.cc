@@ -62,6 +62,9 @@ struct ReplayOptions {
   int batch_size = 1;       // arrivals per Update
   bool repair = true;
   int rebuild_every = 0;
+  // IncrementalSolverOptions::relinearization_ratio; 0: every Jacobian
+  // recomputed in every iteration (the batch's iterates).
+  double relinearization_ratio = 0.0;
 };
 
 // Replays `constraints` as a robot would (arrival_order.h) and compares the
@@ -76,6 +79,7 @@ void ReplayAgainstBatch(const Constraints& constraints,
   options.step_tolerance = options.constraint_tolerance = replay.tolerance;
   options.repair_cycle_basis = replay.repair;
   options.rebuild_basis_every = replay.rebuild_every;
+  options.relinearization_ratio = replay.relinearization_ratio;
   IncrementalSolver<kDimension> solver(options);
   SolverOptions batch_options;
   batch_options.step_tolerance = batch_options.constraint_tolerance =
@@ -151,6 +155,29 @@ TEST(IncrementalSolver, EqualsBatchAtEveryStep3d) {
     VectorOfConstraints constraints;
     testing::RandomPoseGraph(NoisyGraph(seed), &truth, &constraints);
     ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints, {});
+  }
+}
+
+// Fluid relinearization: Jacobians of edges that moved less than 10x the
+// step tolerance are reused (within an update and across updates), the
+// residuals stay exact, so every update still ends at the batch optimum.
+// With a threshold this large against the tolerance, a solver that reused
+// stale residuals, or stale blocks of a cycle whose edge was relinearized,
+// would stop away from it.
+TEST(IncrementalSolver, FluidRelinearizationEqualsBatchAtEveryStep) {
+  ReplayOptions replay;
+  replay.relinearization_ratio = 10.0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    MapOfPoses2d truth2;
+    VectorOfConstraints2d constraints2;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth2, &constraints2);
+    ReplayAgainstBatch<VectorOfConstraints2d, MapOfPoses2d>(constraints2,
+                                                            replay);
+    MapOfPoses truth3;
+    VectorOfConstraints constraints3;
+    testing::RandomPoseGraph(NoisyGraph(seed), &truth3, &constraints3);
+    ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints3, replay);
   }
 }
 
