@@ -56,6 +56,9 @@ constexpr double kRefinementFloor = 1e-12;
 // Warm-started solves (reuse_factor_): corrections allowed when the step is
 // computed with the previous iteration's factor.
 constexpr int kMaxStaleRefinements = 8;
+// A persistent solver borders its last factor with at most this many new
+// cycles before it refactorizes (and re-analyzes the grown pattern).
+constexpr int kMaxBorderCycles = 16;
 // An edge whose information (largest diagonal entry) is below this fraction
 // of the median edge's is "loose": the basis is chosen so that it lies on one
 // cycle (Setup). The threshold only selects the basis, never the answer.
@@ -161,7 +164,9 @@ class CycleBasedSolver {
   bool Rehabilitate(Run* best);
   // Residuals r_k, the IRLS weights w_k = rho'(||r_k||^2) (weights_), the
   // blocks W_k = J_k^-1 J_k^-T / w_k and G_ih of the system,
-  // q_k = J_k^-1 r_k, beta at `relative`; *edge_cost = sum_k rho(||r_k||^2).
+  // q_k = J_k^-1 r_k at `relative`; *edge_cost = sum_k rho(||r_k||^2).
+  // *beta holds the cycle residuals at `relative` on entry (the SQP loop
+  // has them from its line search); relinearized cycles rewrite theirs.
   // False if anything is not finite.
   bool Linearize(const RelativePoses& relative, Eigen::VectorXd* r,
                  Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta,
@@ -318,12 +323,20 @@ bool CycleBasedSolver<Traits>::Setup() {
   // G of the old ones (and their entry indices: entries are numbered cycle
   // by cycle), rewritten cycles are linearized afresh; W is per edge.
   const int num_cycles = static_cast<int>(basis_->size());
-  const bool appended = system_ != nullptr && !cycles_rewritten_;
-  if (appended && system_->num_cycles() == num_cycles &&
-      system_->num_edges() == num_edges) {
+  if (system_ != nullptr && !cycles_rewritten_) {
+    // The new cycles join the system; their analysis waits for the next
+    // full factorization (RunSqp first borders the old factor).
+    std::vector<std::vector<int>> cycle_edges;
+    for (int i = system_->num_cycles(); i < num_cycles; ++i) {
+      cycle_edges.emplace_back();
+      for (const mcb::OrientedEdge& entry : (*basis_)[i]) {
+        cycle_edges.back().push_back(entry.edge);
+      }
+    }
+    system_->Append(cycle_edges, num_edges);
     return true;
   }
-  if (!appended) cycle_current_.clear();
+  cycle_current_.clear();
 
   // max_memory_bytes, checked before each large allocation: the blocks of
   // the system from the basis' length, then the Cholesky factor of N from
@@ -353,11 +366,6 @@ bool CycleBasedSolver<Traits>::Setup() {
       cycle_edges, num_edges, num_threads_);
   if (system_ != nullptr) {
     for (int k = 0; k < system_->num_edges(); ++k) system->W(k) = system_->W(k);
-  }
-  if (appended) {
-    for (int e = 0; e < system_->num_entries(); ++e) {
-      system->G(e) = system_->G(e);
-    }
   }
   system_ = std::move(system);
   std::string error;
@@ -576,7 +584,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
-  beta->resize(kDim * num_cycles);
+  CHECK_EQ(beta->size(), kDim * num_cycles);
   weights_.resize(num_edges);
   edge_current_.resize(num_edges, 0);
   linearization_point_.resize(num_edges);
@@ -640,9 +648,8 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
       reuse = !relinearized_[cycle[h].edge];
     }
     if (reuse) {
-      const Tangent cycle_residual = CycleProduct(cycle, relative).Log();
-      if (!cycle_residual.allFinite()) return;
-      beta->template segment<kDim>(kDim * i) = cycle_residual;
+      // beta_i at `relative` is already in *beta (RunSqp's invariant).
+      if (!beta->template segment<kDim>(kDim * i).allFinite()) return;
       cycle_ok[i] = 1;
       return;
     }
@@ -928,6 +935,12 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     stage = Clock::now();
     Eigen::VectorXd lambda, xi, linearized_error;
     bool have_step = false;
+    if (reuse_factor_ && iteration == 1) {
+      // A persistent solver's last factor, bordered by the cycles added
+      // since (CycleSpaceSystem::ExtendFactor; their blocks are this
+      // linearization's), preconditions the first step.
+      factorized = system_->ExtendFactor(kMaxBorderCycles);
+    }
     if (reuse_factor_ && factorized) {
       lambda = system_->Solve(system_->MultiplyG(q) - beta);
       xi = system_->MultiplyWGTranspose(lambda) - q;

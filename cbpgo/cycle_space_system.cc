@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "Eigen/CholmodSupport"
+#include "Eigen/Cholesky"
 #include "cbpgo/mcb/parallel_for.h"
 #include "glog/logging.h"
 
@@ -19,6 +20,14 @@ struct CycleSpaceSystem<kDim>::Factorization {
       cholmod;
   bool analyzed = false;
   bool factorized = false;
+  // The factor covers the first `factored_cycles` cycles; the cycles after
+  // them (the border, ExtendFactor) are eliminated densely:
+  // X = N11^-1 N12 (kDim columns per border cycle, kept as computed) and the
+  // Cholesky factor of the Schur complement S = N22 - N12^T X.
+  int factored_cycles = 0;
+  Eigen::MatrixXd x;
+  Eigen::MatrixXd schur;
+  Eigen::LLT<Eigen::MatrixXd> schur_factor;
 };
 
 template <int kDim>
@@ -26,14 +35,21 @@ CycleSpaceSystem<kDim>::CycleSpaceSystem(
     const std::vector<std::vector<int>>& cycle_edges, int num_edges,
     int num_threads)
     : num_threads_(std::max(1, num_threads)),
-      edge_entries_(num_edges),
-      w_(num_edges, Block::Identity()),
+      entry_begin_{0},
       factorization_(new Factorization) {
-  const int num_cycles = static_cast<int>(cycle_edges.size());
-  entry_begin_.reserve(num_cycles + 1);
-  entry_begin_.push_back(0);
-  for (int i = 0; i < num_cycles; ++i) {
-    for (const int edge : cycle_edges[i]) {
+  Append(cycle_edges, num_edges);
+  BuildPattern();
+}
+
+template <int kDim>
+void CycleSpaceSystem<kDim>::Append(
+    const std::vector<std::vector<int>>& cycle_edges, int num_edges) {
+  CHECK_GE(num_edges, this->num_edges());
+  edge_entries_.resize(num_edges);
+  w_.resize(num_edges, Block::Identity());
+  for (const std::vector<int>& edges : cycle_edges) {
+    const int i = num_cycles();
+    for (const int edge : edges) {
       CHECK(edge >= 0 && edge < num_edges) << "edge " << edge;
       edge_entries_[edge].push_back(static_cast<int>(entry_edge_.size()));
       entry_edge_.push_back(edge);
@@ -41,8 +57,23 @@ CycleSpaceSystem<kDim>::CycleSpaceSystem(
     }
     entry_begin_.push_back(static_cast<int>(entry_edge_.size()));
   }
-  g_.assign(entry_edge_.size(), Block::Zero());
+  g_.resize(entry_edge_.size(), Block::Zero());
+  if (!cycle_edges.empty()) {
+    // The old factor stays usable for the old cycles (ExtendFactor).
+    pattern_current_ = false;
+    factorization_->analyzed = false;
+    factorization_->factorized = false;
+  }
+}
 
+template <int kDim>
+void CycleSpaceSystem<kDim>::BuildPattern() {
+  const int num_cycles = this->num_cycles();
+  block_row_.clear();
+  block_column_.clear();
+  block_start_.clear();
+  column_stride_.clear();
+  column_first_block_.clear();
   // The pattern, block column by block column: cycle i >= j shares an edge
   // with cycle j iff N_ij != 0 (generically). A marker array keeps the cost
   // at O(sum_k m_k^2) with no per-pair storage.
@@ -88,6 +119,7 @@ CycleSpaceSystem<kDim>::CycleSpaceSystem(
   std::copy(outer.begin(), outer.end(), matrix_.outerIndexPtr());
   std::copy(inner.begin(), inner.end(), matrix_.innerIndexPtr());
   std::fill(matrix_.valuePtr(), matrix_.valuePtr() + value_count, 0.0);
+  pattern_current_ = true;
 }
 
 template <int kDim>
@@ -95,6 +127,7 @@ CycleSpaceSystem<kDim>::~CycleSpaceSystem() = default;
 
 template <int kDim>
 bool CycleSpaceSystem<kDim>::Analyze(std::string* error) {
+  if (!pattern_current_) BuildPattern();
   if (num_cycles() == 0) {
     factorization_->analyzed = true;
     return true;
@@ -142,8 +175,9 @@ int64_t CycleSpaceSystem<kDim>::FactorBytes() const {
 
 template <int kDim>
 bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
-  CHECK(factorization_->analyzed) << "Analyze() first";
+  if (!factorization_->analyzed && !Analyze(error)) return false;
   factorization_->factorized = false;
+  factorization_->factored_cycles = 0;
   if (num_cycles() == 0) {
     factorization_->factorized = true;
     return true;
@@ -179,6 +213,60 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
     return false;
   }
   factorization_->factorized = true;
+  factorization_->factored_cycles = num_cycles();
+  factorization_->x.resize(kDim * num_cycles(), 0);
+  factorization_->schur.resize(0, 0);
+  return true;
+}
+
+template <int kDim>
+bool CycleSpaceSystem<kDim>::ExtendFactor(int max_border_cycles) {
+  Factorization& f = *factorization_;
+  const int factored = f.factored_cycles;
+  const int border = num_cycles() - factored;
+  if (factored == 0 || border > max_border_cycles) return false;
+  if (border == 0) return f.factorized;
+  const int n1 = kDim * factored;
+  const int nb = kDim * border;
+  const int known = static_cast<int>(f.x.cols()) / kDim;  // border cycles
+  // The blocks N_ij of the new border cycles j with every cycle i, from the
+  // current G and W (as Factorize() assembles a column).
+  Eigen::MatrixXd n12 = Eigen::MatrixXd::Zero(n1, nb - kDim * known);
+  Eigen::MatrixXd n22 = Eigen::MatrixXd::Zero(nb, nb - kDim * known);
+  for (int j = factored + known; j < num_cycles(); ++j) {
+    const int column = kDim * (j - factored - known);
+    for (int q = entry_begin_[j]; q < entry_begin_[j + 1]; ++q) {
+      const int edge = entry_edge_[q];
+      const Block w_gt = w_[edge] * g_[q].transpose();
+      for (const int p : edge_entries_[edge]) {
+        const int i = entry_cycle_[p];
+        if (i < factored) {
+          n12.template block<kDim, kDim>(kDim * i, column) += g_[p] * w_gt;
+        } else {
+          n22.template block<kDim, kDim>(kDim * (i - factored), column) +=
+              g_[p] * w_gt;
+        }
+      }
+    }
+  }
+  Eigen::MatrixXd x_new = f.cholmod.solve(n12);
+  if (f.cholmod.info() != Eigen::Success || !x_new.allFinite()) return false;
+  // S = N22 - N12^T N11^-1 N12: the new columns from the current values,
+  // the old ones as they were computed (the whole is a preconditioner).
+  Eigen::MatrixXd schur(nb, nb);
+  const int old = kDim * known;
+  schur.topLeftCorner(old, old) = f.schur;
+  Eigen::MatrixXd x(n1, nb);
+  x << f.x, x_new;
+  const Eigen::MatrixXd new_columns = n22 - x.transpose() * n12;
+  schur.rightCols(nb - old) = new_columns;
+  schur.bottomLeftCorner(nb - old, old) =
+      new_columns.topRows(old).transpose();
+  f.schur_factor.compute(schur);
+  if (f.schur_factor.info() != Eigen::Success) return false;
+  f.x.swap(x);
+  f.schur.swap(schur);
+  f.factorized = true;
   return true;
 }
 
@@ -196,7 +284,18 @@ Eigen::VectorXd CycleSpaceSystem<kDim>::Solve(
   CHECK(factorization_->factorized) << "Factorize() first";
   CHECK_EQ(rhs.size(), kDim * num_cycles());
   if (num_cycles() == 0) return Eigen::VectorXd();
-  return factorization_->cholmod.solve(rhs);
+  const Factorization& f = *factorization_;
+  const int n1 = kDim * f.factored_cycles;
+  if (n1 == rhs.size()) return f.cholmod.solve(rhs);
+  // Block elimination of the border: x2 = S^-1 (r2 - X^T r1),
+  // x1 = N11^-1 r1 - X x2 (N12^T N11^-1 r1 = X^T r1).
+  const int nb = static_cast<int>(rhs.size()) - n1;
+  Eigen::VectorXd out(rhs.size());
+  out.tail(nb) = f.schur_factor.solve(rhs.tail(nb) - f.x.transpose() *
+                                                         rhs.head(n1));
+  out.head(n1) = f.cholmod.solve(Eigen::VectorXd(rhs.head(n1))) -
+                 f.x * out.tail(nb);
+  return out;
 }
 
 template <int kDim>

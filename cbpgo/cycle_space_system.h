@@ -65,11 +65,35 @@ class CycleSpaceSystem {
   Block& W(int edge) { return w_[edge]; }
   const Block& W(int edge) const { return w_[edge]; }
 
-  // Fill-reducing ordering and symbolic factorization of N (CHOLMOD); once.
+  // Grows the system (the incremental solver): new cycles after the old
+  // ones (their edges in [0, num_edges), num_edges >= num_edges()); old
+  // entries, G and W keep their indices and values, new blocks start at 0
+  // (G) and the identity (W). The pattern and its analysis are redone by
+  // the next Analyze() or Factorize(); until then the old factor still
+  // solves for the old cycles and ExtendFactor() can border it.
+  void Append(const std::vector<std::vector<int>>& cycle_edges,
+              int num_edges);
+
+  // Fill-reducing ordering and symbolic factorization of N (CHOLMOD); once
+  // per pattern.
   bool Analyze(std::string* error);
-  // Assembles N = G W G^T from the current blocks and factorizes it.
-  // False (with a reason) if N is not numerically positive definite.
+  // Assembles N = G W G^T from the current blocks and factorizes it
+  // (analyzing the pattern first if it changed). False (with a reason) if
+  // N is not numerically positive definite.
   bool Factorize(std::string* error);
+  // Extends the last Factorize() to the cycles appended since, without a
+  // symbolic analysis or a new sparse factorization, by block elimination:
+  // with N = [N11 N12; N12^T N22] (N11 factorized, b = kDim x the border
+  // cycles), X = N11^-1 N12 (b solves for each new border cycle, kept) and
+  // the dense Cholesky factor of S = N22 - N12^T X; Solve() then costs one
+  // solve with N11's factor and O(b dim N) more. The border's blocks are
+  // taken from the current G and W when a cycle joins it, so once values
+  // change the extended factor solves a nearby matrix: callers that change
+  // G or W use it as a preconditioner (cycle_based_solver.cc refines the
+  // step against the current G and W). False, leaving the factor as it
+  // was, if there is no factor, more than `max_border_cycles` border
+  // cycles, or S is not positive definite: then Factorize().
+  bool ExtendFactor(int max_border_cycles);
 
   // x = N^-1 rhs (both kDim * num_cycles()), with the last factorization.
   Eigen::VectorXd Solve(const Eigen::VectorXd& rhs) const;
@@ -94,7 +118,12 @@ class CycleSpaceSystem {
  private:
   struct Factorization;
 
+  // The pattern of N (block_* below and matrix_'s structure) from the
+  // entries; false after Append() until the next Analyze().
+  void BuildPattern();
+
   const int num_threads_;
+  bool pattern_current_ = false;
   std::vector<int> entry_begin_;                // per cycle, + end
   std::vector<int> entry_edge_;                 // per entry
   std::vector<int> entry_cycle_;                // per entry

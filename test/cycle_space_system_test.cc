@@ -137,6 +137,49 @@ TEST(CycleSpaceSystem, AssemblyDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(Eigen::MatrixXd(one.matrix()), Eigen::MatrixXd(three.matrix()));
 }
 
+// Cycles appended one by one to a factorized system: the bordered factor
+// (ExtendFactor) solves the grown N exactly while the old values stand; a
+// full Factorize() afterwards re-analyzes the grown pattern.
+template <int kDim>
+void CheckGrowth(unsigned seed) {
+  constexpr int kOld = 20, kNew = 6, kEdges = 60;
+  std::mt19937 rng(seed);
+  const std::vector<std::vector<int>> cycles =
+      RandomCycles(kOld + kNew, kEdges, &rng);
+  CycleSpaceSystem<kDim> full(cycles, kEdges);
+  FillRandom(&full, &rng);
+  CycleSpaceSystem<kDim> grown(
+      std::vector<std::vector<int>>(cycles.begin(), cycles.begin() + kOld),
+      kEdges);
+  for (int k = 0; k < kEdges; ++k) grown.W(k) = full.W(k);
+  for (int e = 0; e < grown.num_entries(); ++e) grown.G(e) = full.G(e);
+  std::string error;
+  EXPECT_FALSE(grown.ExtendFactor(kNew)) << "no factor yet";
+  ASSERT_TRUE(grown.Factorize(&error)) << error;
+  for (int c = kOld; c < kOld + kNew; ++c) {
+    SCOPED_TRACE("cycle " + std::to_string(c));
+    grown.Append({cycles[c]}, kEdges);
+    ASSERT_EQ(grown.num_cycles(), c + 1);
+    for (int e = grown.entry_begin(c); e < grown.num_entries(); ++e) {
+      grown.G(e) = full.G(e);
+    }
+    EXPECT_FALSE(grown.ExtendFactor(c - kOld)) << "border over the limit";
+    ASSERT_TRUE(grown.ExtendFactor(kNew));
+    const Eigen::MatrixXd g = DenseG(grown);
+    const Eigen::MatrixXd n = g * DenseW(grown) * g.transpose();
+    const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n.rows());
+    EXPECT_LT((n * grown.Solve(rhs) - rhs).norm(), 1e-8 * rhs.norm());
+  }
+  ASSERT_TRUE(grown.Factorize(&error)) << error;
+  ASSERT_TRUE(full.Factorize(&error)) << error;
+  EXPECT_EQ(grown.num_blocks(), full.num_blocks());
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(kDim * (kOld + kNew));
+  EXPECT_LT((grown.Solve(rhs) - full.Solve(rhs)).norm(), 1e-8 * rhs.norm());
+}
+
+TEST(CycleSpaceSystem, GrowsByBorderingItsFactor3) { CheckGrowth<3>(11); }
+TEST(CycleSpaceSystem, GrowsByBorderingItsFactor6) { CheckGrowth<6>(12); }
+
 TEST(CycleSpaceSystem, OneCycle) { CheckAgainstDense<6>(1, 3, 7); }
 
 TEST(CycleSpaceSystem, NoCycles) {
