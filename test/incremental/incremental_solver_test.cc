@@ -301,6 +301,10 @@ TEST(IncrementalSolver, InvalidUpdateChangesNothing) {
   IncrementalSolverOptions invalid;
   invalid.step_tolerance = 0.0;
   EXPECT_FALSE(invalid.IsValid(&error));
+  IncrementalSolverOptions negative_ratio;
+  negative_ratio.relinearization_ratio = -0.1;
+  EXPECT_FALSE(negative_ratio.IsValid(&error));
+  EXPECT_NE(error.find("relinearization_ratio"), std::string::npos) << error;
 }
 
 // Replaying a dataset reaches the batch optimum f* (REFERENCE.md); at
