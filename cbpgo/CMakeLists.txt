@@ -19,6 +19,7 @@ target_link_libraries(cbpgo
 target_sources(cbpgo PRIVATE
   solver.cc
   method_choice.cc
+  rotation_noise_estimate.cc
   io/solver_summary_json.cc
 )
 

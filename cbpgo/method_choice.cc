@@ -5,7 +5,7 @@
 namespace cbpgo {
 
 MethodChoice ChooseMethod(int num_vertices, int num_edges,
-                          Initialization requested) {
+                          Initialization requested, double rotation_noise) {
   MethodChoice choice;
   const int nu = num_edges - num_vertices + 1;
   const double ratio =
@@ -25,6 +25,20 @@ MethodChoice ChooseMethod(int num_vertices, int num_edges,
   choice.reason = std::string(MethodToString(choice.method)) + ": " + buffer +
                   (vertex_based ? " (the cycle space is the larger system)"
                                 : " (the cycle space is the smaller system)");
+  const bool from_measurements = requested == Initialization::kDefault ||
+                                 requested == Initialization::kMeasurements;
+  if (!vertex_based && from_measurements) {
+    choice.also_from_chordal = rotation_noise > kAutoTwoStartRotationNoise;
+    std::snprintf(buffer, sizeof(buffer),
+                  "; rotation noise of the odometry cycles ~%.3f rad %s %.2f",
+                  rotation_noise, choice.also_from_chordal ? ">" : "<=",
+                  kAutoTwoStartRotationNoise);
+    choice.reason += buffer;
+    choice.reason += choice.also_from_chordal
+                         ? ": from the measurements and from the chordal "
+                           "relaxation, the lower f kept"
+                         : ": from the measurements";
+  }
   return choice;
 }
 

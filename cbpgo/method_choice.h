@@ -11,6 +11,15 @@
 // (smallGrid3D, nu = 1.38 |V|: 2.7x; simulated nu = 2.3 |V|: 1.3-1.7x). VB
 // starts from the chordal relaxation (Sec. VIII): from the odometry it ends
 // in local minima on MIT and torus3D.
+//
+// The start of CB (issue #12, Fig. 5's Monte Carlo on the 9 datasets,
+// examples/benchmark/results/auto_monte_carlo.md): from the measurements CB
+// and from the chordal relaxation each end in local minima on graphs the
+// other solves, at high rotation noise (MIT at 0.20 rad: 0.45 and 0.50 of
+// the graphs reach f*, neither a subset of the other). So when the rotation
+// noise estimated from the odometry cycles (rotation_noise_estimate.h)
+// exceeds kAutoTwoStartRotationNoise, CB runs from both and keeps the lower
+// f: never above CB-MCB's f, at twice the cost, only on noisy graphs.
 
 #ifndef CBPGO_METHOD_CHOICE_H_
 #define CBPGO_METHOD_CHOICE_H_
@@ -23,19 +32,31 @@ namespace cbpgo {
 
 // Above this nu / |V|, Method::kAuto runs VB.
 inline constexpr double kAutoVertexBasedCycleRatio = 1.3;
+// Above this estimated rotation noise (radians per edge and axis), CB also
+// starts from the chordal relaxation: below 0.05 rad, the lowest Monte Carlo
+// level where one start lost graphs the other solved (kitti_00: 0.57 from
+// the measurements, 0.86 from chordal), and above the estimates of the real
+// datasets but MIT's and tinyGrid3D's (tiny graphs: 0.13 s, 1 ms).
+inline constexpr double kAutoTwoStartRotationNoise = 0.03;
 
 struct MethodChoice {
   Method method = Method::kCycleBasedMinimumBasis;
   Initialization initialization = Initialization::kDefault;
+  // CB: solve again from the chordal relaxation and keep the lower f.
+  bool also_from_chordal = false;
   std::string reason;  // for the report and the JSON
 };
 
 // The method and initialization kAuto runs on a connected graph of
 // `num_vertices` vertices and `num_edges` edges (priors count as edges to
-// the world frame); `requested` is kept unless it is kDefault (VB then
-// starts from the chordal relaxation) or kMeasurements with VB chosen.
+// the world frame) whose rotation noise is estimated at `rotation_noise`
+// radians (rotation_noise_estimate.h); `requested` is kept unless it is
+// kDefault (VB then starts from the chordal relaxation) or kMeasurements
+// with VB chosen. also_from_chordal only when CB starts from the
+// measurements (kDefault or kMeasurements requested) and rotation_noise >
+// kAutoTwoStartRotationNoise.
 MethodChoice ChooseMethod(int num_vertices, int num_edges,
-                          Initialization requested);
+                          Initialization requested, double rotation_noise);
 
 }  // namespace cbpgo
 

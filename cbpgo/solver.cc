@@ -16,6 +16,7 @@
 #include "cbpgo/ground_contraction.h"
 #include "cbpgo/method_choice.h"
 #include "cbpgo/robust/robust_solver.h"
+#include "cbpgo/rotation_noise_estimate.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
@@ -103,13 +104,44 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
                              (num_fixed == 0 && !priors.empty() ? 1 : 0);
     const MethodChoice choice = ChooseMethod(
         num_vertices, static_cast<int>(constraints.size() + priors.size()),
-        options.initialization);
+        options.initialization, EstimateRotationNoise(constraints).sigma);
     SolverOptions chosen = options;
     chosen.method = choice.method;
     chosen.initialization = choice.initialization;
-    const bool ok = SolveImpl(chosen, constraints, priors, poses, summary,
-                              initial_poses, dimension);
-    summary->method_reason = choice.reason;
+    const Poses input = *poses;
+    bool ok = SolveImpl(chosen, constraints, priors, poses, summary,
+                        initial_poses, dimension);
+    std::string reason = choice.reason;
+    // The robust back end starts from its own estimate, not the measurements.
+    if (choice.also_from_chordal && !options.robust.enabled) {
+      chosen.initialization = Initialization::kChordal;
+      Poses chordal = input;
+      Poses chordal_initial;
+      SolverSummary chordal_summary;
+      const bool chordal_ok =
+          SolveImpl(chosen, constraints, priors, &chordal, &chordal_summary,
+                    initial_poses != nullptr ? &chordal_initial : nullptr,
+                    dimension);
+      const bool usable = ok && summary->IsSolutionUsable();
+      const bool chordal_usable =
+          chordal_ok && chordal_summary.IsSolutionUsable();
+      const bool keep_chordal =
+          chordal_usable &&
+          (!usable || chordal_summary.final_cost < summary->final_cost);
+      char buffer[160];
+      std::snprintf(buffer, sizeof(buffer),
+                    " (f = %.10g from the measurements, %.10g from chordal)",
+                    usable ? summary->final_cost : HUGE_VAL,
+                    chordal_usable ? chordal_summary.final_cost : HUGE_VAL);
+      reason += buffer;
+      if (keep_chordal) {
+        *poses = std::move(chordal);
+        if (initial_poses != nullptr) *initial_poses = std::move(chordal_initial);
+        *summary = std::move(chordal_summary);
+        ok = chordal_ok;
+      }
+    }
+    summary->method_reason = std::move(reason);
     summary->total_seconds = SecondsSince(start);
     return ok;
   }

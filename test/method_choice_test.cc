@@ -2,6 +2,7 @@
 
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/objective.h"
+#include "cbpgo/rotation_noise_estimate.h"
 #include "cbpgo/simulation.h"
 #include "gtest/gtest.h"
 #include "test/test_data.h"
@@ -12,7 +13,7 @@ namespace {
 TEST(ChooseMethod, CycleSpaceSmallerThanThePosesGivesCb) {
   // kitti_00: nu = 137 of 4541 poses.
   const MethodChoice choice =
-      ChooseMethod(4541, 4677, Initialization::kDefault);
+      ChooseMethod(4541, 4677, Initialization::kDefault, 0.0);
   EXPECT_EQ(choice.method, Method::kCycleBasedMinimumBasis);
   EXPECT_EQ(choice.initialization, Initialization::kDefault);
   EXPECT_NE(choice.reason.find("nu / |V| = 137 / 4541"), std::string::npos)
@@ -21,24 +22,50 @@ TEST(ChooseMethod, CycleSpaceSmallerThanThePosesGivesCb) {
 
 TEST(ChooseMethod, CycleSpaceLargerThanThePosesGivesVbFromChordal) {
   // smallGrid3D: nu = 173 of 125 poses.
-  MethodChoice choice = ChooseMethod(125, 297, Initialization::kDefault);
+  MethodChoice choice = ChooseMethod(125, 297, Initialization::kDefault, 0.0);
   EXPECT_EQ(choice.method, Method::kVertexBased);
   EXPECT_EQ(choice.initialization, Initialization::kChordal);
   EXPECT_EQ(choice.reason.rfind("vb: ", 0), 0u) << choice.reason;
   // 'measurements' is CB's only; an explicit VB initialization is kept.
-  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kMeasurements)
+  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kMeasurements, 0.0)
                 .initialization,
             Initialization::kChordal);
-  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kOdometry).initialization,
+  EXPECT_EQ(ChooseMethod(125, 297, Initialization::kOdometry, 0.0).initialization,
             Initialization::kOdometry);
 }
 
 TEST(ChooseMethod, BoundaryIsTheDocumentedRatio) {
   // nu = 1.3 |V| exactly stays CB; one more edge is VB.
-  EXPECT_EQ(ChooseMethod(100, 229, Initialization::kDefault).method,
+  EXPECT_EQ(ChooseMethod(100, 229, Initialization::kDefault, 0.0).method,
             Method::kCycleBasedMinimumBasis);
-  EXPECT_EQ(ChooseMethod(100, 230, Initialization::kDefault).method,
+  EXPECT_EQ(ChooseMethod(100, 230, Initialization::kDefault, 0.0).method,
             Method::kVertexBased);
+}
+
+TEST(ChooseMethod, NoisyRotationsAddTheChordalStartToCbOnly) {
+  const double noisy = 2 * kAutoTwoStartRotationNoise;
+  MethodChoice choice =
+      ChooseMethod(4541, 4677, Initialization::kDefault, noisy);
+  EXPECT_EQ(choice.method, Method::kCycleBasedMinimumBasis);
+  EXPECT_EQ(choice.initialization, Initialization::kDefault);
+  EXPECT_TRUE(choice.also_from_chordal);
+  EXPECT_NE(choice.reason.find("from the chordal relaxation"),
+            std::string::npos)
+      << choice.reason;
+  EXPECT_TRUE(ChooseMethod(4541, 4677, Initialization::kMeasurements, noisy)
+                  .also_from_chordal);
+  // At the threshold, one start; an explicit other start is kept alone.
+  EXPECT_FALSE(ChooseMethod(4541, 4677, Initialization::kDefault,
+                            kAutoTwoStartRotationNoise)
+                   .also_from_chordal);
+  EXPECT_FALSE(ChooseMethod(4541, 4677, Initialization::kChordal, noisy)
+                   .also_from_chordal);
+  EXPECT_FALSE(ChooseMethod(4541, 4677, Initialization::kOdometry, noisy)
+                   .also_from_chordal);
+  // VB already starts from the chordal relaxation.
+  choice = ChooseMethod(125, 297, Initialization::kDefault, noisy);
+  EXPECT_EQ(choice.method, Method::kVertexBased);
+  EXPECT_FALSE(choice.also_from_chordal);
 }
 
 template <typename Graph>
@@ -55,7 +82,9 @@ void ExpectAutoAsChosen(const Graph& graph, Method expected) {
             std::string::npos);
   // The same run as the chosen method and initialization asked for directly.
   const MethodChoice choice = ChooseMethod(
-      automatic.num_vertices, automatic.num_edges, Initialization::kDefault);
+      automatic.num_vertices, automatic.num_edges, Initialization::kDefault,
+      EstimateRotationNoise(graph.constraints).sigma);
+  ASSERT_FALSE(choice.also_from_chordal);  // one start: equal to a direct run
   options.method = choice.method;
   options.initialization = choice.initialization;
   SolverSummary direct;
@@ -93,6 +122,47 @@ TEST(SolveAuto, SmallGrid3DRunsVbAndReachesFStar) {
   ASSERT_TRUE(Solve(options, file.graph3d.constraints, &poses, &summary));
   // REFERENCE.md's f* of smallGrid3D.
   EXPECT_NEAR(summary.final_cost, 1035.850665, 1e-4 * 1035.850665);
+}
+
+// Two starts: auto returns the lower f of CB-MCB from the measurements and
+// from the chordal relaxation, each equal to the direct run, and the reason
+// names both.
+TEST(SolveAuto, NoisyRotationsKeepTheLowerOfTwoStarts) {
+  SimulationOptions simulation;
+  simulation.num_poses = 300;
+  simulation.cycle_ratio = 0.1;
+  simulation.rotation_noise = 0.15;
+  SimulatedGraph2d simulated;
+  std::string error;
+  ASSERT_TRUE(Simulate(simulation, &simulated, &error)) << error;
+  ASSERT_GT(EstimateRotationNoise(simulated.constraints).sigma,
+            kAutoTwoStartRotationNoise);
+  SolverOptions options;
+  options.method = Method::kAuto;
+  SolverSummary automatic;
+  MapOfPoses2d poses;
+  ASSERT_TRUE(Solve(options, simulated.constraints, &poses, &automatic))
+      << automatic.message;
+  EXPECT_EQ(automatic.method, Method::kCycleBasedMinimumBasis);
+  EXPECT_NE(automatic.method_reason.find("from chordal)"), std::string::npos)
+      << automatic.method_reason;
+  double f[2];
+  const Initialization starts[2] = {Initialization::kMeasurements,
+                                    Initialization::kChordal};
+  for (int s = 0; s < 2; ++s) {
+    options.method = Method::kCycleBasedMinimumBasis;
+    options.initialization = starts[s];
+    SolverSummary direct;
+    MapOfPoses2d direct_poses;
+    ASSERT_TRUE(Solve(options, simulated.constraints, &direct_poses, &direct));
+    f[s] = direct.final_cost;
+  }
+  EXPECT_EQ(automatic.final_cost, std::min(f[0], f[1]));
+  EXPECT_EQ(automatic.initialization,
+            f[1] < f[0] ? Initialization::kChordal
+                        : Initialization::kMeasurements);
+  EXPECT_NEAR(Objective(poses, simulated.constraints), automatic.final_cost,
+              1e-9 * automatic.final_cost);
 }
 
 }  // namespace

@@ -42,8 +42,9 @@ DEFINE_string(rotation_noise, "0.01,0.05,0.10,0.15,0.20",
 DEFINE_double(translation_noise, 0.1, "Translation noise (meters).");
 DEFINE_string(methods, "vb,vb-chord,cb-mcb,cb-mcb-chord,cb-fcb",
               "Comma-separated methods: vb, vb-chord, cb-mcb, cb-mcb-chord, "
-              "cb-fcb (-chord: chordal initialization; otherwise each "
-              "method's default: odometry for VB, measurements for CB).");
+              "cb-fcb, auto (-chord: chordal initialization; otherwise each "
+              "method's default: odometry for VB, measurements for CB; auto: "
+              "Method::kAuto, which picks both, method_choice.h).");
 DEFINE_double(success_tolerance, 0.01, "Success when |f/f* - 1| < this.");
 DEFINE_int32(max_num_iterations, 50, "Iterations per solve.");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
@@ -89,6 +90,9 @@ struct Run {
   double seconds = 0.0;
   int iterations = 0;
   bool usable = false;
+  // What ran ("cb-mcb/measurements") and, for auto, why (method_reason).
+  std::string ran;
+  std::string reason;
 };
 
 // Solves and scores with the shared objective (objective.h) of the returned
@@ -105,6 +109,9 @@ Run SolveOnce(const cbpgo::SolverOptions& options,
                     .count();
   run.usable = ok && summary.IsSolutionUsable();
   run.iterations = summary.iterations;
+  run.ran = std::string(cbpgo::MethodToString(summary.method)) + "/" +
+            cbpgo::InitializationToString(summary.initialization);
+  run.reason = summary.method_reason;
   run.f = run.usable ? cbpgo::Objective(poses, constraints) : HUGE_VAL;
   return run;
 }
@@ -154,7 +161,12 @@ bool WriteJson(const std::vector<MethodSpec>& methods,
             .Int(graph.runs[k].iterations)
             .Key("success")
             .Bool(graph.success[k])
-            .EndObject();
+            .Key("ran")
+            .String(graph.runs[k].ran);
+        if (!graph.runs[k].reason.empty()) {
+          json.Key("reason").String(graph.runs[k].reason);
+        }
+        json.EndObject();
       }
       json.EndArray().EndObject();
     }
