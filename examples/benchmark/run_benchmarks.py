@@ -49,11 +49,12 @@ LABELS = {
     "cb-mcb": "CB-MCB",
     "cb-mcb-chord": "CB-MCB-Chord",
     "cb-fcb": "CB-FCB",
+    "auto": "auto",
 }
 SECTION_ORDER = ["end_to_end", "table2", "table3", "fig5", "fig7", "scaling"]
 COLORS = {"ceres": "black", "vb": "tab:blue", "vb-chord": "tab:cyan",
           "cb-mcb": "tab:red", "cb-mcb-chord": "tab:orange",
-          "cb-fcb": "tab:green"}
+          "cb-fcb": "tab:green", "auto": "tab:purple"}
 
 
 def log(message):
@@ -769,7 +770,7 @@ def main():
                    help="graphs per noise level (the paper: 100)")
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
-                   "cb-fcb")
+                   "cb-fcb,auto")
     p.add_argument("--mc_max_minutes", type=float, default=15,
                    help="stop each Monte Carlo after this (it then has fewer "
                    "graphs, the same at every level; the table says how many)"
