@@ -53,8 +53,10 @@ enum class Method {
   // As above with the fundamental cycle basis of a BFS spanning tree.
   kCycleBasedFundamentalBasis,
   // kCycleBasedMinimumBasis or kVertexBased (from the chordal relaxation),
-  // whichever the graph's sizes predict to be faster (method_choice.h);
-  // SolverSummary::method and method_reason say which and why.
+  // whichever the graph's sizes predict to be faster; CB also from the
+  // chordal relaxation, keeping the lower f, when the odometry cycles show
+  // high rotation noise (method_choice.h); SolverSummary::method,
+  // initialization and method_reason say which and why.
   kAuto,
 };
 
@@ -182,6 +184,8 @@ struct SolverOptions {
 struct SolverSummary {
   Method method = Method::kCycleBasedMinimumBasis;  // as run (never kAuto)
   // Method::kAuto: the choice and its reason (method_choice.h); else empty.
+  // With two starts it gives both f; the rest of the summary is the kept
+  // run's, but total_seconds counts both.
   std::string method_reason;
   Initialization initialization = Initialization::kDefault;  // as resolved
   TerminationType termination_type = TerminationType::INVALID_INPUT;

@@ -11,7 +11,9 @@ success is recomputed against it: |f/f* - 1| < the runs' --success_tolerance.
   auto_monte_carlo_report.py --dir=RAW --datasets=MIT,intel,... \\
       --md=OUT.md --json=OUT.json --header="Machine ..."
 
-RAW/<name>.json holds the fixed methods, RAW/<name>.auto2.json the new auto.
+RAW/<name>.json holds the fixed methods, RAW/<name>.auto2.json the new auto;
+RAW/<name>.shardK.json and RAW/<name>.shardK.auto2.json (K = 1, 2, ...), if
+present, are more graphs of the same dataset (another --seed), appended.
 """
 
 import argparse
@@ -43,6 +45,20 @@ def merge(base, new):
     return levels
 
 
+def load_shards(directory, name, suffix):
+    """<name><suffix>, then <name>.shardK<suffix> appended level by level."""
+    merged = json.load(open(os.path.join(directory, f"{name}{suffix}")))
+    for k in range(1, 64):
+        path = os.path.join(directory, f"{name}.shard{k}{suffix}")
+        if not os.path.exists(path):
+            break
+        shard = json.load(open(path))
+        assert shard["methods"] == merged["methods"], path
+        for lm, ls in zip(merged["levels"], shard["levels"]):
+            lm["runs"] += ls["runs"]
+    return merged
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--dir", required=True)
@@ -59,8 +75,8 @@ def main():
             rows.append(f"| {name} | not run |" + " |" * (len(FIXED) + 5))
             missing.append(name)
             continue
-        base = json.load(open(base_path))
-        new = json.load(open(new_path))
+        base = load_shards(a.dir, name, ".json")
+        new = load_shards(a.dir, name, ".auto2.json")
         tol = base["success_tolerance"]
         methods = [m for m in FIXED if m in base["methods"]]
         result = {"graphs": min(len(l["runs"]) for l in base["levels"]),

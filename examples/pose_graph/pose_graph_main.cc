@@ -43,7 +43,9 @@ DEFINE_string(input, "",
               "graph is solved.");
 DEFINE_string(method, "cb-mcb",
               "vb, cb-mcb, cb-fcb or auto (cb-mcb or vb from the chordal "
-              "relaxation, whichever the graph's sizes predict faster).");
+              "relaxation, whichever the graph's sizes predict faster; "
+              "cb-mcb also from the chordal relaxation, the lower f kept, "
+              "when the odometry cycles show rotation noise > 0.03 rad).");
 DEFINE_string(init, "default",
               "default (measurements for cb-*, odometry for vb), "
               "measurements, odometry, chordal, or input (the file's VERTEX "
