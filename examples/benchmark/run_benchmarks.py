@@ -817,9 +817,16 @@ def main():
     args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
     args.mc_sharded = [d for d in args.mc_sharded.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
-    for m in args.methods + args.mc_methods:
+    for m in args.methods:
         if m not in METHODS:
             sys.exit(f"ERROR: unknown method {m}; known: {', '.join(METHODS)}")
+    # The Monte Carlo tool also runs Method::kAuto (the end-to-end tables do
+    # not: they compare fixed methods).
+    mc_known = [m for m in METHODS if m != "ceres"] + ["auto"]
+    for m in args.mc_methods:
+        if m not in mc_known:
+            sys.exit(f"ERROR: unknown Monte Carlo method {m}; known: "
+                     f"{', '.join(mc_known)}")
     for d in set(args.datasets + args.mc_datasets + args.scaling_datasets):
         if not os.path.exists(os.path.join(args.data, d + ".g2o")):
             sys.exit(f"ERROR: dataset {d}.g2o not found in {args.data}")
