@@ -79,8 +79,7 @@ def main():
         new = load_shards(a.dir, name, ".auto2.json")
         tol = base["success_tolerance"]
         methods = [m for m in FIXED if m in base["methods"]]
-        result = {"graphs": min(len(l["runs"]) for l in base["levels"]),
-                  "levels": []}
+        result = {"graphs": 0, "levels": []}
         for level in merge(base, new):
             gs = level["graphs"]
             n = len(gs)
@@ -131,6 +130,7 @@ def main():
                 "auto_ran": ran, "max_f_auto_over_f_cbmcb": max(ratio),
                 "graphs_auto_above_cbmcb": n_above,
                 "mean_seconds_auto": t_auto, "mean_seconds_cbmcb": t_mcb})
+        result["graphs"] = min(l["graphs"] for l in result["levels"])
         out[name] = result
     verdict = not failures and not above and not missing
     md = ["# `--method=auto` in Fig. 5's Monte Carlo (issue #12)", "",
@@ -150,8 +150,11 @@ def main():
           " | ".join(LABELS[m] for m in FIXED) +
           " | auto (before) | auto | two starts | max f_auto/f_CB-MCB |",
           "|" + "---|" * (len(FIXED) + 7)] + rows + [""]
-    md.append("**Verdict: auto ≥ the best fixed method at every level of every "
-              "dataset and never above CB-MCB's f: " +
+    counts = sorted({r["graphs"] for r in out.values()})
+    md.append("**On the graphs measured (" +
+              "–".join(str(c) for c in (counts[0], counts[-1])) +
+              " per level): auto ≥ the best fixed method at every level of "
+              "every dataset and never above CB-MCB's f: " +
               ("yes.**" if verdict else "no.**"))
     md.append("")
     if missing:
@@ -165,7 +168,7 @@ def main():
     open(a.md, "w").write("\n".join(md) + "\n")
     json.dump({"header": a.header, "datasets": out, "failures": failures,
                "above_cbmcb": above, "missing": missing,
-               "verdict": verdict},
+               "holds_on_measured_graphs": verdict},
               open(a.json, "w"), indent=1)
     print("\n".join(md))
 
