@@ -34,9 +34,10 @@ namespace cbpgo {
 inline constexpr double kAutoVertexBasedCycleRatio = 1.3;
 // Above this estimated rotation noise (radians per edge and axis), CB also
 // starts from the chordal relaxation: below 0.05 rad, the lowest Monte Carlo
-// level where one start lost graphs the other solved (kitti_00: 0.57 from
-// the measurements, 0.86 from chordal), and above the estimates of the real
-// datasets but MIT's and tinyGrid3D's (tiny graphs: 0.13 s, 1 ms).
+// level where one start lost graphs the other solved (kitti_00: 0.64 from
+// the measurements, 0.91 from chordal, 11 graphs), and above the estimates
+// of the real datasets but MIT's and tinyGrid3D's (tiny graphs: 0.13 s,
+// 1 ms) and torus3D's (0.048: twice the CB time there).
 inline constexpr double kAutoTwoStartRotationNoise = 0.03;
 
 struct MethodChoice {
