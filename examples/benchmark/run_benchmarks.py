@@ -49,11 +49,12 @@ LABELS = {
     "cb-mcb": "CB-MCB",
     "cb-mcb-chord": "CB-MCB-Chord",
     "cb-fcb": "CB-FCB",
+    "auto": "auto",
 }
 SECTION_ORDER = ["end_to_end", "table2", "table3", "fig5", "fig7", "scaling"]
 COLORS = {"ceres": "black", "vb": "tab:blue", "vb-chord": "tab:cyan",
           "cb-mcb": "tab:red", "cb-mcb-chord": "tab:orange",
-          "cb-fcb": "tab:green"}
+          "cb-fcb": "tab:green", "auto": "tab:purple"}
 
 
 def log(message):
@@ -769,7 +770,7 @@ def main():
                    help="graphs per noise level (the paper: 100)")
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
     p.add_argument("--mc_methods", default="vb,vb-chord,cb-mcb,cb-mcb-chord,"
-                   "cb-fcb")
+                   "cb-fcb,auto")
     p.add_argument("--mc_max_minutes", type=float, default=15,
                    help="stop each Monte Carlo after this (it then has fewer "
                    "graphs, the same at every level; the table says how many)"
@@ -816,9 +817,16 @@ def main():
     args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
     args.mc_sharded = [d for d in args.mc_sharded.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
-    for m in args.methods + args.mc_methods:
+    for m in args.methods:
         if m not in METHODS:
             sys.exit(f"ERROR: unknown method {m}; known: {', '.join(METHODS)}")
+    # The Monte Carlo tool also runs Method::kAuto (the end-to-end tables do
+    # not: they compare fixed methods).
+    mc_known = [m for m in METHODS if m != "ceres"] + ["auto"]
+    for m in args.mc_methods:
+        if m not in mc_known:
+            sys.exit(f"ERROR: unknown Monte Carlo method {m}; known: "
+                     f"{', '.join(mc_known)}")
     for d in set(args.datasets + args.mc_datasets + args.scaling_datasets):
         if not os.path.exists(os.path.join(args.data, d + ".g2o")):
             sys.exit(f"ERROR: dataset {d}.g2o not found in {args.data}")
