@@ -1,5 +1,5 @@
 // The chi-square of a loop closure against a prediction of its relative
-// pose: the test behind odometry_cycles.h and the posterior second chance of
+// pose: the test behind odometry_cycles.h and the posterior tests of
 // robust_solver.h.
 //
 // Noise model (objective.h): Z = Z̄ Exp(n), n ~ N(0, Omega^-1). The

@@ -12,20 +12,25 @@
 //     cycle's exactly propagated one (odometry_cycles.h), then the posterior
 //     of the accepted graph (relative_pose_covariance.h). One that fails the
 //     chi-square test at RobustOptions::confidence is rejected for this
-//     round; one that passes is accepted if its prediction is sharp enough
-//     (PredictionSpread <= a bound that starts at initial_spread and grows
-//     by spread_growth per round; the last round takes every passing one),
-//     else it waits. Gauss-Newton on the accepted graph updates the
-//     estimate, and the next round re-tests every loop closure not accepted.
-//     Accepting true loop closures tightens the posterior everywhere they
-//     close loops, so a wrong loop closure whose error first hid in the
-//     odometry's drift meets a sharp prediction and fails, while a true one
-//     whose stated information is over-confident is judged against the
-//     uncertainty of the rest of the graph, not its own.
+//     round; of those that pass, round r of RobustOptions::max_rounds
+//     accepts the ones whose prediction is sharp (PredictionSpread <=
+//     sharp_spread) and the sharpest share of the others (the last round
+//     takes every passing one). Gauss-Newton on the accepted graph updates
+//     the estimate, an accepted loop closure the others now contradict
+//     leaves (data snooping), and the next round re-tests every loop
+//     closure not accepted. Accepting true loop closures tightens the
+//     posterior everywhere they close loops, so a wrong loop closure whose
+//     error first hid in the odometry's drift meets a sharp prediction and
+//     fails, while a true one whose stated information is over-confident is
+//     judged against the uncertainty of the rest of the graph, not its own.
 //  3. The clean graph (tree and accepted loop closures) is solved by the
-//     requested method from that estimate (with SolverOptions::loss_function
-//     if one is set: an accepted edge it rejects, rho' < 1/4, is reported
-//     rejected). The rejected edges' long cycles never enter the cycle basis.
+//     requested method from that estimate; the rejected edges' long cycles
+//     never enter the cycle basis. Last tests at its optimum against the
+//     band of tail_reach.h (how far the accepted loop closures' own
+//     leave-one-out chi2 reach): an accepted one beyond it leaves, a
+//     rejected one within it joins, and the clean graph is solved again.
+//     With SolverOptions::loss_function set, the last solve uses it (an
+//     accepted edge it rejects, rho' < 1/4, is reported rejected).
 // SolverSummary::edge_decisions says, per edge, what was decided and why;
 // rejected_edges lists the rejected ones; final_cost is the shared objective
 // f of the result on the whole input graph.
