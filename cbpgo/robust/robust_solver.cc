@@ -430,6 +430,25 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       return false;
     }
   }
+  // The kept graph also from the method's own start (CB: the measurements),
+  // keeping the lower f: the rounds' Gauss-Newton can leave the estimate in
+  // another basin after a wrong loop closure bent it and left (MIT + 10x10
+  // groups, seed 2: every false one rejected, every true one kept, yet f
+  // 3.97x from the estimate and f* from the measurements).
+  if (last_.IsSolutionUsable() &&
+      options_.initialization != Initialization::kInput) {
+    stage_start = Clock::now();
+    SolverOptions options = options_;
+    options.robust.enabled = false;
+    Poses restart = *poses;
+    SolverSummary summary;
+    if (Solve(options, Kept(), &restart, &summary, nullptr) &&
+        summary.IsSolutionUsable() && summary.final_cost < last_.final_cost) {
+      poses->swap(restart);
+      last_ = summary;
+    }
+    stages_.emplace_back("clean_solve_restart", SecondsSince(stage_start));
+  }
 
   const ceres::LossFunction* loss = options_.loss_function.get();
   for (int k = 0; k < num_edges; ++k) {
