@@ -28,7 +28,8 @@
 //     never enter the cycle basis. Last tests at its optimum against the
 //     band of tail_reach.h (how far the accepted loop closures' own
 //     leave-one-out chi2 reach): an accepted one beyond it leaves, a
-//     rejected one within it joins, and the clean graph is solved again.
+//     rejected one within it joins, and the clean graph is solved again;
+//     finally also from the method's own start, keeping the lower f.
 //     With SolverOptions::loss_function set, the last solve uses it (an
 //     accepted edge it rejects, rho' < 1/4, is reported rejected).
 // SolverSummary::edge_decisions says, per edge, what was decided and why;
