@@ -158,16 +158,11 @@ TEST(IncrementalSolver, EqualsBatchAtEveryStep3d) {
   }
 }
 
-// Fluid relinearization: Jacobians of edges that moved less than 10x the
-// step tolerance are reused (within an update and across updates), the
-// residuals stay exact, so every update still ends at the batch optimum.
-// With a threshold this large against the tolerance, a solver that reused
-// stale residuals, or stale blocks of a cycle whose edge was relinearized,
-// would stop away from it.
-TEST(IncrementalSolver, FluidRelinearizationEqualsBatchAtEveryStep) {
-  ReplayOptions replay;
-  replay.relinearization_ratio = 10.0;
-  for (unsigned seed = 1; seed <= 3; ++seed) {
+// The 2D and the 3D random graph of every seed in [first, last], replayed
+// with `replay` against batch.
+void ReplayBothDimensions(unsigned first, unsigned last,
+                          const ReplayOptions& replay) {
+  for (unsigned seed = first; seed <= last; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     MapOfPoses2d truth2;
     VectorOfConstraints2d constraints2;
@@ -181,6 +176,18 @@ TEST(IncrementalSolver, FluidRelinearizationEqualsBatchAtEveryStep) {
   }
 }
 
+// Fluid relinearization: Jacobians of edges that moved less than 10x the
+// step tolerance are reused (within an update and across updates), the
+// residuals stay exact, so every update still ends at the batch optimum.
+// With a threshold this large against the tolerance, a solver that reused
+// stale residuals, or stale blocks of a cycle whose edge was relinearized,
+// would stop away from it.
+TEST(IncrementalSolver, FluidRelinearizationEqualsBatchAtEveryStep) {
+  ReplayOptions replay;
+  replay.relinearization_ratio = 10.0;
+  ReplayBothDimensions(1, 3, replay);
+}
+
 // Several arrivals per update, no repair, an exact rebuild every 3 loop
 // closures: other bases and batches, the same optima.
 TEST(IncrementalSolver, EqualsBatchWithBatchesAndRebuilds) {
@@ -188,18 +195,7 @@ TEST(IncrementalSolver, EqualsBatchWithBatchesAndRebuilds) {
   replay.batch_size = 4;
   replay.repair = false;
   replay.rebuild_every = 3;
-  for (unsigned seed = 5; seed <= 6; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    MapOfPoses2d truth2;
-    VectorOfConstraints2d constraints2;
-    testing::RandomPoseGraph(NoisyGraph(seed), &truth2, &constraints2);
-    ReplayAgainstBatch<VectorOfConstraints2d, MapOfPoses2d>(constraints2,
-                                                            replay);
-    MapOfPoses truth3;
-    VectorOfConstraints constraints3;
-    testing::RandomPoseGraph(NoisyGraph(seed), &truth3, &constraints3);
-    ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints3, replay);
-  }
+  ReplayBothDimensions(5, 6, replay);
 }
 
 // A new pose with its odometry edge: composed in O(1), no SQP.
