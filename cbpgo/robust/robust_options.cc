@@ -13,6 +13,18 @@ bool RobustOptions::IsValid(std::string* error) const {
     *error = "robust.sharp_spread must be >= 0 and finite";
     return false;
   }
+  if (!(spread_growth >= 1.0) || !std::isfinite(spread_growth)) {
+    *error = "robust.spread_growth must be >= 1 and finite";
+    return false;
+  }
+  if (!(max_factor_jump > 1.0)) {
+    *error = "robust.max_factor_jump must be > 1";
+    return false;
+  }
+  if (max_extra_rounds < 0) {
+    *error = "robust.max_extra_rounds must be >= 0";
+    return false;
+  }
   if (max_rounds < 1) {
     *error = "robust.max_rounds must be >= 1";
     return false;

@@ -24,11 +24,19 @@ struct RobustOptions {
   double confidence = 0.9999;
   // Round r of max_rounds accepts, of the loop closures that pass, those of
   // PredictionSpread (innovation.h: the prediction's covariance relative to
-  // the loop closure's own) at most sharp_spread and the sharpest
-  // 1 / (max_rounds - r) of the others: the last round takes every passing
+  // the loop closure's own) at most sharp_spread * spread_growth^r (and at
+  // least up to twice the sharpest): the last round takes every passing
   // one.
   double sharp_spread = 1.0;
+  double spread_growth = 8.0;
   int max_rounds = 8;
+  // A round whose accepted loop closures raise the accepted graph's
+  // variance factor (f over its degrees of freedom) more than
+  // max_factor_jump times is undone and its sharper half accepted instead;
+  // such a round repeats its step of the schedule, up to max_extra_rounds
+  // times in all.
+  double max_factor_jump = 3.0;
+  int max_extra_rounds = 16;
   // Gauss-Newton iterations per round on the accepted graph (from the last
   // round's estimate), and their stop: the largest step component. The
   // rounds' estimate only feeds the tests (a step of 1e-3 changes s of an

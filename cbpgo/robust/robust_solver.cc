@@ -22,13 +22,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The widest band of the last tests, and the rounds' data snooping band,
-// in units of the test's threshold: a rejected loop closure may join at the
+// The widest band of the rounds' data snooping and of the last tests, in
+// units of the test's threshold: a rejected loop closure may join at the
 // end while its chi2 (its cost to the rest of the graph) is within it, and
 // an accepted one leaves only beyond it, so the two never trade a loop
-// closure back and forth. (The rounds keep the stated information's band:
-// their scaled Band() dropped true loop closures of intel, whose residuals
-// are 50x below their stated covariance and heavy-tailed.)
+// closure back and forth.
 constexpr double kSecondChance = 4.0;
 // How far beyond the accepted loop closures' own largest leave-one-out chi2
 // the second chance reaches (see there).
@@ -96,6 +94,8 @@ class RobustPipeline {
   // Only ever stricter: clamped to [1e-4, 1], 1 until 10 loop closures are
   // kept (an over-confident graph is the second chance's case).
   double VarianceFactor(const Poses& poses, int num_vertices) const;
+  // f / d of the kept graph, unclamped; NaN below 10 loop closures.
+  double RawVarianceFactor(const Poses& poses, int num_vertices) const;
 
   const SolverOptions& options_;
   const Constraints& constraints_;
@@ -191,12 +191,18 @@ void RobustPipeline<Traits>::AcceptedLeaveOneOut(
 }
 
 template <typename Traits>
-double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
-                                              int num_vertices) const {
+double RobustPipeline<Traits>::RawVarianceFactor(const Poses& poses,
+                                                 int num_vertices) const {
   const Constraints kept = Kept();
   const int loops = static_cast<int>(kept.size()) - num_vertices + 1;
-  if (loops < 10) return 1.0;
-  const double factor = Objective(poses, kept) / (kDof * loops);
+  if (loops < 10) return std::numeric_limits<double>::quiet_NaN();
+  return Objective(poses, kept) / (kDof * loops);
+}
+
+template <typename Traits>
+double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
+                                              int num_vertices) const {
+  const double factor = RawVarianceFactor(poses, num_vertices);
   return std::isfinite(factor) ? std::clamp(factor, 1e-4, 1.0) : 1.0;
 }
 
@@ -295,8 +301,14 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
   }
   double test_seconds = 0.0, gauss_newton_seconds = 0.0;
+  const int num_vertices = static_cast<int>(tree.vertex_ids.size());
   int rounds = 0;
-  for (int round = 0; round < robust.max_rounds; ++round) {
+  // `schedule` counts the rounds of the spread schedule; a round that had to
+  // halve its acceptance does not advance it, within max_extra_rounds.
+  int schedule = 0;
+  const int max_iterations = robust.max_rounds + robust.max_extra_rounds;
+  for (int round = 0; schedule < robust.max_rounds && round < max_iterations;
+       ++round) {
     std::vector<std::pair<double, int>> passing;
     for (int k = 0; k < num_edges; ++k) {
       if (!kept_[k] && chi2[k] <= threshold * scale_) {
@@ -305,44 +317,81 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
     if (passing.empty()) break;
     std::sort(passing.begin(), passing.end());
-    const size_t share = (passing.size() + (robust.max_rounds - round) - 1) /
-                         (robust.max_rounds - round);
-    int accepted = 0;
-    for (size_t i = 0; i < passing.size(); ++i) {
-      if (i >= share && passing[i].first > robust.sharp_spread) break;
-      const int k = passing[i].second;
-      kept_[k] = 1;
-      decisions[k].kind = EdgeDecision::Kind::kInlier;
-      decisions[k].reason = EdgeDecision::Reason::kConsistent;
-      decisions[k].round = round;
-      ++accepted;
+    // Round r of the schedule takes the passing loop closures of spread up
+    // to sharp_spread growth^r (at least up to twice the sharpest one); the
+    // last takes every passing one. A reach by spread, not a share of the
+    // passing ones: the share grows with the wrong loop closures, which pass
+    // on loose predictions (intel + 1000 random: the first round's share
+    // reached spread 3e4 and took in wrong ones the rounds never shed).
+    const bool last = schedule + 1 >= robust.max_rounds;
+    const double reach =
+        std::max(robust.sharp_spread * std::pow(robust.spread_growth, schedule),
+                 2.0 * passing[0].first);
+    size_t count = 0;
+    while (count < passing.size() &&
+           (last || passing[count].first <= reach)) {
+      ++count;
+    }
+    const Poses before = estimate;
+    const double factor_before =
+        round > 0 ? RawVarianceFactor(estimate, num_vertices) : nan;
+    bool halved = false;
+    RelativePoseCovariance<Traits>& posterior = posterior_;
+    while (true) {
+      for (size_t i = 0; i < count; ++i) {
+        const int k = passing[i].second;
+        kept_[k] = 1;
+        decisions[k].kind = EdgeDecision::Kind::kInlier;
+        decisions[k].reason = EdgeDecision::Reason::kConsistent;
+        decisions[k].round = round;
+      }
+      stage_start = Clock::now();
+      if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
+        return fail("robust: " + error);
+      }
+      gauss_newton_seconds += SecondsSince(stage_start);
+      // The round as a whole: loop closures that each passed alone may
+      // still contradict the graph together (a group of wrong ones that
+      // agree with each other, or many on loose predictions at once). If
+      // the variance factor jumps beyond max_factor_jump, the round is
+      // undone and its sharper half tried instead.
+      const double factor_after = RawVarianceFactor(estimate, num_vertices);
+      if (count < 2 || !std::isfinite(factor_before) ||
+          !(factor_after > robust.max_factor_jump * factor_before)) {
+        break;
+      }
+      VLOG(1) << "robust round " << round << ": variance factor "
+              << factor_before << " -> " << factor_after << " with "
+              << count << " accepted; halved";
+      for (size_t i = 0; i < count; ++i) {
+        const int k = passing[i].second;
+        kept_[k] = 0;
+        decisions[k].kind = EdgeDecision::Kind::kRejected;
+        decisions[k].round = -1;
+      }
+      estimate = before;
+      count /= 2;
+      halved = true;
     }
     rounds = round + 1;
-    VLOG(1) << "robust round " << round << ": accepted " << accepted << " of "
+    VLOG(1) << "robust round " << round << ": accepted " << count << " of "
             << passing.size() << " passing, spread up to "
-            << passing[accepted - 1].first;
+            << passing[count - 1].first;
 
     stage_start = Clock::now();
-    RelativePoseCovariance<Traits>& posterior = posterior_;
-    if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
-      return fail("robust: " + error);
-    }
-    gauss_newton_seconds += SecondsSince(stage_start);
-    stage_start = Clock::now();
-    scale_ = VarianceFactor(estimate, static_cast<int>(tree.vertex_ids.size()));
+    scale_ = VarianceFactor(estimate, num_vertices);
     // Data snooping: an accepted loop closure that the others now contradict
-    // (leave-one-out chi2 beyond kSecondChance q at the stated information:
-    // the variance factor of a graph with a few wrong loop closures kept is
-    // no guide to drop true ones) leaves the kept set and is tested again
-    // with the rest; a wrong one accepted early cannot then bend the
+    // (leave-one-out chi2 beyond Band()) leaves the kept set and is tested
+    // again with the rest; a wrong one accepted early cannot then bend the
     // estimate against the true ones that follow.
     std::vector<int> accepted_edges;
     std::vector<double> loo;
     AcceptedLeaveOneOut(estimate, posterior, &accepted_edges, &loo);
+    const double band = Band(loo, threshold);
     int dropped = 0;
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       const int k = accepted_edges[i];
-      if (loo[i] > kSecondChance * threshold) {
+      if (loo[i] > band) {
         kept_[k] = 0;
         decisions[k].kind = EdgeDecision::Kind::kRejected;
         decisions[k].reason = EdgeDecision::Reason::kPosterior;
@@ -358,6 +407,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
     Retest(estimate, posterior, &chi2, &spread, &decisions);
     test_seconds += SecondsSince(stage_start);
+    // A halved round repeats its step of the schedule, while the extra
+    // rounds left can still finish it.
+    if (!halved || max_iterations - (round + 1) <= robust.max_rounds - schedule) {
+      ++schedule;
+    }
   }
   stages_.emplace_back("gauss_newton", gauss_newton_seconds);
   stages_.emplace_back("posterior_tests", test_seconds);

@@ -13,12 +13,13 @@
 //     of the accepted graph (relative_pose_covariance.h). One that fails the
 //     chi-square test at RobustOptions::confidence is rejected for this
 //     round; of those that pass, round r of RobustOptions::max_rounds
-//     accepts the ones whose prediction is sharp (PredictionSpread <=
-//     sharp_spread) and the sharpest share of the others (the last round
-//     takes every passing one). Gauss-Newton on the accepted graph updates
-//     the estimate, an accepted loop closure the others now contradict
-//     leaves (data snooping), and the next round re-tests every loop
-//     closure not accepted. Accepting true loop closures tightens the
+//     accepts the ones whose prediction is sharp enough (PredictionSpread
+//     <= sharp_spread spread_growth^r; the last round takes every passing
+//     one). Gauss-Newton on the accepted graph updates the estimate; a
+//     round that makes the graph's variance factor jump is undone and
+//     retried with its sharper half; an accepted loop closure the others
+//     now contradict leaves (data snooping), and the next round re-tests
+//     every loop closure not accepted. Accepting true loop closures tightens the
 //     posterior everywhere they close loops, so a wrong loop closure whose
 //     error first hid in the odometry's drift meets a sharp prediction and
 //     fails, while a true one whose stated information is over-confident is

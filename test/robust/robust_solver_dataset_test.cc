@@ -96,7 +96,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"kitti_00.g2o", Mode::kGroup, 100, 1},
                       Case{"intel.g2o", Mode::kRandom, 100, 1},
                       Case{"intel.g2o", Mode::kLocal, 100, 1},
-                      Case{"intel.g2o", Mode::kGroup, 100, 1}),
+                      Case{"intel.g2o", Mode::kGroup, 100, 1},
+                      // Met since the rounds reach by spread and undo a
+                      // round that makes the variance factor jump (before:
+                      // 8072 and 6456 times f*).
+                      Case{"intel.g2o", Mode::kRandom, 1000, 1},
+                      Case{"MIT.g2o", Mode::kGroup, 100, 1}),
     Name);
 
 }  // namespace
