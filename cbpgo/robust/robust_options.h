@@ -20,8 +20,12 @@ struct RobustOptions {
   // chi-square test at this confidence (innovation.h) against the current
   // estimate: first the odometry (odometry_cycles.h), then the posterior of
   // the accepted graph (relative_pose_covariance.h). A consistent loop
-  // closure fails with probability 1 - confidence per test.
-  double confidence = 0.9999;
+  // closure fails with probability 1 - confidence per test (the last
+  // tests' band, tail_reach.h, gives a heavy-tailed true one a second
+  // chance). 0.999: at 0.9999 a wrong loop closure on a loose prediction
+  // passes up to chi2 21 (MIT + 100 local: 11x f*; at 0.999 1.14x), at 0.99
+  // manhattan's stiff true ones fall outside the band (2.9x).
+  double confidence = 0.999;
   // Round r of max_rounds accepts, of the loop closures that pass, those of
   // PredictionSpread (innovation.h: the prediction's covariance relative to
   // the loop closure's own) at most sharp_spread * spread_growth^r (and at

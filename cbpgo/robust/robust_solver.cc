@@ -70,8 +70,7 @@ class RobustPipeline {
   void Retest(const Poses& poses,
               const RelativePoseCovariance<Traits>& posterior,
               std::vector<double>* chi2, std::vector<double>* spread,
-              std::vector<EdgeDecision>* decisions,
-              std::vector<double>* joint_s = nullptr) const;
+              std::vector<EdgeDecision>* decisions) const;
   // Leave-one-out chi2 (innovation.h) at `poses` of every accepted loop
   // closure, into *edges and *loo.
   void AcceptedLeaveOneOut(const Poses& poses,
@@ -80,11 +79,14 @@ class RobustPipeline {
                            std::vector<double>* loo) const;
   // How far a loop closure's chi2 may reach and be kept: kTailMargin times
   // the reach of the accepted ones' leave-one-out chi2 `loo` as one tail
-  // (tail_reach.h), within [q, kSecondChance q] for q = threshold scale_.
+  // (tail_reach.h), within [q, max(kSecondChance q, threshold)] for
+  // q = threshold scale_. The top never cuts below the stated information's
+  // own threshold: on intel (scale 0.018) true loop closures reach chi2 1.6
+  // in one continuous tail, beyond 4q = 1.2.
   double Band(const std::vector<double>& loo, double threshold) const {
     const double q = threshold * scale_;
     return std::clamp(kTailMargin * TailReach(loo, q, kTailMargin), q,
-                      kSecondChance * q);
+                      std::max(kSecondChance * q, threshold));
   }
   // The a-posteriori variance factor of the kept graph at `poses`: f over
   // its degrees of freedom d (|E_kept| - |V| + 1), the factor by which the
@@ -138,7 +140,7 @@ template <typename Traits>
 void RobustPipeline<Traits>::Retest(
     const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
     std::vector<double>* chi2, std::vector<double>* spread,
-    std::vector<EdgeDecision>* decisions, std::vector<double>* joint_s) const {
+    std::vector<EdgeDecision>* decisions) const {
   std::vector<int> edges;
   std::vector<std::pair<int, int>> pairs;
   for (size_t k = 0; k < constraints_.size(); ++k) {
@@ -156,8 +158,7 @@ void RobustPipeline<Traits>::Retest(
         Traits::Measurement(c), covariances_[k],
         Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
             Traits::ToGroup(poses.at(c.id_end)),
-        prediction_covariance,
-        joint_s != nullptr ? &(*joint_s)[k] : nullptr);
+        prediction_covariance);
     (*spread)[k] = PredictionSpread(covariances_[k], prediction_covariance);
     (*decisions)[k].posterior_chi_square = (*chi2)[k];
     (*decisions)[k].spread = (*spread)[k];
@@ -427,28 +428,31 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // beyond it leaves (a wrong one the rounds took before the true ones that
   // contradict it arrived: MIT + 100 random, one at leave-one-out chi2 60
   // where the true ones reach 7.6, 43x -> 1.02x); a rejected one within it
-  // whose own residual at the joint optimum would be consistent (joint s <=
-  // q, the criterion GNC applies at its solution) joins; the clean graph is
-  // solved again. The band keeps a stiff true loop closure the rounds'
-  // tests at Gauss-Newton iterates found just inconsistent (manhattan: one
-  // of information 1e4 at chi2 30 > q = 21), which costs little to keep and
-  // a lot to drop (its s would be ~6500 at the result without it).
-  std::vector<double> joint_s(num_edges, 0.0);
+  // joins; the clean graph is solved again. The band keeps a stiff true
+  // loop closure the rounds' tests at Gauss-Newton iterates found just
+  // inconsistent (manhattan: one of information 1e4 at chi2 30 > q = 21),
+  // which costs little to keep and a lot to drop (its s would be ~6500 at
+  // the result without it). The band is the first pass's at most: the loop
+  // closures the last tests admit must not widen the band that admitted
+  // them (MIT + 100 local: each pass's band grew by the tail just admitted,
+  // 21 -> 84, and let in 36 wrong ones, 42x -> 11x).
+  double widest = std::numeric_limits<double>::infinity();
   for (int again = 0; again < 3 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
     RelativePoseCovariance<Traits>& posterior = posterior_;
     if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
     scale_ = VarianceFactor(*poses, static_cast<int>(tree.vertex_ids.size()));
-    Retest(*poses, posterior, &chi2, &spread, &decisions, &joint_s);
+    Retest(*poses, posterior, &chi2, &spread, &decisions);
     // The band: as far out as the accepted loop closures' leave-one-out
     // chi2 reach as one tail (tail_reach.h), kTailMargin beyond it, within
-    // [q, kSecondChance q]. An accepted one beyond the band leaves (a wrong
+    // Band()'s range. An accepted one beyond the band leaves (a wrong
     // one that the rounds took before the true ones that contradict it
     // arrived), a rejected one within it may join.
     std::vector<int> accepted_edges;
     std::vector<double> loo;
     AcceptedLeaveOneOut(*poses, posterior, &accepted_edges, &loo);
-    const double band = Band(loo, threshold);
+    const double band = std::min(Band(loo, threshold), widest);
+    widest = band;
     int dropped = 0;
     std::vector<char> just_dropped(num_edges, 0);
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
@@ -467,10 +471,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
             << threshold * scale_ << "), dropped " << dropped;
     int accepted = 0;
     for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k] || just_dropped[k] || !(chi2[k] <= band) ||
-          !(joint_s[k] <= threshold * scale_)) {
-        continue;
-      }
+      if (kept_[k] || just_dropped[k] || !(chi2[k] <= band)) continue;
       kept_[k] = 1;
       decisions[k].kind = EdgeDecision::Kind::kInlier;
       decisions[k].reason = EdgeDecision::Reason::kConsistent;

@@ -101,7 +101,12 @@ INSTANTIATE_TEST_SUITE_P(
                       // round that makes the variance factor jump (before:
                       // 8072 and 6456 times f*).
                       Case{"intel.g2o", Mode::kRandom, 1000, 1},
-                      Case{"MIT.g2o", Mode::kGroup, 100, 1}),
+                      Case{"MIT.g2o", Mode::kGroup, 100, 1},
+                      // Met since the last tests' band cannot widen and
+                      // tops at the stated threshold, at confidence 0.999
+                      // (before: 23.9 and 1.6e4 times f*).
+                      Case{"manhattan.g2o", Mode::kRandom, 1000, 1},
+                      Case{"intel.g2o", Mode::kRandom, 1000, 2}),
     Name);
 
 }  // namespace
