@@ -98,6 +98,19 @@ class RobustPipeline {
   double VarianceFactor(const Poses& poses, int num_vertices) const;
   // f / d of the kept graph, unclamped; NaN below 10 loop closures.
   double RawVarianceFactor(const Poses& poses, int num_vertices) const;
+  // Accepts the first *count of `candidates` (sorted, sharpest first) as of
+  // `round` and solves the kept graph from *poses with solve(poses). Loop
+  // closures that each passed alone may still contradict the graph
+  // together (a group of wrong ones that agree with each other, or many on
+  // loose predictions at once): while the variance factor jumps beyond
+  // RobustOptions::max_factor_jump times `factor_before` (if finite), they
+  // are undone, *poses restored and the first half tried. True if it
+  // halved. Stops at a failed solve, leaving it accepted.
+  template <typename SolveFn>
+  bool AcceptGuarded(const std::vector<std::pair<double, int>>& candidates,
+                     double factor_before, int num_vertices, int round,
+                     size_t* count, Poses* poses,
+                     std::vector<EdgeDecision>* decisions, SolveFn solve);
 
   const SolverOptions& options_;
   const Constraints& constraints_;
@@ -198,6 +211,44 @@ double RobustPipeline<Traits>::RawVarianceFactor(const Poses& poses,
   const int loops = static_cast<int>(kept.size()) - num_vertices + 1;
   if (loops < 10) return std::numeric_limits<double>::quiet_NaN();
   return Objective(poses, kept) / (kDof * loops);
+}
+
+template <typename Traits>
+template <typename SolveFn>
+bool RobustPipeline<Traits>::AcceptGuarded(
+    const std::vector<std::pair<double, int>>& candidates,
+    double factor_before, int num_vertices, int round, size_t* count,
+    Poses* poses, std::vector<EdgeDecision>* decisions, SolveFn solve) {
+  const Poses before = *poses;
+  bool halved = false;
+  while (true) {
+    for (size_t i = 0; i < *count; ++i) {
+      const int k = candidates[i].second;
+      kept_[k] = 1;
+      (*decisions)[k].kind = EdgeDecision::Kind::kInlier;
+      (*decisions)[k].reason = EdgeDecision::Reason::kConsistent;
+      (*decisions)[k].round = round;
+    }
+    if (!solve(poses)) return halved;
+    const double factor_after = RawVarianceFactor(*poses, num_vertices);
+    if (*count < 2 || !std::isfinite(factor_before) ||
+        !(factor_after > options_.robust.max_factor_jump * factor_before)) {
+      return halved;
+    }
+    VLOG(1) << "robust round " << round << ": variance factor "
+            << factor_before << " -> " << factor_after << " with " << *count
+            << " accepted; halved";
+    for (size_t i = 0; i < *count; ++i) {
+      const int k = candidates[i].second;
+      kept_[k] = 0;
+      (*decisions)[k].kind = EdgeDecision::Kind::kRejected;
+      (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
+      (*decisions)[k].round = -1;
+    }
+    *poses = before;
+    *count /= 2;
+    halved = true;
+  }
 }
 
 template <typename Traits>
@@ -333,47 +384,19 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
            (last || passing[count].first <= reach)) {
       ++count;
     }
-    const Poses before = estimate;
     const double factor_before =
         round > 0 ? RawVarianceFactor(estimate, num_vertices) : nan;
-    bool halved = false;
     RelativePoseCovariance<Traits>& posterior = posterior_;
-    while (true) {
-      for (size_t i = 0; i < count; ++i) {
-        const int k = passing[i].second;
-        kept_[k] = 1;
-        decisions[k].kind = EdgeDecision::Kind::kInlier;
-        decisions[k].reason = EdgeDecision::Reason::kConsistent;
-        decisions[k].round = round;
-      }
-      stage_start = Clock::now();
-      if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
-        return fail("robust: " + error);
-      }
-      gauss_newton_seconds += SecondsSince(stage_start);
-      // The round as a whole: loop closures that each passed alone may
-      // still contradict the graph together (a group of wrong ones that
-      // agree with each other, or many on loose predictions at once). If
-      // the variance factor jumps beyond max_factor_jump, the round is
-      // undone and its sharper half tried instead.
-      const double factor_after = RawVarianceFactor(estimate, num_vertices);
-      if (count < 2 || !std::isfinite(factor_before) ||
-          !(factor_after > robust.max_factor_jump * factor_before)) {
-        break;
-      }
-      VLOG(1) << "robust round " << round << ": variance factor "
-              << factor_before << " -> " << factor_after << " with "
-              << count << " accepted; halved";
-      for (size_t i = 0; i < count; ++i) {
-        const int k = passing[i].second;
-        kept_[k] = 0;
-        decisions[k].kind = EdgeDecision::Kind::kRejected;
-        decisions[k].round = -1;
-      }
-      estimate = before;
-      count /= 2;
-      halved = true;
-    }
+    bool solved = true;
+    const bool halved = AcceptGuarded(
+        passing, factor_before, num_vertices, round, &count, &estimate,
+        &decisions, [&](Poses* p) {
+          stage_start = Clock::now();
+          solved = GaussNewton(tree.root_id, p, &posterior, &error);
+          gauss_newton_seconds += SecondsSince(stage_start);
+          return solved;
+        });
+    if (!solved) return fail("robust: " + error);
     rounds = round + 1;
     VLOG(1) << "robust round " << round << ": accepted " << count << " of "
             << passing.size() << " passing, spread up to "
@@ -410,7 +433,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     test_seconds += SecondsSince(stage_start);
     // A halved round repeats its step of the schedule, while the extra
     // rounds left can still finish it.
-    if (!halved || max_iterations - (round + 1) <= robust.max_rounds - schedule) {
+    if (!halved ||
+        max_iterations - (round + 1) <= robust.max_rounds - schedule) {
       ++schedule;
     }
   }
@@ -437,6 +461,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // them (MIT + 100 local: each pass's band grew by the tail just admitted,
   // 21 -> 84, and let in 36 wrong ones, 42x -> 11x).
   double widest = std::numeric_limits<double>::infinity();
+  double first_factor = nan;
   for (int again = 0; again < 3 && last_.IsSolutionUsable(); ++again) {
     stage_start = Clock::now();
     RelativePoseCovariance<Traits>& posterior = posterior_;
@@ -469,18 +494,29 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
     VLOG(1) << "robust second chance: band " << band << " (q "
             << threshold * scale_ << "), dropped " << dropped;
-    int accepted = 0;
+    std::vector<std::pair<double, int>> joining;
     for (int k = 0; k < num_edges; ++k) {
-      if (kept_[k] || just_dropped[k] || !(chi2[k] <= band)) continue;
-      kept_[k] = 1;
-      decisions[k].kind = EdgeDecision::Kind::kInlier;
-      decisions[k].reason = EdgeDecision::Reason::kConsistent;
-      decisions[k].round = rounds;
-      ++accepted;
+      if (!kept_[k] && !just_dropped[k] && chi2[k] <= band) {
+        joining.emplace_back(chi2[k], k);
+      }
     }
+    std::sort(joining.begin(), joining.end());
     stages_.emplace_back("posterior_tests", SecondsSince(stage_start));
-    if (accepted == 0 && dropped == 0) break;
-    if (!SolveKept(poses)) {
+    if (joining.empty() && dropped == 0) break;
+    // Those joining are guarded as a round is, against the variance factor
+    // of the first pass (MIT + 1000 random: the band reached 65 and let in
+    // hundreds of wrong loop closures at once, and passes that each stay
+    // within the jump still add up).
+    if (!std::isfinite(first_factor)) {
+      first_factor = RawVarianceFactor(*poses, num_vertices);
+    }
+    const double factor_before = first_factor;
+    size_t count = joining.size();
+    bool solved = true;
+    AcceptGuarded(joining, factor_before, num_vertices, rounds, &count, poses,
+                  &decisions,
+                  [&](Poses* p) { return solved = SolveKept(p); });
+    if (!solved) {
       *summary_ = last_;
       return false;
     }
