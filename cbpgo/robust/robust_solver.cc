@@ -63,8 +63,9 @@ class RobustPipeline {
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
                    std::string* error);
-  // The accepted graph solved by the requested method from *poses.
-  bool SolveKept(Poses* poses);
+  // The accepted graph solved by the requested method into *summary: from
+  // *poses, or (from_poses false) from the method's own start.
+  bool SolveKept(bool from_poses, Poses* poses, SolverSummary* summary);
   // Tests every loop closure not kept against `poses` and `posterior`:
   // chi2 and spread of innovation.h into the vectors and the decisions.
   void Retest(const Poses& poses,
@@ -98,6 +99,10 @@ class RobustPipeline {
   double VarianceFactor(const Poses& poses, int num_vertices) const;
   // f / d of the kept graph, unclamped; NaN below 10 loop closures.
   double RawVarianceFactor(const Poses& poses, int num_vertices) const;
+  // VarianceFactor() of a RawVarianceFactor().
+  static double ClampedVarianceFactor(double raw) {
+    return std::isfinite(raw) ? std::clamp(raw, 1e-4, 1.0) : 1.0;
+  }
   // Accepts the first *count of `candidates` (sorted, sharpest first) as of
   // `round` and solves the kept graph from *poses with solve(poses). Loop
   // closures that each passed alone may still contradict the graph
@@ -105,12 +110,14 @@ class RobustPipeline {
   // loose predictions at once): while the variance factor jumps beyond
   // RobustOptions::max_factor_jump times `factor_before` (if finite), they
   // are undone, *poses restored and the first half tried. True if it
-  // halved. Stops at a failed solve, leaving it accepted.
+  // halved; *factor_after is RawVarianceFactor() at the result. Stops at a
+  // failed solve, leaving it accepted.
   template <typename SolveFn>
   bool AcceptGuarded(const std::vector<std::pair<double, int>>& candidates,
                      double factor_before, int num_vertices, int round,
                      size_t* count, Poses* poses,
-                     std::vector<EdgeDecision>* decisions, SolveFn solve);
+                     std::vector<EdgeDecision>* decisions, SolveFn solve,
+                     double* factor_after);
 
   const SolverOptions& options_;
   const Constraints& constraints_;
@@ -218,7 +225,8 @@ template <typename SolveFn>
 bool RobustPipeline<Traits>::AcceptGuarded(
     const std::vector<std::pair<double, int>>& candidates,
     double factor_before, int num_vertices, int round, size_t* count,
-    Poses* poses, std::vector<EdgeDecision>* decisions, SolveFn solve) {
+    Poses* poses, std::vector<EdgeDecision>* decisions, SolveFn solve,
+    double* factor_after) {
   const Poses before = *poses;
   bool halved = false;
   while (true) {
@@ -229,14 +237,15 @@ bool RobustPipeline<Traits>::AcceptGuarded(
       (*decisions)[k].reason = EdgeDecision::Reason::kConsistent;
       (*decisions)[k].round = round;
     }
+    *factor_after = std::numeric_limits<double>::quiet_NaN();
     if (!solve(poses)) return halved;
-    const double factor_after = RawVarianceFactor(*poses, num_vertices);
+    *factor_after = RawVarianceFactor(*poses, num_vertices);
     if (*count < 2 || !std::isfinite(factor_before) ||
-        !(factor_after > options_.robust.max_factor_jump * factor_before)) {
+        !(*factor_after > options_.robust.max_factor_jump * factor_before)) {
       return halved;
     }
     VLOG(1) << "robust round " << round << ": variance factor "
-            << factor_before << " -> " << factor_after << " with " << *count
+            << factor_before << " -> " << *factor_after << " with " << *count
             << " accepted; halved";
     for (size_t i = 0; i < *count; ++i) {
       const int k = candidates[i].second;
@@ -254,19 +263,20 @@ bool RobustPipeline<Traits>::AcceptGuarded(
 template <typename Traits>
 double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
                                               int num_vertices) const {
-  const double factor = RawVarianceFactor(poses, num_vertices);
-  return std::isfinite(factor) ? std::clamp(factor, 1e-4, 1.0) : 1.0;
+  return ClampedVarianceFactor(RawVarianceFactor(poses, num_vertices));
 }
 
 template <typename Traits>
-bool RobustPipeline<Traits>::SolveKept(Poses* poses) {
+bool RobustPipeline<Traits>::SolveKept(bool from_poses, Poses* poses,
+                                       SolverSummary* summary) {
   const auto start = Clock::now();
   SolverOptions options = options_;
   options.robust.enabled = false;
-  options.initialization = Initialization::kInput;
-  last_ = SolverSummary();
-  const bool ok = Solve(options, Kept(), poses, &last_, nullptr);
-  stages_.emplace_back("clean_solve", SecondsSince(start));
+  if (from_poses) options.initialization = Initialization::kInput;
+  *summary = SolverSummary();
+  const bool ok = Solve(options, Kept(), poses, summary, nullptr);
+  stages_.emplace_back(from_poses ? "clean_solve" : "clean_solve_restart",
+                       SecondsSince(start));
   return ok;
 }
 
@@ -388,14 +398,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
         round > 0 ? RawVarianceFactor(estimate, num_vertices) : nan;
     RelativePoseCovariance<Traits>& posterior = posterior_;
     bool solved = true;
+    double factor_after = nan;
     const bool halved = AcceptGuarded(
         passing, factor_before, num_vertices, round, &count, &estimate,
-        &decisions, [&](Poses* p) {
+        &decisions,
+        [&](Poses* p) {
           stage_start = Clock::now();
           solved = GaussNewton(tree.root_id, p, &posterior, &error);
           gauss_newton_seconds += SecondsSince(stage_start);
           return solved;
-        });
+        },
+        &factor_after);
     if (!solved) return fail("robust: " + error);
     rounds = round + 1;
     VLOG(1) << "robust round " << round << ": accepted " << count << " of "
@@ -403,7 +416,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
             << passing[count - 1].first;
 
     stage_start = Clock::now();
-    scale_ = VarianceFactor(estimate, num_vertices);
+    scale_ = ClampedVarianceFactor(factor_after);
     // Data snooping: an accepted loop closure that the others now contradict
     // (leave-one-out chi2 beyond Band()) leaves the kept set and is tested
     // again with the rest; a wrong one accepted early cannot then bend the
@@ -443,7 +456,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   // 3. The clean graph by the requested method.
   *poses = estimate;
-  if (!SolveKept(poses)) {
+  if (!SolveKept(true, poses, &last_)) {
     *summary_ = last_;
     return false;
   }
@@ -466,7 +479,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     stage_start = Clock::now();
     RelativePoseCovariance<Traits>& posterior = posterior_;
     if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
-    scale_ = VarianceFactor(*poses, static_cast<int>(tree.vertex_ids.size()));
+    scale_ = VarianceFactor(*poses, num_vertices);
     Retest(*poses, posterior, &chi2, &spread, &decisions);
     // The band: as far out as the accepted loop closures' leave-one-out
     // chi2 reach as one tail (tail_reach.h), kTailMargin beyond it, within
@@ -513,9 +526,12 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     const double factor_before = first_factor;
     size_t count = joining.size();
     bool solved = true;
-    AcceptGuarded(joining, factor_before, num_vertices, rounds, &count, poses,
-                  &decisions,
-                  [&](Poses* p) { return solved = SolveKept(p); });
+    double factor_after = nan;
+    AcceptGuarded(
+        joining, factor_before, num_vertices, rounds, &count, poses,
+        &decisions,
+        [&](Poses* p) { return solved = SolveKept(true, p, &last_); },
+        &factor_after);
     if (!solved) {
       *summary_ = last_;
       return false;
@@ -528,17 +544,13 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 3.97x from the estimate and f* from the measurements).
   if (last_.IsSolutionUsable() &&
       options_.initialization != Initialization::kInput) {
-    stage_start = Clock::now();
-    SolverOptions options = options_;
-    options.robust.enabled = false;
     Poses restart = *poses;
     SolverSummary summary;
-    if (Solve(options, Kept(), &restart, &summary, nullptr) &&
-        summary.IsSolutionUsable() && summary.final_cost < last_.final_cost) {
+    if (SolveKept(false, &restart, &summary) && summary.IsSolutionUsable() &&
+        summary.final_cost < last_.final_cost) {
       poses->swap(restart);
       last_ = summary;
     }
-    stages_.emplace_back("clean_solve_restart", SecondsSince(stage_start));
   }
 
   const ceres::LossFunction* loss = options_.loss_function.get();

@@ -19,8 +19,8 @@
 //     round that makes the graph's variance factor jump is undone and
 //     retried with its sharper half; an accepted loop closure the others
 //     now contradict leaves (data snooping), and the next round re-tests
-//     every loop closure not accepted. Accepting true loop closures tightens the
-//     posterior everywhere they close loops, so a wrong loop closure whose
+//     every loop closure not accepted. Accepting true loop closures tightens
+//     the posterior everywhere they close loops, so a wrong loop closure whose
 //     error first hid in the odometry's drift meets a sharp prediction and
 //     fails, while a true one whose stated information is over-confident is
 //     judged against the uncertainty of the rest of the graph, not its own.
