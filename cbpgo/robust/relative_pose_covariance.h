@@ -9,7 +9,9 @@
 // dr/dxi_i = -J_r(r)^-1 Ad(T_j^-1 T_i). A relative pose moves by
 // eps = xi_b - Ad(T_b^-1 T_a) xi_a = U xi, so Cov(eps) = U H^-1 U^T =
 // Y^T Y with Y = L^-1 P U^T from the sparse Cholesky factor P H P^T = L L^T
-// (nested dissection): one sparse forward solve per query.
+// (nested dissection): one sparse forward solve per query, or, for pairs
+// joined by an edge of the factorized graph, blocks of H^-1 on the pattern
+// of L (the selected inverse, Takahashi's recurrences) read directly.
 
 #ifndef CBPGO_ROBUST_RELATIVE_POSE_COVARIANCE_H_
 #define CBPGO_ROBUST_RELATIVE_POSE_COVARIANCE_H_

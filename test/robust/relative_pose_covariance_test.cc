@@ -13,9 +13,11 @@ const std::vector<std::pair<int, int>> kEdges = {
 
 // U H^-1 U^T with H and U from numeric Jacobians and a dense inverse.
 template <typename Traits>
-typename Traits::Jacobian DenseCovariance(
-    const typename Traits::Constraints& graph,
-    const typename Traits::Poses& poses, int anchor, int a, int b) {
+std::vector<typename Traits::Jacobian,
+            Eigen::aligned_allocator<typename Traits::Jacobian>>
+DenseCovariances(const typename Traits::Constraints& graph,
+                 const typename Traits::Poses& poses, int anchor,
+                 const std::vector<std::pair<int, int>>& pairs) {
   using Group = typename Traits::Group;
   using Tangent = typename Traits::Tangent;
   constexpr int kDim = Traits::kTangentSize;
@@ -45,58 +47,100 @@ typename Traits::Jacobian DenseCovariance(
     }
     return r;
   };
-  auto relative = [&](const Eigen::VectorXd& x) {
+  auto relative = [&](int a, int b, const Eigen::VectorXd& x) {
     const auto t0 = perturbed(Eigen::VectorXd::Zero(n));
     const auto t = perturbed(x);
     return Tangent(((t0.at(a).Inverse() * t0.at(b)).Inverse() *
                     t.at(a).Inverse() * t.at(b))
                        .Log());
   };
-  Eigen::MatrixXd j(kDim * graph.size(), n), u(kDim, n);
+  Eigen::MatrixXd j(kDim * graph.size(), n);
   for (int i = 0; i < n; ++i) {
     Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
     h(i) = 1e-6;
     j.col(i) = (residuals(h) - residuals(-h)) / 2e-6;
-    u.col(i) = (relative(h) - relative(-h)) / 2e-6;
   }
-  const Eigen::MatrixXd h = j.transpose() * j;
-  return u * h.inverse() * u.transpose();
+  const Eigen::MatrixXd h_inverse = (j.transpose() * j).inverse();
+  std::vector<typename Traits::Jacobian,
+              Eigen::aligned_allocator<typename Traits::Jacobian>>
+      covariances;
+  for (const auto& [a, b] : pairs) {
+    Eigen::MatrixXd u(kDim, n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
+      h(i) = 1e-6;
+      u.col(i) = (relative(a, b, h) - relative(a, b, -h)) / 2e-6;
+    }
+    covariances.push_back(u * h_inverse * u.transpose());
+  }
+  return covariances;
 }
 
 template <typename Traits>
-void ExpectDense(unsigned seed) {
+void ExpectDense(const std::vector<std::pair<int, int>>& edges,
+                 const std::vector<std::pair<int, int>>& pairs,
+                 unsigned seed) {
   const auto graph =
-      testing::RandomGraph<typename Traits::Constraints>(kEdges, seed);
+      testing::RandomGraph<typename Traits::Constraints>(edges, seed);
   typename Traits::Poses poses;
   ComposeAlongTree(BuildSpanningTree(graph), Measurements(graph),
                    typename Traits::Pose(), &poses);
   RelativePoseCovariance<Traits> covariance;
   std::string error;
   ASSERT_TRUE(covariance.Compute(graph, poses, 0, &error)) << error;
-  const std::vector<std::pair<int, int>> pairs{
-      {0, 3}, {2, 4}, {4, 1}, {3, 3}, {1, 0}, {4, 2}, {3, 1}};
-  for (const auto& [a, b] : pairs) {
-    const auto expected = DenseCovariance<Traits>(graph, poses, 0, a, b);
+  const auto dense = DenseCovariances<Traits>(graph, poses, 0, pairs);
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const auto& [a, b] = pairs[i];
+    const auto& expected = dense[i];
     const auto actual = covariance.Covariance(a, b);
     EXPECT_LT((actual - expected).norm(), 1e-5 * (1.0 + expected.norm()))
         << a << " -> " << b << " seed " << seed << "\n"
         << actual << "\n\n"
         << expected;
   }
-  // The batched queries on several threads (each its own workspace): the
-  // same numbers as one at a time, bit for bit.
-  for (const int threads : {1, 3}) {
-    std::vector<typename Traits::Jacobian,
-                Eigen::aligned_allocator<typename Traits::Jacobian>>
-        batch;
-    covariance.Covariances(pairs, threads, &batch);
-    ASSERT_EQ(batch.size(), pairs.size());
-    for (size_t i = 0; i < pairs.size(); ++i) {
-      EXPECT_EQ(batch[i], covariance.Covariance(pairs[i].first,
-                                                pairs[i].second))
-          << threads << " threads, pair " << i;
-    }
+  // The batched queries (several right-hand sides per solve, or the
+  // selected inverse, on several threads): one at a time's numbers up to
+  // rounding, and bit for bit the same on any number of threads.
+  using Batch = std::vector<typename Traits::Jacobian,
+                            Eigen::aligned_allocator<typename Traits::Jacobian>>;
+  Batch one_thread;
+  covariance.Covariances(pairs, 1, &one_thread);
+  ASSERT_EQ(one_thread.size(), pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const auto single = covariance.Covariance(pairs[i].first, pairs[i].second);
+    EXPECT_LT((one_thread[i] - single).norm(), 1e-10 * (1.0 + single.norm()))
+        << "pair " << i;
   }
+  Batch three_threads;
+  covariance.Covariances(pairs, 3, &three_threads);
+  ASSERT_EQ(three_threads.size(), pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(three_threads[i], one_thread[i]) << "pair " << i;
+  }
+}
+
+const std::vector<std::pair<int, int>> kPairs = {
+    {0, 3}, {2, 4}, {4, 1}, {3, 3}, {1, 0}, {4, 2}, {3, 1}};
+
+template <typename Traits>
+void ExpectDense(unsigned seed) {
+  ExpectDense<Traits>(kEdges, kPairs, seed);
+}
+
+// A graph big enough for supernodes of several poses, an elimination tree
+// of several levels and more queries than one batch: a chain of 40 poses
+// with loop closures of several lengths.
+template <typename Traits>
+void ExpectDenseOnLargerGraph() {
+  std::vector<std::pair<int, int>> edges, pairs;
+  for (int i = 0; i + 1 < 40; ++i) edges.emplace_back(i, i + 1);
+  for (int i = 0; i + 9 < 40; i += 3) edges.emplace_back(i, i + 9);
+  for (int i = 1; i + 25 < 40; i += 4) edges.emplace_back(i + 25, i);
+  // Pairs off the graph's pattern (forward solves in batches) and its own
+  // edges (enough for the selected inverse).
+  for (int i = 0; i < 40; i += 2) pairs.emplace_back(i, (7 * i + 5) % 40);
+  pairs.insert(pairs.end(), edges.begin(), edges.end());
+  ExpectDense<Traits>(edges, pairs, 7);
 }
 
 TEST(RelativePoseCovariance, EqualsDenseInverse2d) {
@@ -105,6 +149,38 @@ TEST(RelativePoseCovariance, EqualsDenseInverse2d) {
 
 TEST(RelativePoseCovariance, EqualsDenseInverse3d) {
   for (unsigned seed = 1; seed <= 3; ++seed) ExpectDense<CycleTraits3d>(seed);
+}
+
+TEST(RelativePoseCovariance, EqualsDenseInverseOnLargerGraph2d) {
+  ExpectDenseOnLargerGraph<CycleTraits2d>();
+}
+
+TEST(RelativePoseCovariance, EqualsDenseInverseOnLargerGraph3d) {
+  ExpectDenseOnLargerGraph<CycleTraits3d>();
+}
+
+// A graph whose factor is dense enough for CHOLMOD's supernodal
+// factorization (batched queries through BLAS): 40 poses, each tied to the
+// next 1, 2, 3, 5 and 8.
+template <typename Traits>
+void ExpectDenseOnDenseGraph() {
+  std::vector<std::pair<int, int>> edges, pairs;
+  for (int i = 0; i < 40; ++i) {
+    for (const int d : {1, 2, 3, 5, 8}) {
+      if (i + d < 40) edges.emplace_back(i, i + d);
+    }
+  }
+  for (int i = 0; i < 40; i += 3) pairs.emplace_back((11 * i + 3) % 40, i);
+  pairs.insert(pairs.end(), edges.begin(), edges.begin() + 40);
+  ExpectDense<Traits>(edges, pairs, 11);
+}
+
+TEST(RelativePoseCovariance, EqualsDenseInverseOnDenseGraph2d) {
+  ExpectDenseOnDenseGraph<CycleTraits2d>();
+}
+
+TEST(RelativePoseCovariance, EqualsDenseInverseOnDenseGraph3d) {
+  ExpectDenseOnDenseGraph<CycleTraits3d>();
 }
 
 TEST(RelativePoseCovariance, FailsOnDisconnectedGraph) {
