@@ -33,6 +33,13 @@ bool RobustOptions::IsValid(std::string* error) const {
     *error = "robust.max_gauss_newton_iterations must be >= 1";
     return false;
   }
+  if (!(gauss_newton_function_tolerance >= 0.0) ||
+      !std::isfinite(gauss_newton_function_tolerance)) {
+    *error =
+        "robust.gauss_newton_function_tolerance must be non-negative and "
+        "finite";
+    return false;
+  }
   if (!(gauss_newton_tolerance > 0.0) ||
       !std::isfinite(gauss_newton_tolerance)) {
     *error = "robust.gauss_newton_tolerance must be positive and finite";

@@ -48,6 +48,8 @@ struct RobustOptions {
   // to SolverOptions' own tolerances.
   int max_gauss_newton_iterations = 10;
   double gauss_newton_tolerance = 1e-3;
+  // ... or once an iteration changes f by at most this fraction of it.
+  double gauss_newton_function_tolerance = 1e-6;
 };
 
 // What the pipeline decided for one edge, and why.

@@ -141,6 +141,7 @@ bool RobustPipeline<Traits>::GaussNewton(
     std::string* error) {
   const Constraints kept = Kept();
   Eigen::VectorXd step;
+  double previous_cost = std::numeric_limits<double>::infinity();
   for (int i = 0; i < options_.robust.max_gauss_newton_iterations; ++i) {
     if (!posterior->Compute(kept, *poses, anchor_id, error, &step)) {
       return false;
@@ -150,6 +151,16 @@ bool RobustPipeline<Traits>::GaussNewton(
         step.cwiseAbs().maxCoeff() < options_.robust.gauss_newton_tolerance) {
       return true;
     }
+    // Converged in value: the last steps of a slow tail move f (and each
+    // loop closure's chi2) by less than the tests can tell.
+    const double cost = Objective(*poses, kept);
+    VLOG(2) << "robust Gauss-Newton " << i << ": f " << cost << ", step "
+            << step.cwiseAbs().maxCoeff();
+    if (std::abs(previous_cost - cost) <=
+        options_.robust.gauss_newton_function_tolerance * cost) {
+      return true;
+    }
+    previous_cost = cost;
     posterior->Retract(step, poses);
   }
   // The posterior at the last iterate.
@@ -365,6 +376,10 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   double test_seconds = 0.0, gauss_newton_seconds = 0.0;
   const int num_vertices = static_cast<int>(tree.vertex_ids.size());
   int rounds = 0;
+  // Whether a loop closure left the kept set after the estimate had moved
+  // with it (the restart's case, below). A halved round does not count: it
+  // restores the estimate from before.
+  bool bent = false;
   // `schedule` counts the rounds of the spread schedule; a round that had to
   // halve its acceptance does not advance it, within max_extra_rounds.
   int schedule = 0;
@@ -437,6 +452,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       }
     }
     if (dropped > 0) {
+      bent = true;
       VLOG(1) << "robust round " << round << ": dropped " << dropped;
       if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
         return fail("robust: " + error);
@@ -515,6 +531,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
     std::sort(joining.begin(), joining.end());
     stages_.emplace_back("posterior_tests", SecondsSince(stage_start));
+    if (dropped > 0) bent = true;
     if (joining.empty() && dropped == 0) break;
     // Those joining are guarded as a round is, against the variance factor
     // of the first pass (MIT + 1000 random: the band reached 65 and let in
@@ -541,8 +558,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // keeping the lower f: the rounds' Gauss-Newton can leave the estimate in
   // another basin after a wrong loop closure bent it and left (MIT + 10x10
   // groups, seed 2: every false one rejected, every true one kept, yet f
-  // 3.97x from the estimate and f* from the measurements).
-  if (last_.IsSolutionUsable() &&
+  // 3.97x from the estimate and f* from the measurements). Only then: an
+  // estimate that only ever moved with the loop closures it keeps is the
+  // incremental solution of the kept graph (sphere2500 clean: the restart
+  // was a second full solve, 1.0 of 6.9 s).
+  if (bent && last_.IsSolutionUsable() &&
       options_.initialization != Initialization::kInput) {
     Poses restart = *poses;
     SolverSummary summary;
