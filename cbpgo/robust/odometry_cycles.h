@@ -26,10 +26,50 @@
 #include <string>
 #include <vector>
 
+#include "Eigen/Core"
 #include "cbpgo/spanning_tree.h"
 #include "cbpgo/types.h"
 
 namespace cbpgo {
+
+// The propagation above for any two vertices: the tree poses T_v (root at
+// the identity) and Cov(delta_u, delta_v) = M_lca(u, v) of their world-frame
+// perturbations, so that tests over other paths of the tree
+// (pairwise_consistency.h) share it. Instantiated for CycleTraits2d and
+// CycleTraits3d (cycle_linearization.h).
+template <typename Traits>
+class OdometryPropagation {
+ public:
+  using Group = typename Traits::Group;
+  using Matrix = typename Traits::Jacobian;
+
+  // `tree` spans the connected graph of `constraints`. False, with *error,
+  // if an information matrix is not positive definite.
+  bool Build(const typename Traits::Constraints& constraints,
+             const SpanningTree& tree, std::string* error);
+
+  // The tree's index of vertex `id` (one of its vertex_ids).
+  int Index(int id) const;
+  // T_v of the vertex of index v.
+  const Group& Pose(int v) const { return poses_[v]; }
+  // Cov(delta_u, delta_v) = M_lca(u, v) for vertex indices u and v.
+  const Matrix& CrossCovariance(int u, int v) const {
+    return m_[Ancestor(u, v)];
+  }
+  // Omega_k^-1 of constraint k.
+  const Matrix& Covariance(int k) const { return covariances_[k]; }
+  bool IsTreeEdge(int k) const { return is_tree_edge_[k] != 0; }
+
+ private:
+  int Ancestor(int a, int b) const;  // the lowest common one
+
+  std::vector<int> vertex_ids_;
+  std::vector<Group, Eigen::aligned_allocator<Group>> poses_;
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> m_, covariances_;
+  std::vector<int> parent_, depth_;
+  std::vector<std::vector<int>> up_;  // binary lifting: up_[l][v]
+  std::vector<char> is_tree_edge_;
+};
 
 // chi2 of every constraint's odometry cycle (innovation.h; 0 for the tree's
 // own edges; a self-loop is tested against its covariance alone) and, if
