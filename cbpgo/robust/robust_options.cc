@@ -9,6 +9,10 @@ bool RobustOptions::IsValid(std::string* error) const {
     *error = "robust.confidence must be in (0, 1)";
     return false;
   }
+  if (!(corroboration_confidence > 0.0 && corroboration_confidence < 1.0)) {
+    *error = "robust.corroboration_confidence must be in (0, 1)";
+    return false;
+  }
   if (!(sharp_spread >= 0.0) || !std::isfinite(sharp_spread)) {
     *error = "robust.sharp_spread must be >= 0 and finite";
     return false;

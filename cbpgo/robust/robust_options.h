@@ -26,6 +26,18 @@ struct RobustOptions {
   // passes up to chi2 21 (MIT + 100 local: 11x f*; at 0.999 1.14x), at 0.99
   // manhattan's stiff true ones fall outside the band (2.9x).
   double confidence = 0.999;
+  // A loop closure whose chi2 passes the test but lies beyond this
+  // confidence's threshold (scaled as the test's) is accepted only if
+  // another loop closure still in play corroborates it: their pair cycle
+  // (pairwise_consistency.h) passes the test at `confidence` and predicts
+  // it more sharply than its own odometry cycle does. A true loop closure
+  // that far out is one of several nearby that share its error (a heavy
+  // tail); a wrong one that far out stands alone (MIT + 100 local: 2-step
+  // loop closures at chi2 12-16 on loose odometry, 7.4x f* -> 1.0).
+  // Below it every passing loop closure is accepted on its own test: a
+  // true one there need not have a neighbor. 0.99: at 0.95 MIT + 1000
+  // random loses more true ones than wrong ones (1.4x -> 1.85x f*).
+  double corroboration_confidence = 0.99;
   // Round r of max_rounds accepts, of the loop closures that pass, those of
   // PredictionSpread (innovation.h: the prediction's covariance relative to
   // the loop closure's own) at most sharp_spread * spread_growth^r (and at

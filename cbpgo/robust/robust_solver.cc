@@ -12,6 +12,7 @@
 #include "cbpgo/objective.h"
 #include "cbpgo/robust/innovation.h"
 #include "cbpgo/robust/odometry_cycles.h"
+#include "cbpgo/robust/pairwise_consistency.h"
 #include "cbpgo/robust/relative_pose_covariance.h"
 #include "cbpgo/robust/tail_reach.h"
 #include "cbpgo/spanning_tree.h"
@@ -103,6 +104,11 @@ class RobustPipeline {
   static double ClampedVarianceFactor(double raw) {
     return std::isfinite(raw) ? std::clamp(raw, 1e-4, 1.0) : 1.0;
   }
+  // Whether a loop closure j with in_play[j] corroborates loop closure k
+  // (RobustOptions::corroboration_confidence): their pair cycle passes at
+  // `threshold` and predicts k more sharply than k's odometry cycle.
+  bool Corroborated(int k, const std::vector<char>& in_play,
+                    double threshold);
   // Accepts the first *count of `candidates` (sorted, sharpest first) as of
   // `round` and solves the kept graph from *poses with solve(poses). Loop
   // closures that each passed alone may still contradict the graph
@@ -129,6 +135,12 @@ class RobustPipeline {
   double scale_ = 1.0;  // VarianceFactor() of the last estimate
   SolverSummary last_;  // of the method's solve
   std::vector<std::pair<std::string, double>> stages_;
+  PairwiseConsistency<Traits> pairwise_;
+  std::vector<double> odometry_spread_;  // PredictionSpread of each's cycle
+  // Every loop closure that corroborates k, once a search among those in
+  // play found none (the pair tests do not change with the estimate).
+  std::vector<std::vector<int>> corroborators_;
+  std::vector<char> has_corroborators_;
   int gauss_newton_iterations_ = 0;
   // One for the whole pipeline: it keeps its symbolic analysis while the
   // accepted graph does not change (relative_pose_covariance.h).
@@ -261,6 +273,42 @@ bool RobustPipeline<Traits>::AcceptGuarded(
 }
 
 template <typename Traits>
+bool RobustPipeline<Traits>::Corroborated(int k,
+                                          const std::vector<char>& in_play,
+                                          double threshold) {
+  auto corroborates = [&](int j) {
+    const auto pair = pairwise_.Test(k, j);
+    return pair.chi_square <= threshold &&
+           pair.spread < odometry_spread_[k];
+  };
+  if (has_corroborators_[k]) {
+    for (const int j : corroborators_[k]) {
+      if (in_play[j]) return true;
+    }
+    return false;
+  }
+  // Those in play, nearest in the input's order first: a front end lists
+  // loop closures as it finds them, so a corroborating neighbor is usually
+  // close by and the search ends early. The order changes no answer.
+  const int num_edges = static_cast<int>(constraints_.size());
+  for (int step = 1; step < num_edges; ++step) {
+    for (const int j : {k - step, k + step}) {
+      if (j >= 0 && j < num_edges && in_play[j] && !trusted_[j] &&
+          corroborates(j)) {
+        return true;
+      }
+    }
+  }
+  has_corroborators_[k] = 1;
+  for (int j = 0; j < num_edges; ++j) {
+    if (j != k && !trusted_[j] && corroborates(j)) {
+      corroborators_[k].push_back(j);
+    }
+  }
+  return false;
+}
+
+template <typename Traits>
 double RobustPipeline<Traits>::VarianceFactor(const Poses& poses,
                                               int num_vertices) const {
   return ClampedVarianceFactor(RawVarianceFactor(poses, num_vertices));
@@ -308,9 +356,13 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   auto stage_start = Clock::now();
   std::string error;
   std::vector<double> chi2, spread;
-  if (!OdometryCycleChiSquares(constraints_, tree, &chi2, &error, &spread)) {
+  if (!OdometryCycleChiSquares(constraints_, tree, &chi2, &error, &spread) ||
+      !pairwise_.Build(constraints_, tree, &error)) {
     return fail(error);
   }
+  odometry_spread_ = spread;
+  corroborators_.assign(num_edges, {});
+  has_corroborators_.assign(num_edges, 0);
   kept_.assign(num_edges, 0);
   std::vector<EdgeDecision> decisions(num_edges);
   covariances_.resize(num_edges);
@@ -344,6 +396,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   // 2. Rounds of acceptance, sharpest prediction first.
   const double threshold = ChiSquareQuantile(robust.confidence, kDof);
+  const double corroboration =
+      ChiSquareQuantile(robust.corroboration_confidence, kDof);
   // Before any loop closure is kept the variance factor comes from the
   // odometry cycles themselves: their median chi2 over chi2(d)'s median,
   // at most 1. Robust to fewer than half wrong loop closures; on intel
@@ -371,9 +425,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   const int max_iterations = robust.max_rounds + robust.max_extra_rounds;
   for (int round = 0; schedule < robust.max_rounds && round < max_iterations;
        ++round) {
+    // In play: the accepted loop closures and those that pass; of the
+    // latter, those beyond the corroboration threshold need a corroborator.
+    std::vector<char> in_play(num_edges, 0);
+    for (int k = 0; k < num_edges; ++k) {
+      in_play[k] = kept_[k] || chi2[k] <= threshold * scale_;
+    }
     std::vector<std::pair<double, int>> passing;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] && chi2[k] <= threshold * scale_) {
+      if (!kept_[k] && in_play[k] &&
+          (chi2[k] <= corroboration * scale_ ||
+           Corroborated(k, in_play, threshold))) {
         passing.emplace_back(spread[k], k);
       }
     }
@@ -507,9 +569,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     }
     VLOG(1) << "robust second chance: band " << band << " (q "
             << threshold * scale_ << "), dropped " << dropped;
+    // Beyond the test's threshold q a loop closure joins only if an
+    // accepted one corroborates it: manhattan's stiff true ones lie among
+    // others that agree with them, while MIT's wrong ones within the band
+    // (chi2 17-34 against a band of 33 with 100 local) stand alone. Within
+    // q none is asked for (asking from the corroboration threshold on, as
+    // the rounds do, drops two of manhattan's true ones: 1.003x f*).
     std::vector<std::pair<double, int>> joining;
+    const double q = threshold * scale_;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] && !just_dropped[k] && chi2[k] <= band) {
+      if (!kept_[k] && !just_dropped[k] && chi2[k] <= band &&
+          (chi2[k] <= q || Corroborated(k, kept_, threshold))) {
         joining.emplace_back(chi2[k], k);
       }
     }

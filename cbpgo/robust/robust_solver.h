@@ -12,7 +12,10 @@
 //     cycle's exactly propagated one (odometry_cycles.h), then the posterior
 //     of the accepted graph (relative_pose_covariance.h). One that fails the
 //     chi-square test at RobustOptions::confidence is rejected for this
-//     round; of those that pass, round r of RobustOptions::max_rounds
+//     round, and so is one that passes only beyond the threshold of
+//     RobustOptions::corroboration_confidence unless another loop closure
+//     in play corroborates it (pairwise_consistency.h); of those that
+//     pass, round r of RobustOptions::max_rounds
 //     accepts the ones whose prediction is sharp enough (PredictionSpread
 //     <= sharp_spread spread_growth^r; the last round takes every passing
 //     one). Gauss-Newton on the accepted graph updates the estimate; a
@@ -29,7 +32,8 @@
 //     never enter the cycle basis. Last tests at its optimum against the
 //     band of tail_reach.h (how far the accepted loop closures' own
 //     leave-one-out chi2 reach): an accepted one beyond it leaves, a
-//     rejected one within it joins, and the clean graph is solved again;
+//     rejected one within it joins (beyond the test's threshold, only if an
+//     accepted one corroborates it), and the clean graph is solved again;
 //     finally also from the method's own start, keeping the lower f.
 //     With SolverOptions::loss_function set, the last solve uses it (an
 //     accepted edge it rejects, rho' < 1/4, is reported rejected).

@@ -106,7 +106,12 @@ INSTANTIATE_TEST_SUITE_P(
                       // tops at the stated threshold, at confidence 0.999
                       // (before: 23.9 and 1.6e4 times f*).
                       Case{"manhattan.g2o", Mode::kRandom, 1000, 1},
-                      Case{"intel.g2o", Mode::kRandom, 1000, 2}),
+                      Case{"intel.g2o", Mode::kRandom, 1000, 2},
+                      // Met since a loop closure beyond the corroboration
+                      // threshold needs a corroborating neighbor (before:
+                      // 7.4 and 6.1 times f*).
+                      Case{"MIT.g2o", Mode::kLocal, 100, 1},
+                      Case{"MIT.g2o", Mode::kLocal, 100, 2}),
     Name);
 
 }  // namespace
