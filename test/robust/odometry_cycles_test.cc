@@ -26,7 +26,6 @@ std::vector<double> BruteForce(const typename Traits::Constraints& graph,
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   using Tangent = typename Traits::Tangent;
-  constexpr int kDim = Traits::kTangentSize;
   const int num_edges = static_cast<int>(graph.size());
   std::vector<char> in_tree(num_edges, 0);
   for (const auto& e : tree.edges) in_tree[e.constraint] = 1;
@@ -51,17 +50,8 @@ std::vector<double> BruteForce(const typename Traits::Constraints& graph,
       return Tangent((z[c].Inverse() * prediction).Log());
     };
     const Tangent e0 = error(-1, Tangent::Zero());
-    Matrix covariance = Matrix::Zero();
-    for (int k = 0; k < num_edges; ++k) {
-      if (!in_tree[k] && k != c) continue;
-      Matrix j;
-      for (int i = 0; i < kDim; ++i) {
-        Tangent h = Tangent::Zero();
-        h(i) = 1e-6;
-        j.col(i) = (error(k, h) - error(k, -h)) / 2e-6;
-      }
-      covariance += j * graph[k].information.inverse() * j.transpose();
-    }
+    const Matrix covariance = testing::NumericCovariance<Traits>(
+        graph, [&](int k) { return in_tree[k] || k == c; }, error);
     chi2[c] = e0.dot(covariance.inverse() * e0);
   }
   return chi2;

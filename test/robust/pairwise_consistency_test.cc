@@ -35,7 +35,6 @@ double BruteForce(const typename Traits::Constraints& graph,
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   using Tangent = typename Traits::Tangent;
-  constexpr int kDim = Traits::kTangentSize;
   std::vector<char> in_tree(graph.size(), 0);
   for (const auto& e : tree.edges) in_tree[e.constraint] = 1;
   auto cycle = [&](int perturbed, const Tangent& delta) {
@@ -55,18 +54,8 @@ double BruteForce(const typename Traits::Constraints& graph,
                        .Log());
   };
   const Tangent c0 = cycle(-1, Tangent::Zero());
-  Matrix covariance = Matrix::Zero();
-  for (int k = 0; k < static_cast<int>(graph.size()); ++k) {
-    if (!in_tree[k] && k != i && k != j) continue;
-    Matrix jacobian;
-    for (int d = 0; d < kDim; ++d) {
-      Tangent h = Tangent::Zero();
-      h(d) = 1e-6;
-      jacobian.col(d) = (cycle(k, h) - cycle(k, -h)) / 2e-6;
-    }
-    covariance +=
-        jacobian * graph[k].information.inverse() * jacobian.transpose();
-  }
+  const Matrix covariance = testing::NumericCovariance<Traits>(
+      graph, [&](int k) { return in_tree[k] || k == i || k == j; }, cycle);
   return c0.dot(covariance.inverse() * c0);
 }
 

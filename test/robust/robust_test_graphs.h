@@ -65,6 +65,32 @@ Constraints RandomGraph(const std::vector<std::pair<int, int>>& edges,
   return constraints;
 }
 
+// sum_k J_k Omega_k^-1 J_k^T over the edges k with involved(k), J_k the
+// central-difference Jacobian of error(k, h) (a tangent, with edge k's
+// measurement perturbed on the right by h; error(-1, 0) unperturbed): the
+// first-order covariance of `error` that the brute-force checks compare to.
+template <typename Traits, typename Involved, typename Error>
+typename Traits::Jacobian NumericCovariance(
+    const typename Traits::Constraints& graph, Involved involved,
+    Error error) {
+  using Tangent = typename Traits::Tangent;
+  using Matrix = typename Traits::Jacobian;
+  constexpr int kDim = Traits::kTangentSize;
+  Matrix covariance = Matrix::Zero();
+  for (int k = 0; k < static_cast<int>(graph.size()); ++k) {
+    if (!involved(k)) continue;
+    Matrix jacobian;
+    for (int d = 0; d < kDim; ++d) {
+      Tangent h = Tangent::Zero();
+      h(d) = 1e-6;
+      jacobian.col(d) = (error(k, h) - error(k, -h)) / 2e-6;
+    }
+    covariance +=
+        jacobian * graph[k].information.inverse() * jacobian.transpose();
+  }
+  return covariance;
+}
+
 // Appends `count` false loop closures between uniform vertices v1 < v2 of
 // 0 .. num_vertices - 1 (never v2 = v1 + 1); returns their indices.
 template <typename Constraints>
