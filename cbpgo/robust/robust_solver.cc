@@ -61,9 +61,16 @@ class RobustPipeline {
   }
   // Gauss-Newton on the accepted graph from *poses; `posterior` is left
   // factorized at the result. False, with *error, if H is singular.
+  // With a finite give_up_factor it also stops once f is beyond that
+  // variance factor and an iteration lowers it by less than a tenth: a
+  // guarded round that far out is undone whatever the remaining iterations
+  // would do (AcceptGuarded), and its wrong loop closures make the tail
+  // slow (sphere2500 + 100 random: 10 iterations at 0.2 s each).
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
-                   std::string* error);
+                   std::string* error,
+                   double give_up_factor =
+                       std::numeric_limits<double>::infinity());
   // The accepted graph solved by the requested method into *summary: from
   // *poses, or (from_poses false) from the method's own start.
   bool SolveKept(bool from_poses, Poses* poses, SolverSummary* summary);
@@ -150,8 +157,12 @@ class RobustPipeline {
 template <typename Traits>
 bool RobustPipeline<Traits>::GaussNewton(
     int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
-    std::string* error) {
+    std::string* error, double give_up_factor) {
   const Constraints kept = Kept();
+  const double give_up_cost =
+      give_up_factor * kDof *
+      (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
+       1.0);
   Eigen::VectorXd step;
   double previous_cost = std::numeric_limits<double>::infinity();
   for (int i = 0; i < options_.robust.max_gauss_newton_iterations; ++i) {
@@ -170,6 +181,10 @@ bool RobustPipeline<Traits>::GaussNewton(
             << step.cwiseAbs().maxCoeff();
     if (std::abs(previous_cost - cost) <=
         options_.robust.gauss_newton_function_tolerance * cost) {
+      return true;
+    }
+    if (cost > give_up_cost && previous_cost - cost < 0.1 * cost) {
+      VLOG(1) << "robust Gauss-Newton: given up at f " << cost;
       return true;
     }
     previous_cost = cost;
@@ -481,7 +496,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
         &decisions,
         [&](Poses* p) {
           stage_start = Clock::now();
-          solved = GaussNewton(tree.root_id, p, &posterior, &error);
+          solved = GaussNewton(
+              tree.root_id, p, &posterior, &error,
+              count >= 2 && std::isfinite(factor_before)
+                  ? 2.0 * robust.max_factor_jump * factor_before
+                  : std::numeric_limits<double>::infinity());
           gauss_newton_seconds += SecondsSince(stage_start);
           return solved;
         },
