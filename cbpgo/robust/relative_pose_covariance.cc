@@ -98,6 +98,12 @@ struct RelativePoseCovariance<Traits>::Factor {
   cholmod_factor* l = nullptr;
   std::vector<int> outer, inner;       // H's pattern at the analysis
   std::vector<int> inverse_permutation;  // column of H -> column of L
+  // The fill-reducing ordering of the last nested dissection, and nnz(L)
+  // with it then; kept for new patterns on the same columns until one
+  // fills L more than kMaxRefill times that.
+  std::vector<int> order;
+  double ordered_lnz = 0.0;
+  static constexpr double kMaxRefill = 1.25;
   // L by nodes, a supernodal factor's supernodes or a simplicial one's
   // columns: node k holds the columns [first[k], first[k+1]), its
   // num_rows[k] row indices at rows + row_begin[k] (its own columns first,
@@ -212,11 +218,29 @@ bool RelativePoseCovariance<Traits>::Factor::Factorize(
   const bool same_pattern = l != nullptr && outer == h_outer &&
                             inner == h_inner;
   if (!same_pattern) {
+    // On a sparse (simplicial) factor, the last ordering first, while it
+    // fills L little more than it did when computed: the accepted graph
+    // changes by a few loop closures a round, and nested dissection cost
+    // more than the factorization (kitti_00 + 1000 random: 6 of 10 ms per
+    // new pattern). A dense one's flops grow faster than its fill
+    // (sphere2500: Gauss-Newton 1.6 -> 2.2 s with the old orderings).
+    const bool was_simplicial = l != nullptr && !l->is_super;
     if (l != nullptr) cholmod_free_factor(&l, &common);
-    std::vector<int> order =
-        PoseNestedDissection(pose_outer, pose_inner, kDim, &common);
-    l = cholmod_analyze_p(&h, order.data(), nullptr, 0, &common);
-    CHECK(l != nullptr) << "cholmod_analyze_p: status " << common.status;
+    if (was_simplicial && static_cast<int>(order.size()) == columns) {
+      l = cholmod_analyze_p(&h, order.data(), nullptr, 0, &common);
+      CHECK(l != nullptr) << "cholmod_analyze_p: status " << common.status;
+      if (common.lnz > kMaxRefill * ordered_lnz) {
+        cholmod_free_factor(&l, &common);
+      } else {
+        VLOG(3) << "relative pose covariance: the last ordering reused";
+      }
+    }
+    if (l == nullptr) {
+      order = PoseNestedDissection(pose_outer, pose_inner, kDim, &common);
+      l = cholmod_analyze_p(&h, order.data(), nullptr, 0, &common);
+      CHECK(l != nullptr) << "cholmod_analyze_p: status " << common.status;
+      ordered_lnz = common.lnz;
+    }
     outer = std::move(h_outer);
     inner = std::move(h_inner);
   }

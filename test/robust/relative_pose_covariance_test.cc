@@ -183,6 +183,48 @@ TEST(RelativePoseCovariance, EqualsDenseInverseOnDenseGraph3d) {
   ExpectDenseOnDenseGraph<CycleTraits3d>();
 }
 
+// One object through graphs that grow on the same poses, as the robust
+// rounds use it (a sparse factor keeps its last ordering while the fill
+// stays close): each answer equals a fresh object's.
+template <typename Traits>
+void ExpectReusedEqualsFresh() {
+  std::vector<std::pair<int, int>> edges, pairs;
+  for (int i = 0; i + 1 < 60; ++i) edges.emplace_back(i, i + 1);
+  const size_t chain = edges.size();
+  for (int i = 0; i + 7 < 60; i += 2) edges.emplace_back(i, i + 7);
+  for (int i = 0; i + 30 < 60; i += 3) edges.emplace_back(i + 30, i);
+  for (int i = 0; i < 60; i += 4) pairs.emplace_back(i, (13 * i + 7) % 60);
+  const auto all =
+      testing::RandomGraph<typename Traits::Constraints>(edges, 5);
+  typename Traits::Poses poses;
+  ComposeAlongTree(BuildSpanningTree(all), Measurements(all),
+                   typename Traits::Pose(), &poses);
+  RelativePoseCovariance<Traits> reused;
+  std::string error;
+  for (const size_t size :
+       {chain, chain + 1, chain + 3, chain + 12, edges.size()}) {
+    const typename Traits::Constraints graph(all.begin(),
+                                             all.begin() + size);
+    RelativePoseCovariance<Traits> fresh;
+    ASSERT_TRUE(reused.Compute(graph, poses, 0, &error)) << error;
+    ASSERT_TRUE(fresh.Compute(graph, poses, 0, &error)) << error;
+    for (const auto& [a, b] : pairs) {
+      const auto expected = fresh.Covariance(a, b);
+      EXPECT_LT((reused.Covariance(a, b) - expected).norm(),
+                1e-9 * (1.0 + expected.norm()))
+          << size << " edges, " << a << " -> " << b;
+    }
+  }
+}
+
+TEST(RelativePoseCovariance, ReusedOnGrowingGraphEqualsFresh2d) {
+  ExpectReusedEqualsFresh<CycleTraits2d>();
+}
+
+TEST(RelativePoseCovariance, ReusedOnGrowingGraphEqualsFresh3d) {
+  ExpectReusedEqualsFresh<CycleTraits3d>();
+}
+
 TEST(RelativePoseCovariance, FailsOnDisconnectedGraph) {
   auto graph = testing::RandomGraph<VectorOfConstraints2d>({{0, 1}, {2, 3}}, 1);
   MapOfPoses2d poses = {{0, {}}, {1, {}}, {2, {}}, {3, {}}};
