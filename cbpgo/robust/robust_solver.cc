@@ -33,6 +33,15 @@ constexpr double kSecondChance = 4.0;
 // the second chance reaches (see there).
 constexpr double kTailMargin = 2.0;
 
+// A drop in the rounds bent the estimate if Gauss-Newton without the dropped
+// loop closures lowers the rest's f by more than this share: a weaker pull
+// left the estimate in its basin (manhattan: 2 dropped in round 2, f of the
+// rest 252 -> 245, 2.9%; over the 3-seed 2D benchmark the restart after
+// such drops never ended lower than the solve from the estimate, by more
+// than 3e-10 of f, in 30 cases, yet cost a second solve: 0.25 of 1.8 s on
+// manhattan).
+constexpr double kBend = 0.1;
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -445,9 +454,10 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   double test_seconds = 0.0, gauss_newton_seconds = 0.0;
   const int num_vertices = static_cast<int>(tree.vertex_ids.size());
   int rounds = 0;
-  // Whether a loop closure left the kept set after the estimate had moved
-  // with it (the restart's case, below). A halved round does not count: it
-  // restores the estimate from before.
+  // Whether loop closures left the kept set after the estimate had moved
+  // with them (the restart's case, below): in the rounds, once the rest's
+  // f fell by more than kBend as the estimate relaxed without them. A
+  // halved round does not count: it restores the estimate from before.
   bool bent = false;
   // `schedule` counts the rounds of the spread schedule; a round that had to
   // halve its acceptance does not advance it, within max_extra_rounds.
@@ -533,11 +543,14 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       }
     }
     if (dropped > 0) {
-      bent = true;
-      VLOG(1) << "robust round " << round << ": dropped " << dropped;
+      const double bent_cost = Objective(estimate, Kept());
       if (!GaussNewton(tree.root_id, &estimate, &posterior, &error)) {
         return fail("robust: " + error);
       }
+      const double cost = Objective(estimate, Kept());
+      if (bent_cost - cost > kBend * cost) bent = true;
+      VLOG(1) << "robust round " << round << ": dropped " << dropped
+              << ", f of the rest " << bent_cost << " -> " << cost;
     }
     Retest(estimate, posterior, &chi2, &spread, &decisions);
     test_seconds += SecondsSince(stage_start);
@@ -551,12 +564,16 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   stages_.emplace_back("gauss_newton", gauss_newton_seconds);
   stages_.emplace_back("posterior_tests", test_seconds);
 
-  // 3. The clean graph by the requested method.
+  // 3. Last tests, at the optimum of the kept graph by Gauss-Newton: its
+  // posterior is the tests' anyway, and a pass costs a few factorizations,
+  // not a solve by the requested method (manhattan + 100 random: three
+  // passes, 0.25 s each by CB-MCB).
   *poses = estimate;
-  if (!SolveKept(true, poses, &last_)) {
-    *summary_ = last_;
-    return false;
+  stage_start = Clock::now();
+  if (!GaussNewton(tree.root_id, poses, &posterior_, &error)) {
+    return fail("robust: " + error);
   }
+  gauss_newton_seconds = SecondsSince(stage_start);
   // Last tests at the optimum of the kept graph (scaled by its variance
   // factor, as in the rounds), against Band(): an accepted loop closure
   // beyond it leaves (a wrong one the rounds took before the true ones that
@@ -572,10 +589,10 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 21 -> 84, and let in 36 wrong ones, 42x -> 11x).
   double widest = std::numeric_limits<double>::infinity();
   double first_factor = nan;
-  for (int again = 0; again < 3 && last_.IsSolutionUsable(); ++again) {
+  for (int again = 0; again < 3; ++again) {
     stage_start = Clock::now();
-    RelativePoseCovariance<Traits>& posterior = posterior_;
-    if (!posterior.Compute(Kept(), *poses, tree.root_id, &error)) break;
+    // Gauss-Newton left the posterior factorized at *poses.
+    const RelativePoseCovariance<Traits>& posterior = posterior_;
     scale_ = VarianceFactor(*poses, num_vertices);
     Retest(*poses, posterior, &chi2, &spread, &decisions);
     // The band: as far out as the accepted loop closures' leave-one-out
@@ -636,18 +653,28 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     AcceptGuarded(
         joining, factor_before, num_vertices, rounds, &count, poses,
         &decisions,
-        [&](Poses* p) { return solved = SolveKept(true, p, &last_); },
+        [&](Poses* p) {
+          stage_start = Clock::now();
+          solved = GaussNewton(tree.root_id, p, &posterior_, &error);
+          gauss_newton_seconds += SecondsSince(stage_start);
+          return solved;
+        },
         &factor_after);
-    if (!solved) {
-      *summary_ = last_;
-      return false;
-    }
+    if (!solved) return fail("robust: " + error);
+  }
+  stages_.emplace_back("last_tests/gauss_newton", gauss_newton_seconds);
+
+  // 4. The clean graph by the requested method, from the estimate.
+  if (!SolveKept(true, poses, &last_)) {
+    *summary_ = last_;
+    return false;
   }
   // The kept graph also from the method's own start (CB: the measurements),
   // keeping the lower f: the rounds' Gauss-Newton can leave the estimate in
   // another basin after a wrong loop closure bent it and left (MIT + 10x10
   // groups, seed 2: every false one rejected, every true one kept, yet f
-  // 3.97x from the estimate and f* from the measurements). Only then: an
+  // 3.97x from the estimate and f* from the measurements, before the
+  // corroboration rule kept that wrong one out). Only then (`bent`): an
   // estimate that only ever moved with the loop closures it keeps is the
   // incremental solution of the kept graph (sphere2500 clean: the restart
   // was a second full solve, 1.0 of 6.9 s).
