@@ -320,7 +320,7 @@ template <typename Traits>
 bool RelativePoseCovariance<Traits>::Compute(
     const typename Traits::Constraints& constraints,
     const typename Traits::Poses& poses, int anchor_id, std::string* error,
-    Eigen::VectorXd* gauss_newton_step) {
+    Eigen::VectorXd* gauss_newton_step, GaussNewtonCosts* costs) {
   constexpr int kDim = Traits::kTangentSize;
   if (factor_ == nullptr) factor_ = std::make_unique<Factor>();
   Factor& f = *factor_;
@@ -336,6 +336,7 @@ bool RelativePoseCovariance<Traits>::Compute(
   }
   const int num_blocks = columns / kDim;
   Eigen::VectorXd gradient = Eigen::VectorXd::Zero(columns);
+  double cost = 0.0;
   // H's upper triangle by blocks (CHOLMOD factorizes the upper one; a lower
   // one it would transpose first): each edge adds kDim x kDim blocks at
   // (row block, column block), row block <= column block, bucketed by
@@ -352,7 +353,11 @@ bool RelativePoseCovariance<Traits>::Compute(
   };
   for (size_t k = 0; k < constraints.size(); ++k) {
     const auto& c = constraints[k];
-    if (c.id_begin == c.id_end) continue;
+    if (c.id_begin == c.id_end) {  // constant: in f, not in H
+      const auto r = Traits::Measurement(c).Inverse().Log();
+      cost += r.dot(c.information * r);
+      continue;
+    }
     Matrix covariance;
     if (!ConstraintCovariance(c, static_cast<int>(k), &covariance, error)) {
       return false;
@@ -369,6 +374,7 @@ bool RelativePoseCovariance<Traits>::Compute(
     add(bj, bj, a_j.transpose() * omega * a_j);
     if (bi > bj) add(bi, bj, a_i.transpose() * omega * a_j);
     if (bj > bi) add(bj, bi, a_j.transpose() * omega * a_i);
+    cost += r.dot(omega * r);
     if (bi >= 0) gradient.segment<kDim>(bi) += a_i.transpose() * omega * r;
     if (bj >= 0) gradient.segment<kDim>(bj) += a_j.transpose() * omega * r;
   }
@@ -442,6 +448,12 @@ bool RelativePoseCovariance<Traits>::Compute(
     if (!gauss_newton_step->allFinite()) {
       *error = "the Gauss-Newton step is not finite";
       return false;
+    }
+  }
+  if (costs != nullptr) {
+    costs->cost = costs->model_cost = cost;
+    if (gauss_newton_step != nullptr && columns > 0) {
+      costs->model_cost += gradient.dot(*gauss_newton_step);
     }
   }
   return true;

@@ -39,11 +39,17 @@ class RelativePoseCovariance {
   // (other values), it reuses the ordering and symbolic analysis. False, with *error, if an information matrix is not
   // positive definite or H is not (e.g. a disconnected graph).
   // With `gauss_newton_step`, also the Gauss-Newton step xi = -H^-1 g of
-  // f at `poses` (for Retract()).
+  // f at `poses` (for Retract()); with `costs`, f there and the minimum of
+  // its Gauss-Newton model, f + g^T xi (f itself without a step).
+  struct GaussNewtonCosts {
+    double cost = 0.0;
+    double model_cost = 0.0;
+  };
   bool Compute(const typename Traits::Constraints& constraints,
                const typename Traits::Poses& poses, int anchor_id,
                std::string* error,
-               Eigen::VectorXd* gauss_newton_step = nullptr);
+               Eigen::VectorXd* gauss_newton_step = nullptr,
+               GaussNewtonCosts* costs = nullptr);
   // T_i <- T_i Exp(xi_i) for every pose but the anchor; `step` from
   // Compute() on the same poses.
   void Retract(const Eigen::VectorXd& step,

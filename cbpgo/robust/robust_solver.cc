@@ -173,9 +173,10 @@ bool RobustPipeline<Traits>::GaussNewton(
       (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
        1.0);
   Eigen::VectorXd step;
+  typename RelativePoseCovariance<Traits>::GaussNewtonCosts costs;
   double previous_cost = std::numeric_limits<double>::infinity();
   for (int i = 0; i < options_.robust.max_gauss_newton_iterations; ++i) {
-    if (!posterior->Compute(kept, *poses, anchor_id, error, &step)) {
+    if (!posterior->Compute(kept, *poses, anchor_id, error, &step, &costs)) {
       return false;
     }
     ++gauss_newton_iterations_;
@@ -185,15 +186,24 @@ bool RobustPipeline<Traits>::GaussNewton(
     }
     // Converged in value: the last steps of a slow tail move f (and each
     // loop closure's chi2) by less than the tests can tell.
-    const double cost = Objective(*poses, kept);
-    VLOG(2) << "robust Gauss-Newton " << i << ": f " << cost << ", step "
-            << step.cwiseAbs().maxCoeff();
+    const double cost = costs.cost;
+    VLOG(2) << "robust Gauss-Newton " << i << ": f " << cost << ", model "
+            << costs.model_cost << ", step " << step.cwiseAbs().maxCoeff();
     if (std::abs(previous_cost - cost) <=
         options_.robust.gauss_newton_function_tolerance * cost) {
       return true;
     }
-    if (cost > give_up_cost && previous_cost - cost < 0.1 * cost) {
-      VLOG(1) << "robust Gauss-Newton: given up at f " << cost;
+    // Given up once f stalls beyond the give-up cost, or the Gauss-Newton
+    // model's own minimum lies beyond it: in 3D the first iteration's model
+    // already predicts the converged f (sphere2500 + 100 random: 1835 for
+    // 1779 accepted, 13415 where the guard halved at 17345 after five more
+    // iterations of 0.18 s). In 2D a wrong batch's model can look fine
+    // while the iterates diverge (manhattan: model 409, f 3296 -> 5393),
+    // which the stall catches.
+    if (costs.model_cost > give_up_cost ||
+        (cost > give_up_cost && previous_cost - cost < 0.1 * cost)) {
+      VLOG(1) << "robust Gauss-Newton: given up at f " << cost << ", model "
+              << costs.model_cost;
       return true;
     }
     previous_cost = cost;

@@ -1,6 +1,7 @@
 #include "cbpgo/robust/relative_pose_covariance.h"
 
 #include "Eigen/Dense"
+#include "cbpgo/objective.h"
 #include "cbpgo/spanning_tree.h"
 #include "gtest/gtest.h"
 #include "test/robust/robust_test_graphs.h"
@@ -223,6 +224,41 @@ TEST(RelativePoseCovariance, ReusedOnGrowingGraphEqualsFresh2d) {
 
 TEST(RelativePoseCovariance, ReusedOnGrowingGraphEqualsFresh3d) {
   ExpectReusedEqualsFresh<CycleTraits3d>();
+}
+
+// Compute()'s costs: f is the objective's, the model's minimum lies below
+// it, and Gauss-Newton converges to where the model predicted.
+template <typename Traits>
+void ExpectGaussNewtonCosts() {
+  const auto graph =
+      testing::RandomGraph<typename Traits::Constraints>(kEdges, 3);
+  typename Traits::Poses poses;
+  ComposeAlongTree(BuildSpanningTree(graph), Measurements(graph),
+                   typename Traits::Pose(), &poses);
+  RelativePoseCovariance<Traits> covariance;
+  typename RelativePoseCovariance<Traits>::GaussNewtonCosts costs;
+  std::string error;
+  Eigen::VectorXd step;
+  double model_cost = 0.0;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(covariance.Compute(graph, poses, 0, &error, &step, &costs))
+        << error;
+    const double cost = Objective(poses, graph);
+    EXPECT_NEAR(costs.cost, cost, 1e-9 * cost) << "iteration " << i;
+    EXPECT_LE(costs.model_cost, costs.cost * (1.0 + 1e-12));
+    model_cost = costs.model_cost;
+    covariance.Retract(step, &poses);
+  }
+  EXPECT_GT(model_cost, 0.0);
+  EXPECT_NEAR(Objective(poses, graph), model_cost, 1e-9 * model_cost);
+}
+
+TEST(RelativePoseCovariance, GaussNewtonCosts2d) {
+  ExpectGaussNewtonCosts<CycleTraits2d>();
+}
+
+TEST(RelativePoseCovariance, GaussNewtonCosts3d) {
+  ExpectGaussNewtonCosts<CycleTraits3d>();
 }
 
 TEST(RelativePoseCovariance, FailsOnDisconnectedGraph) {
