@@ -41,6 +41,10 @@ constexpr double kTailMargin = 2.0;
 // than 3e-10 of f, in 30 cases, yet cost a second solve: 0.25 of 1.8 s on
 // manhattan).
 constexpr double kBend = 0.1;
+// How far beyond the guard's cost the Gauss-Newton model's minimum must lie
+// for a round to give up (GaussNewton): the model was within 5% of the
+// converged f in sphere2500's rounds.
+constexpr double kModelMargin = 1.25;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -70,15 +74,16 @@ class RobustPipeline {
   }
   // Gauss-Newton on the accepted graph from *poses; `posterior` is left
   // factorized at the result. False, with *error, if H is singular.
-  // With a finite give_up_factor it also stops once f is beyond that
-  // variance factor and an iteration lowers it by less than a tenth: a
-  // guarded round that far out is undone whatever the remaining iterations
-  // would do (AcceptGuarded), and its wrong loop closures make the tail
-  // slow (sphere2500 + 100 random: 10 iterations at 0.2 s each).
+  // With a finite guard_factor, the variance factor beyond which
+  // AcceptGuarded undoes the round, it gives up where the round will be
+  // undone whatever the remaining iterations do: once the Gauss-Newton
+  // model's minimum is beyond kModelMargin times it, or f is beyond twice
+  // it and an iteration lowers f by less than a tenth. A wrong batch's
+  // tail is slow (sphere2500 + 100 random: 10 iterations at 0.2 s each).
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
                    std::string* error,
-                   double give_up_factor =
+                   double guard_factor =
                        std::numeric_limits<double>::infinity());
   // The accepted graph solved by the requested method into *summary: from
   // *poses, or (from_poses false) from the method's own start.
@@ -166,10 +171,10 @@ class RobustPipeline {
 template <typename Traits>
 bool RobustPipeline<Traits>::GaussNewton(
     int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
-    std::string* error, double give_up_factor) {
+    std::string* error, double guard_factor) {
   const Constraints kept = Kept();
-  const double give_up_cost =
-      give_up_factor * kDof *
+  const double guard_cost =
+      guard_factor * kDof *
       (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
        1.0);
   Eigen::VectorXd step;
@@ -193,15 +198,13 @@ bool RobustPipeline<Traits>::GaussNewton(
         options_.robust.gauss_newton_function_tolerance * cost) {
       return true;
     }
-    // Given up once f stalls beyond the give-up cost, or the Gauss-Newton
-    // model's own minimum lies beyond it: in 3D the first iteration's model
-    // already predicts the converged f (sphere2500 + 100 random: 1835 for
-    // 1779 accepted, 13415 where the guard halved at 17345 after five more
-    // iterations of 0.18 s). In 2D a wrong batch's model can look fine
-    // while the iterates diverge (manhattan: model 409, f 3296 -> 5393),
-    // which the stall catches.
-    if (costs.model_cost > give_up_cost ||
-        (cost > give_up_cost && previous_cost - cost < 0.1 * cost)) {
+    // In 3D the first iteration's model already predicts the converged f
+    // (sphere2500 + 100 random: 1835 for 1779 accepted, 13415 where the
+    // guard halved at 17345 after five more iterations of 0.18 s). In 2D a
+    // wrong batch's model can look fine while the iterates diverge
+    // (manhattan: model 409, f 3296 -> 5393), which the stall catches.
+    if (costs.model_cost > kModelMargin * guard_cost ||
+        (cost > 2.0 * guard_cost && previous_cost - cost < 0.1 * cost)) {
       VLOG(1) << "robust Gauss-Newton: given up at f " << cost << ", model "
               << costs.model_cost;
       return true;
@@ -519,7 +522,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
           solved = GaussNewton(
               tree.root_id, p, &posterior, &error,
               count >= 2 && std::isfinite(factor_before)
-                  ? 2.0 * robust.max_factor_jump * factor_before
+                  ? robust.max_factor_jump * factor_before
                   : std::numeric_limits<double>::infinity());
           gauss_newton_seconds += SecondsSince(stage_start);
           return solved;
