@@ -87,9 +87,13 @@ template class OdometryPropagation<CycleTraits3d>;
 namespace {
 
 template <typename Traits>
-bool ChiSquares(const typename Traits::Constraints& constraints,
-                const SpanningTree& tree, std::vector<double>* chi_squares,
-                std::string* error, std::vector<double>* spreads) {
+bool ChiSquares(
+    const typename Traits::Constraints& constraints, const SpanningTree& tree,
+    std::vector<double>* chi_squares, std::string* error,
+    std::vector<double>* spreads,
+    std::vector<typename Traits::Jacobian,
+                Eigen::aligned_allocator<typename Traits::Jacobian>>*
+        predictions) {
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   CHECK(chi_squares != nullptr);
@@ -98,6 +102,7 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
   const int num_edges = static_cast<int>(constraints.size());
   chi_squares->assign(num_edges, 0.0);
   if (spreads != nullptr) spreads->assign(num_edges, 0.0);
+  if (predictions != nullptr) predictions->assign(num_edges, Matrix::Zero());
   for (int k = 0; k < num_edges; ++k) {
     if (odometry.IsTreeEdge(k)) continue;
     const int a = odometry.Index(constraints[k].id_begin);
@@ -115,6 +120,7 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
       (*spreads)[k] =
           PredictionSpread(odometry.Covariance(k), prediction_covariance);
     }
+    if (predictions != nullptr) (*predictions)[k] = prediction_covariance;
   }
   return true;
 }
@@ -124,17 +130,24 @@ bool ChiSquares(const typename Traits::Constraints& constraints,
 bool OdometryCycleChiSquares(const VectorOfConstraints& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error, std::vector<double>* spreads) {
+                             std::string* error, std::vector<double>* spreads,
+                             std::vector<Eigen::Matrix<double, 6, 6>,
+                                         Eigen::aligned_allocator<
+                                             Eigen::Matrix<double, 6, 6>>>*
+                                 predictions) {
   return ChiSquares<CycleTraits3d>(constraints, tree, chi_squares, error,
-                                   spreads);
+                                   spreads, predictions);
 }
 
 bool OdometryCycleChiSquares(const VectorOfConstraints2d& constraints,
                              const SpanningTree& tree,
                              std::vector<double>* chi_squares,
-                             std::string* error, std::vector<double>* spreads) {
+                             std::string* error, std::vector<double>* spreads,
+                             std::vector<Eigen::Matrix3d,
+                                         Eigen::aligned_allocator<
+                                             Eigen::Matrix3d>>* predictions) {
   return ChiSquares<CycleTraits2d>(constraints, tree, chi_squares, error,
-                                   spreads);
+                                   spreads, predictions);
 }
 
 }  // namespace cbpgo

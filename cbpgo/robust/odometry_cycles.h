@@ -73,19 +73,24 @@ class OdometryPropagation {
 
 // chi2 of every constraint's odometry cycle (innovation.h; 0 for the tree's
 // own edges; a self-loop is tested against its covariance alone) and, if
-// `spreads` is not null, the PredictionSpread of each (0 for tree edges).
+// `spreads` is not null, the PredictionSpread of each (0 for tree edges),
+// and if `predictions` is not null, each one's prediction covariance (0 for
+// tree edges).
 // `tree` spans the connected graph of `constraints`. False, with *error, if
 // an information matrix is not positive definite.
-bool OdometryCycleChiSquares(const VectorOfConstraints& constraints,
-                             const SpanningTree& tree,
-                             std::vector<double>* chi_squares,
-                             std::string* error,
-                             std::vector<double>* spreads = nullptr);
-bool OdometryCycleChiSquares(const VectorOfConstraints2d& constraints,
-                             const SpanningTree& tree,
-                             std::vector<double>* chi_squares,
-                             std::string* error,
-                             std::vector<double>* spreads = nullptr);
+bool OdometryCycleChiSquares(
+    const VectorOfConstraints& constraints, const SpanningTree& tree,
+    std::vector<double>* chi_squares, std::string* error,
+    std::vector<double>* spreads = nullptr,
+    std::vector<Eigen::Matrix<double, 6, 6>,
+                Eigen::aligned_allocator<Eigen::Matrix<double, 6, 6>>>*
+        predictions = nullptr);
+bool OdometryCycleChiSquares(
+    const VectorOfConstraints2d& constraints, const SpanningTree& tree,
+    std::vector<double>* chi_squares, std::string* error,
+    std::vector<double>* spreads = nullptr,
+    std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>>*
+        predictions = nullptr);
 
 }  // namespace cbpgo
 

@@ -45,6 +45,14 @@ constexpr double kBend = 0.1;
 // for a round to give up (GaussNewton): the model was within 5% of the
 // converged f in sphere2500's rounds.
 constexpr double kModelMargin = 1.25;
+// How far beyond the test's threshold a loop closure's chi2 against the
+// odometry's prediction must be for Retest() to skip its query. That chi2
+// bounds the posterior's from below only to first order (its covariance is
+// the odometry's, linearized at the odometry): over the 3-seed 2D sweep it
+// reached 125 where the posterior's was within the widest band (4x the
+// threshold, 65), up to 6.4x the posterior's. 100x (1627 in 2D) is far
+// beyond both.
+constexpr double kHopeless = 100.0;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -90,6 +98,11 @@ class RobustPipeline {
   bool SolveKept(bool from_poses, Poses* poses, SolverSummary* summary);
   // Tests every loop closure not kept against `poses` and `posterior`:
   // chi2 and spread of innovation.h into the vectors and the decisions.
+  // The posterior predicts a relative pose at least as sharply as the
+  // odometry alone does, so a loop closure whose chi2 against the odometry's
+  // prediction is beyond hopeless_ gets that chi2 and its odometry spread
+  // instead, without a query (kitti_00 + 1000 random: 635 of 1116 in round
+  // 0, wrong ones; on loose odometry, manhattan or sphere2500, hardly any).
   void Retest(const Poses& poses,
               const RelativePoseCovariance<Traits>& posterior,
               std::vector<double>* chi2, std::vector<double>* spread,
@@ -158,6 +171,11 @@ class RobustPipeline {
   std::vector<std::pair<std::string, double>> stages_;
   PairwiseConsistency<Traits> pairwise_;
   std::vector<double> odometry_spread_;  // PredictionSpread of each's cycle
+  // The odometry's prediction covariance of each loop closure, and the chi2
+  // against it beyond which Retest() needs no query (kHopeless times the
+  // test's threshold).
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> odometry_predictions_;
+  double hopeless_ = std::numeric_limits<double>::infinity();
   // Every loop closure that corroborates k, once a search among those in
   // play found none (the pair tests do not change with the estimate).
   std::vector<std::vector<int>> corroborators_;
@@ -223,11 +241,27 @@ void RobustPipeline<Traits>::Retest(
     std::vector<EdgeDecision>* decisions) const {
   std::vector<int> edges;
   std::vector<std::pair<int, int>> pairs;
+  int skipped = 0;
   for (size_t k = 0; k < constraints_.size(); ++k) {
     if (kept_[k]) continue;
+    const auto& c = constraints_[k];
+    const double bound = InnovationChiSquare(
+        Traits::Measurement(c), covariances_[k],
+        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+            Traits::ToGroup(poses.at(c.id_end)),
+        odometry_predictions_[k]);
+    if (bound > hopeless_) {
+      (*chi2)[k] = (*decisions)[k].posterior_chi_square = bound;
+      (*spread)[k] = (*decisions)[k].spread = odometry_spread_[k];
+      (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
+      ++skipped;
+      continue;
+    }
     edges.push_back(static_cast<int>(k));
     pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
   }
+  VLOG(2) << "robust tests: " << edges.size() << " queries, " << skipped
+          << " beyond the odometry's bound";
   std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
   posterior.Covariances(pairs, options_.num_threads, &predictions);
   for (size_t i = 0; i < edges.size(); ++i) {
@@ -404,7 +438,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   auto stage_start = Clock::now();
   std::string error;
   std::vector<double> chi2, spread;
-  if (!OdometryCycleChiSquares(constraints_, tree, &chi2, &error, &spread) ||
+  if (!OdometryCycleChiSquares(constraints_, tree, &chi2, &error, &spread,
+                               &odometry_predictions_) ||
       !pairwise_.Build(constraints_, tree, &error)) {
     return fail(error);
   }
@@ -444,6 +479,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   // 2. Rounds of acceptance, sharpest prediction first.
   const double threshold = ChiSquareQuantile(robust.confidence, kDof);
+  hopeless_ = kHopeless * threshold;
   const double corroboration =
       ChiSquareQuantile(robust.corroboration_confidence, kDof);
   // Before any loop closure is kept the variance factor comes from the

@@ -3,6 +3,7 @@
 #include <numeric>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/robust/innovation.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/spanning_tree.h"
 #include "gtest/gtest.h"
@@ -69,6 +70,34 @@ void ExpectBruteForce(unsigned seed) {
   const std::vector<double> expected = BruteForce<Traits>(graph, tree);
   for (size_t k = 0; k < graph.size(); ++k) {
     EXPECT_NEAR(chi2[k], expected[k], 1e-5 * (1.0 + expected[k]))
+        << "edge " << k << " seed " << seed;
+  }
+  // The prediction covariances behind those chi-squares (zero on the tree).
+  std::vector<double> again, spreads;
+  std::vector<typename Traits::Jacobian,
+              Eigen::aligned_allocator<typename Traits::Jacobian>>
+      predictions;
+  ASSERT_TRUE(OdometryCycleChiSquares(graph, tree, &again, &error, &spreads,
+                                      &predictions));
+  ASSERT_EQ(predictions.size(), graph.size());
+  typename Traits::Poses poses;
+  ComposeAlongTree(tree, Measurements(graph), typename Traits::Pose(), &poses);
+  std::vector<char> in_tree(graph.size(), 0);
+  for (const auto& e : tree.edges) in_tree[e.constraint] = 1;
+  for (size_t k = 0; k < graph.size(); ++k) {
+    EXPECT_EQ(again[k], chi2[k]);
+    if (in_tree[k]) {
+      EXPECT_TRUE(predictions[k].isZero()) << "edge " << k;
+      continue;
+    }
+    const auto& c = graph[k];
+    const double from_prediction = InnovationChiSquare(
+        Traits::Measurement(c),
+        typename Traits::Jacobian(c.information.inverse()),
+        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+            Traits::ToGroup(poses.at(c.id_end)),
+        predictions[k]);
+    EXPECT_NEAR(from_prediction, chi2[k], 1e-9 * (1.0 + chi2[k]))
         << "edge " << k << " seed " << seed;
   }
 }
