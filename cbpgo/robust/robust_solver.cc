@@ -628,7 +628,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // beyond it leaves (a wrong one the rounds took before the true ones that
   // contradict it arrived: MIT + 100 random, one at leave-one-out chi2 60
   // where the true ones reach 7.6, 43x -> 1.02x); a rejected one within it
-  // joins; the clean graph is solved again. The band keeps a stiff true
+  // joins; Gauss-Newton runs again. The band keeps a stiff true
   // loop closure the rounds' tests at Gauss-Newton iterates found just
   // inconsistent (manhattan: one of information 1e4 at chi2 30 > q = 21),
   // which costs little to keep and a lot to drop (its s would be ~6500 at
