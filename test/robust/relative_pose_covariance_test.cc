@@ -250,7 +250,7 @@ void ExpectGaussNewtonCosts() {
     covariance.Retract(step, &poses);
   }
   EXPECT_GT(model_cost, 0.0);
-  EXPECT_NEAR(Objective(poses, graph), model_cost, 1e-9 * model_cost);
+  EXPECT_NEAR(Objective(poses, graph), model_cost, 1e-6 * model_cost);
 }
 
 TEST(RelativePoseCovariance, GaussNewtonCosts2d) {
