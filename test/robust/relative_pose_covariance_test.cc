@@ -77,15 +77,24 @@ DenseCovariances(const typename Traits::Constraints& graph,
   return covariances;
 }
 
+// The poses composed from the measurements along a spanning tree (the
+// robust rounds' start), the anchor 0 at the identity.
+template <typename Traits>
+typename Traits::Poses OdometryPoses(
+    const typename Traits::Constraints& graph) {
+  typename Traits::Poses poses;
+  ComposeAlongTree(BuildSpanningTree(graph), Measurements(graph),
+                   typename Traits::Pose(), &poses);
+  return poses;
+}
+
 template <typename Traits>
 void ExpectDense(const std::vector<std::pair<int, int>>& edges,
                  const std::vector<std::pair<int, int>>& pairs,
                  unsigned seed) {
   const auto graph =
       testing::RandomGraph<typename Traits::Constraints>(edges, seed);
-  typename Traits::Poses poses;
-  ComposeAlongTree(BuildSpanningTree(graph), Measurements(graph),
-                   typename Traits::Pose(), &poses);
+  typename Traits::Poses poses = OdometryPoses<Traits>(graph);
   RelativePoseCovariance<Traits> covariance;
   std::string error;
   ASSERT_TRUE(covariance.Compute(graph, poses, 0, &error)) << error;
@@ -197,9 +206,7 @@ void ExpectReusedEqualsFresh() {
   for (int i = 0; i < 60; i += 4) pairs.emplace_back(i, (13 * i + 7) % 60);
   const auto all =
       testing::RandomGraph<typename Traits::Constraints>(edges, 5);
-  typename Traits::Poses poses;
-  ComposeAlongTree(BuildSpanningTree(all), Measurements(all),
-                   typename Traits::Pose(), &poses);
+  typename Traits::Poses poses = OdometryPoses<Traits>(all);
   RelativePoseCovariance<Traits> reused;
   std::string error;
   for (const size_t size :
@@ -232,9 +239,7 @@ template <typename Traits>
 void ExpectGaussNewtonCosts() {
   const auto graph =
       testing::RandomGraph<typename Traits::Constraints>(kEdges, 3);
-  typename Traits::Poses poses;
-  ComposeAlongTree(BuildSpanningTree(graph), Measurements(graph),
-                   typename Traits::Pose(), &poses);
+  typename Traits::Poses poses = OdometryPoses<Traits>(graph);
   RelativePoseCovariance<Traits> covariance;
   typename RelativePoseCovariance<Traits>::GaussNewtonCosts costs;
   std::string error;
