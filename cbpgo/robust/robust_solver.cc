@@ -86,8 +86,9 @@ class RobustPipeline {
   // AcceptGuarded undoes the round, it gives up where the round will be
   // undone whatever the remaining iterations do: once the Gauss-Newton
   // model's minimum is beyond kModelMargin times it, or f is beyond twice
-  // it and an iteration lowers f by less than a tenth. A wrong batch's
-  // tail is slow (sphere2500 + 100 random: 10 iterations at 0.2 s each).
+  // it and an iteration after the second lowers f by less than a tenth
+  // (or raises it). A wrong batch's tail is slow (sphere2500 + 100 random:
+  // 10 iterations at 0.2 s each).
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
                    std::string* error,
@@ -220,9 +221,15 @@ bool RobustPipeline<Traits>::GaussNewton(
     // (sphere2500 + 100 random: 1835 for 1779 accepted, 13415 where the
     // guard halved at 17345 after five more iterations of 0.18 s). In 2D a
     // wrong batch's model can look fine while the iterates diverge
-    // (manhattan: model 409, f 3296 -> 5393), which the stall catches.
+    // (manhattan: model 409, f 3296 -> 5393), which the stall catches,
+    // from the third iterate on: a true batch's first full step can
+    // overshoot on the odometry's rotation errors before the second lands
+    // (city10000 clean: f 2994 -> 4371 at model 7.0, where the next round's
+    // batch went 2898 -> 1451 -> 6.97; stalled at the second iterate, rounds
+    // 4 and 5 halved three times each, 3.3 -> 2.8 s).
     if (costs.model_cost > kModelMargin * guard_cost ||
-        (cost > 2.0 * guard_cost && previous_cost - cost < 0.1 * cost)) {
+        (i >= 2 && cost > 2.0 * guard_cost &&
+         previous_cost - cost < 0.1 * cost)) {
       VLOG(1) << "robust Gauss-Newton: given up at f " << cost << ", model "
               << costs.model_cost;
       return true;
