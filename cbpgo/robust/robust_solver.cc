@@ -53,6 +53,15 @@ constexpr double kModelMargin = 1.25;
 // threshold, 65), up to 6.4x the posterior's. 100x (1627 in 2D) is far
 // beyond both.
 constexpr double kHopeless = 100.0;
+// The pipeline's Gauss-Newton stops once its next step is this short
+// against the tests' posterior: f - model = xi^T H xi, and no relative pose
+// moves by more than sqrt(xi^T H xi / scale) (0.32) standard deviations of
+// its scaled prediction (Cauchy-Schwarz), a change the tests hardly see;
+// the clean solve converges to the method's own tolerances. Over the 3-seed
+// 2D sweep and the 3D cases every decision and f stayed the same, with 20%
+// fewer iterations (the slow linear tails: sphere2500 + 100 random, four
+// iterations of f 1778.67 -> 1778.64).
+constexpr double kStepChiSquare = 0.1;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -217,6 +226,7 @@ bool RobustPipeline<Traits>::GaussNewton(
         options_.robust.gauss_newton_function_tolerance * cost) {
       return true;
     }
+    if (cost - costs.model_cost <= kStepChiSquare * scale_) return true;
     // In 3D the first iteration's model already predicts the converged f
     // (sphere2500 + 100 random: 1835 for 1779 accepted, 13415 where the
     // guard halved at 17345 after five more iterations of 0.18 s). In 2D a
