@@ -33,7 +33,7 @@ if(CBPGO_BUILD_TESTS)
          "  --build [==[${PROJECT_BINARY_DIR}]==]\n"
          "  --out [==[${CMAKE_CURRENT_BINARY_DIR}/robust_smoke_results]==])\n"
          "set_tests_properties(benchmark_run_robust_benchmark_smoke PROPERTIES\n"
-         "  SKIP_RETURN_CODE 77 TIMEOUT 600)\n")
+         "  TIMEOUT 600)\n")
     set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY
                  TEST_INCLUDE_FILES ${smoke_file})
   endif()

@@ -10,9 +10,7 @@ network, no datasets, no gtsam needed) and checks what it wrote:
   - each f is the ORIGINAL graph's objective of the method's poses (not the
     corrupted graph's), and ratio = f / f*_clean >= 1 (f*_clean the optimum);
   - precision and recall are in [0, 1], and the conventions for empty sets;
-  - without gtsam for /usr/bin/python3 the GNC peer is skipped with a note.
-Exit 77 (ctest SKIP) when cbpgo_simulate has no --corrupt and
-$CBPGO_CORRUPT_CMD names no stand-in."""
+  - without gtsam for /usr/bin/python3 the GNC peer is skipped with a note."""
 
 import argparse
 import json
@@ -48,17 +46,6 @@ def main():
     check(rb.parse_set("group:10x10") == ("group", 100, 10), "group:10x10")
     check(not rb.feasible("group", 100, 10, 9), "tinyGrid3D: no room")
     check(rb.feasible("random", 1000, 1, 808), "MIT has room for 1000")
-
-    # Until cbpgo_simulate --corrupt is built (issue #11, its own change),
-    # there is nothing to run: skip, loudly. $CBPGO_CORRUPT_CMD stands in.
-    simulate = os.path.join(a.build, "examples", "simulate", "cbpgo_simulate")
-    if not os.environ.get("CBPGO_CORRUPT_CMD"):
-        flags = subprocess.run([simulate, "--helpfull"], capture_output=True,
-                               text=True) if os.path.exists(simulate) else None
-        if flags is None or "-corrupt" not in flags.stdout + flags.stderr:
-            print(f"*** {simulate} has no --corrupt (and $CBPGO_CORRUPT_CMD "
-                  "is unset): this test did NOT run. ***")
-            return 77
 
     start = time.monotonic()
     proc = subprocess.run(
