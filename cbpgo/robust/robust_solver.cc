@@ -89,8 +89,9 @@ class RobustPipeline {
     }
     return kept;
   }
-  // Gauss-Newton on the accepted graph from *poses; `posterior` is left
-  // factorized at the result. False, with *error, if H is singular.
+  // Gauss-Newton on the accepted graph from *poses, until the step, the
+  // change of f or the next step's chi2 (kStepChiSquare) is small; `posterior`
+  // is left factorized at the result. False, with *error, if H is singular.
   // With a finite guard_factor, the variance factor beyond which
   // AcceptGuarded undoes the round, it gives up where the round will be
   // undone whatever the remaining iterations do: once the Gauss-Newton
@@ -218,15 +219,16 @@ bool RobustPipeline<Traits>::GaussNewton(
       return true;
     }
     // Converged in value: the last steps of a slow tail move f (and each
-    // loop closure's chi2) by less than the tests can tell.
+    // loop closure's chi2) by less than the tests can tell, as the last
+    // step did or as the next one would (kStepChiSquare).
     const double cost = costs.cost;
     VLOG(2) << "robust Gauss-Newton " << i << ": f " << cost << ", model "
             << costs.model_cost << ", step " << step.cwiseAbs().maxCoeff();
     if (std::abs(previous_cost - cost) <=
-        options_.robust.gauss_newton_function_tolerance * cost) {
+            options_.robust.gauss_newton_function_tolerance * cost ||
+        cost - costs.model_cost <= kStepChiSquare * scale_) {
       return true;
     }
-    if (cost - costs.model_cost <= kStepChiSquare * scale_) return true;
     // In 3D the first iteration's model already predicts the converged f
     // (sphere2500 + 100 random: 1835 for 1779 accepted, 13415 where the
     // guard halved at 17345 after five more iterations of 0.18 s). In 2D a
