@@ -9,6 +9,7 @@
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/chi_square.h"
+#include "cbpgo/chordal_initialization.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/robust/innovation.h"
 #include "cbpgo/robust/odometry_cycles.h"
@@ -62,6 +63,18 @@ constexpr double kHopeless = 100.0;
 // fewer iterations (the slow linear tails: sphere2500 + 100 random, four
 // iterations of f 1778.67 -> 1778.64).
 constexpr double kStepChiSquare = 0.1;
+// In 3D, Gauss-Newton starts from the chordal initialization of the
+// accepted graph (ChordalStart) where the estimate fits that graph this many
+// times worse than its noise: a round that closes long loops at once leaves
+// the odometry far from them, and Gauss-Newton's first steps on rotation
+// errors from there overshoot (torus3D clean, round 0 with 2714 accepted:
+// f 1.6e6 -> 1.2e7 -> ... in eight iterations of 0.14 s; chordal 0.25 s,
+// then three). Over the 3D cases every decision and f stayed the same,
+// Gauss-Newton iterations 269 -> 220, time 0.8-0.95x (interleaved medians).
+// Not in 2D, where Gauss-Newton recovers from such a step in one more, and
+// the chordal solve costs two to five of its iterations (manhattan: five
+// chordal starts saved three iterations and cost 0.19 s, 1.22x).
+constexpr double kChordalStart = 10.0;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -95,15 +108,21 @@ class RobustPipeline {
   // With a finite guard_factor, the variance factor beyond which
   // AcceptGuarded undoes the round, it gives up where the round will be
   // undone whatever the remaining iterations do: once the Gauss-Newton
-  // model's minimum is beyond kModelMargin times it, or f is beyond twice
-  // it and an iteration after the second lowers f by less than a tenth
-  // (or raises it). A wrong batch's tail is slow (sphere2500 + 100 random:
-  // 10 iterations at 0.2 s each).
+  // model's minimum is beyond kModelMargin times it, or f is beyond it and
+  // an iteration after the second lowers f by less than a tenth (or raises
+  // it). A wrong batch's tail is slow (sphere2500 + 100 random: 10
+  // iterations at 0.2 s each). It starts with ChordalStart().
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
                    std::string* error,
                    double guard_factor =
                        std::numeric_limits<double>::infinity());
+  // In 3D, moves *poses to the chordal initialization
+  // (chordal_initialization.h) of the accepted graph `kept` if the estimate
+  // fits it more than kChordalStart times worse than its noise (kDof per
+  // loop, times scale_) and the chordal estimate's f is lower.
+  void ChordalStart(const Constraints& kept, int anchor_id,
+                    Poses* poses) const;
   // The accepted graph solved by the requested method into *summary: from
   // *poses, or (from_poses false) from the method's own start.
   bool SolveKept(bool from_poses, Poses* poses, SolverSummary* summary);
@@ -195,13 +214,34 @@ class RobustPipeline {
   // One for the whole pipeline: it keeps its symbolic analysis while the
   // accepted graph does not change (relative_pose_covariance.h).
   RelativePoseCovariance<Traits> posterior_;
+  const SpanningTree* tree_ = nullptr;  // the odometry tree, set by Run()
 };
+
+template <typename Traits>
+void RobustPipeline<Traits>::ChordalStart(const Constraints& kept,
+                                          int anchor_id, Poses* poses) const {
+  if (kDof != 6) return;
+  const double loops = static_cast<double>(kept.size()) -
+                       static_cast<double>(poses->size()) + 1.0;
+  const double cost = Objective(*poses, kept);
+  if (!(cost > kChordalStart * kDof * loops * scale_)) return;
+  Poses chordal = *poses;
+  std::string error;
+  if (!ChordalInitialization(kept, *tree_, poses->at(anchor_id), &chordal,
+                             &error)) {
+    return;  // Gauss-Newton reports a singular graph itself.
+  }
+  const double chordal_cost = Objective(chordal, kept);
+  VLOG(2) << "robust chordal start: f " << cost << " -> " << chordal_cost;
+  if (chordal_cost < cost) poses->swap(chordal);
+}
 
 template <typename Traits>
 bool RobustPipeline<Traits>::GaussNewton(
     int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
     std::string* error, double guard_factor) {
   const Constraints kept = Kept();
+  ChordalStart(kept, anchor_id, poses);
   const double guard_cost =
       guard_factor * kDof *
       (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
@@ -233,15 +273,16 @@ bool RobustPipeline<Traits>::GaussNewton(
     // (sphere2500 + 100 random: 1835 for 1779 accepted, 13415 where the
     // guard halved at 17345 after five more iterations of 0.18 s). In 2D a
     // wrong batch's model can look fine while the iterates diverge
-    // (manhattan: model 409, f 3296 -> 5393), which the stall catches,
+    // (manhattan: model 409, f 3296 -> 5393), and a wrong batch just beyond
+    // the guard creeps (sphere2500 + 1000 random: f 1597 -> 1485 over seven
+    // iterations, 1.2x the guard, then undone), which the stall catches,
     // from the third iterate on: a true batch's first full step can
     // overshoot on the odometry's rotation errors before the second lands
     // (city10000 clean: f 2994 -> 4371 at model 7.0, where the next round's
     // batch went 2898 -> 1451 -> 6.97; stalled at the second iterate, rounds
     // 4 and 5 halved three times each, 3.3 -> 2.8 s).
     if (costs.model_cost > kModelMargin * guard_cost ||
-        (i >= 2 && cost > 2.0 * guard_cost &&
-         previous_cost - cost < 0.1 * cost)) {
+        (i >= 2 && cost > guard_cost && previous_cost - cost < 0.1 * cost)) {
       VLOG(1) << "robust Gauss-Newton: given up at f " << cost << ", model "
               << costs.model_cost;
       return true;
@@ -439,6 +480,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   for (const auto& [id, pose] : *poses) extra_ids.push_back(id);
   const SpanningTree tree =
       BuildSpanningTree(EdgeEndpoints(constraints_), extra_ids);
+  tree_ = &tree;
   if (!tree.IsConnected()) {
     // Solve() reports the input error.
     SolverOptions options = options_;
@@ -745,8 +787,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // corroboration rule kept that wrong one out). Only then (`bent`): an
   // estimate that only ever moved with the loop closures it keeps is the
   // incremental solution of the kept graph (sphere2500 clean: the restart
-  // was a second full solve, 1.0 of 6.9 s).
-  if (bent && last_.IsSolutionUsable() &&
+  // was a second full solve, 1.0 of 6.9 s). And only if the result fails
+  // the global test, f beyond chi2(d)'s `confidence` quantile at the stated
+  // information (that MIT result: f 164 for a quantile of ~100): over the
+  // 3-seed 2D sweep and the 3D cases the restart never ended lower by more
+  // than 3e-9 of f where it passed, and cost 0.6 s of 4 on sphere2500's.
+  const int kept_loops = static_cast<int>(Kept().size()) - num_vertices + 1;
+  const bool passes_global_test =
+      kept_loops > 0 &&
+      last_.final_cost <=
+          ChiSquareQuantile(robust.confidence, kDof * kept_loops);
+  if (bent && !passes_global_test && last_.IsSolutionUsable() &&
       options_.initialization != Initialization::kInput) {
     Poses restart = *poses;
     SolverSummary summary;

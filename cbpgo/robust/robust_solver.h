@@ -18,7 +18,9 @@
 //     pass, round r of RobustOptions::max_rounds
 //     accepts the ones whose prediction is sharp enough (PredictionSpread
 //     <= sharp_spread spread_growth^r; the last round takes every passing
-//     one). Gauss-Newton on the accepted graph updates the estimate; a
+//     one). Gauss-Newton on the accepted graph updates the estimate (in 3D
+//     from the chordal initialization of the accepted graph when the
+//     estimate is far from it); a
 //     round that makes the graph's variance factor jump is undone and
 //     retried with its sharper half; an accepted loop closure the others
 //     now contradict leaves (data snooping), and the next round re-tests
@@ -34,7 +36,9 @@
 //     leave-one-out chi2 reach): an accepted one beyond it leaves, a
 //     rejected one within it joins (beyond the test's threshold, only if an
 //     accepted one corroborates it), and the clean graph is solved again;
-//     finally also from the method's own start, keeping the lower f.
+//     finally, if a dropped loop closure had bent the estimate and the
+//     result fails the global chi-square test, also from the method's own
+//     start, keeping the lower f.
 //     With SolverOptions::loss_function set, the last solve uses it (an
 //     accepted edge it rejects, rho' < 1/4, is reported rejected).
 // SolverSummary::edge_decisions says, per edge, what was decided and why;
