@@ -211,6 +211,9 @@ class RobustPipeline {
   std::vector<std::vector<int>> corroborators_;
   std::vector<char> has_corroborators_;
   int gauss_newton_iterations_ = 0;
+  // Whether the last GaussNewton() ended converged (not given up, not out of
+  // iterations).
+  bool gauss_newton_converged_ = false;
   // One for the whole pipeline: it keeps its symbolic analysis while the
   // accepted graph does not change (relative_pose_covariance.h).
   RelativePoseCovariance<Traits> posterior_;
@@ -242,6 +245,7 @@ bool RobustPipeline<Traits>::GaussNewton(
     std::string* error, double guard_factor) {
   const Constraints kept = Kept();
   ChordalStart(kept, anchor_id, poses);
+  gauss_newton_converged_ = false;
   const double guard_cost =
       guard_factor * kDof *
       (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
@@ -256,6 +260,7 @@ bool RobustPipeline<Traits>::GaussNewton(
     ++gauss_newton_iterations_;
     if (step.size() == 0 ||
         step.cwiseAbs().maxCoeff() < options_.robust.gauss_newton_tolerance) {
+      gauss_newton_converged_ = true;
       return true;
     }
     // Converged in value: the last steps of a slow tail move f (and each
@@ -267,6 +272,7 @@ bool RobustPipeline<Traits>::GaussNewton(
     if (std::abs(previous_cost - cost) <=
             options_.robust.gauss_newton_function_tolerance * cost ||
         cost - costs.model_cost <= kStepChiSquare * scale_) {
+      gauss_newton_converged_ = true;
       return true;
     }
     // In 3D the first iteration's model already predicts the converged f
@@ -569,6 +575,9 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // f fell by more than kBend as the estimate relaxed without them. A
   // halved round does not count: it restores the estimate from before.
   bool bent = false;
+  // Whether chi2 and spread are those at the estimate, a converged
+  // Gauss-Newton's, with posterior_ factorized there.
+  bool tested_at_optimum = false;
   // `schedule` counts the rounds of the spread schedule; a round that had to
   // halve its acceptance does not advance it, within max_extra_rounds.
   int schedule = 0;
@@ -663,6 +672,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
               << ", f of the rest " << bent_cost << " -> " << cost;
     }
     Retest(estimate, posterior, &chi2, &spread, &decisions);
+    tested_at_optimum = gauss_newton_converged_;
     test_seconds += SecondsSince(stage_start);
     // A halved round repeats its step of the schedule, while the extra
     // rounds left can still finish it.
@@ -678,9 +688,14 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // posterior is the tests' anyway, and a pass costs a few factorizations,
   // not a solve by the requested method (manhattan + 100 random: three
   // passes, 0.25 s each by CB-MCB).
+  // Where the rounds' last Gauss-Newton converged (by the same criteria) and
+  // their tests ran at its result, neither is repeated: the first pass below
+  // reads the same chi2 and the same posterior (torus3D clean: a
+  // factorization, a selected inverse and the queries, 7.2 -> 6.8 s).
   *poses = estimate;
   stage_start = Clock::now();
-  if (!GaussNewton(tree.root_id, poses, &posterior_, &error)) {
+  if (!tested_at_optimum &&
+      !GaussNewton(tree.root_id, poses, &posterior_, &error)) {
     return fail("robust: " + error);
   }
   gauss_newton_seconds = SecondsSince(stage_start);
@@ -704,7 +719,9 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // Gauss-Newton left the posterior factorized at *poses.
     const RelativePoseCovariance<Traits>& posterior = posterior_;
     scale_ = VarianceFactor(*poses, num_vertices);
-    Retest(*poses, posterior, &chi2, &spread, &decisions);
+    if (again > 0 || !tested_at_optimum) {
+      Retest(*poses, posterior, &chi2, &spread, &decisions);
+    }
     // The band: as far out as the accepted loop closures' leave-one-out
     // chi2 reach as one tail (tail_reach.h), kTailMargin beyond it, within
     // Band()'s range. An accepted one beyond the band leaves (a wrong
