@@ -56,13 +56,15 @@ constexpr double kModelMargin = 1.25;
 constexpr double kHopeless = 100.0;
 // The pipeline's Gauss-Newton stops once its next step is this short
 // against the tests' posterior: f - model = xi^T H xi, and no relative pose
-// moves by more than sqrt(xi^T H xi / scale) (0.32) standard deviations of
-// its scaled prediction (Cauchy-Schwarz), a change the tests hardly see;
-// the clean solve converges to the method's own tolerances. Over the 3-seed
-// 2D sweep and the 3D cases every decision and f stayed the same, with 20%
-// fewer iterations (the slow linear tails: sphere2500 + 100 random, four
-// iterations of f 1778.67 -> 1778.64).
-constexpr double kStepChiSquare = 0.1;
+// moves by more than sqrt(xi^T H xi / scale) (1) standard deviation of its
+// scaled prediction (Cauchy-Schwarz), a worst case the step spreads over
+// the whole graph; the clean solve converges to the method's own
+// tolerances. Over the 3-seed 2D sweep and the 3D cases every decision
+// stayed the same and f within 5e-7: 0.1 -> 1 cut the iterations by 6%
+// (1757 -> 1646), as 0.1 had cut 20% from stopping on the step alone (the
+// slow linear tails: sphere2500 + 100 random, four iterations of f
+// 1778.67 -> 1778.64).
+constexpr double kStepChiSquare = 1.0;
 // In 3D, Gauss-Newton starts from the chordal initialization of the
 // accepted graph (ChordalStart) where the estimate fits that graph this many
 // times worse than its noise: a round that closes long loops at once leaves
