@@ -72,11 +72,17 @@ constexpr double kStepChiSquare = 1.0;
 // errors from there overshoot (torus3D clean, round 0 with 2714 accepted:
 // f 1.6e6 -> 1.2e7 -> ... in eight iterations of 0.14 s; chordal 0.25 s,
 // then three). Over the 3D cases every decision and f stayed the same,
-// Gauss-Newton iterations 269 -> 220, time 0.8-0.95x (interleaved medians).
+// Gauss-Newton iterations 269 -> 220; time 0.68-0.89x on sphere2500's cases,
+// torus3D's within noise (medians of 3, the two builds alternating).
 // Not in 2D, where Gauss-Newton recovers from such a step in one more, and
 // the chordal solve costs two to five of its iterations (manhattan: five
 // chordal starts saved three iterations and cost 0.19 s, 1.22x).
 constexpr double kChordalStart = 10.0;
+
+// The loops of a connected graph: |E| - |V| + 1.
+int Loops(size_t num_edges, size_t num_vertices) {
+  return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
+}
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -122,8 +128,8 @@ class RobustPipeline {
   // In 3D, moves *poses to the chordal initialization
   // (chordal_initialization.h) of the accepted graph `kept` if the estimate
   // fits it more than kChordalStart times worse than its noise (kDof per
-  // loop, times scale_) and the chordal estimate's f is lower.
-  void ChordalStart(const Constraints& kept, int anchor_id,
+  // one of its `loops`, times scale_) and the chordal estimate's f is lower.
+  void ChordalStart(const Constraints& kept, int loops, int anchor_id,
                     Poses* poses) const;
   // The accepted graph solved by the requested method into *summary: from
   // *poses, or (from_poses false) from the method's own start.
@@ -223,11 +229,9 @@ class RobustPipeline {
 };
 
 template <typename Traits>
-void RobustPipeline<Traits>::ChordalStart(const Constraints& kept,
+void RobustPipeline<Traits>::ChordalStart(const Constraints& kept, int loops,
                                           int anchor_id, Poses* poses) const {
   if (kDof != 6) return;
-  const double loops = static_cast<double>(kept.size()) -
-                       static_cast<double>(poses->size()) + 1.0;
   const double cost = Objective(*poses, kept);
   if (!(cost > kChordalStart * kDof * loops * scale_)) return;
   Poses chordal = *poses;
@@ -246,12 +250,10 @@ bool RobustPipeline<Traits>::GaussNewton(
     int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
     std::string* error, double guard_factor) {
   const Constraints kept = Kept();
-  ChordalStart(kept, anchor_id, poses);
+  const int loops = Loops(kept.size(), poses->size());
+  ChordalStart(kept, loops, anchor_id, poses);
   gauss_newton_converged_ = false;
-  const double guard_cost =
-      guard_factor * kDof *
-      (static_cast<double>(kept.size()) - static_cast<double>(poses->size()) +
-       1.0);
+  const double guard_cost = guard_factor * kDof * loops;
   Eigen::VectorXd step;
   typename RelativePoseCovariance<Traits>::GaussNewtonCosts costs;
   double previous_cost = std::numeric_limits<double>::infinity();
@@ -377,7 +379,7 @@ template <typename Traits>
 double RobustPipeline<Traits>::RawVarianceFactor(const Poses& poses,
                                                  int num_vertices) const {
   const Constraints kept = Kept();
-  const int loops = static_cast<int>(kept.size()) - num_vertices + 1;
+  const int loops = Loops(kept.size(), num_vertices);
   if (loops < 10) return std::numeric_limits<double>::quiet_NaN();
   return Objective(poses, kept) / (kDof * loops);
 }
@@ -811,13 +813,15 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // information (that MIT result: f 164 for a quantile of ~100): over the
   // 3-seed 2D sweep and the 3D cases the restart never ended lower by more
   // than 3e-9 of f where it passed, and cost 0.6 s of 4 on sphere2500's.
-  const int kept_loops = static_cast<int>(Kept().size()) - num_vertices + 1;
-  const bool passes_global_test =
-      kept_loops > 0 &&
-      last_.final_cost <=
-          ChiSquareQuantile(robust.confidence, kDof * kept_loops);
-  if (bent && !passes_global_test && last_.IsSolutionUsable() &&
-      options_.initialization != Initialization::kInput) {
+  auto passes_global_test = [&] {
+    const int loops = Loops(std::count(kept_.begin(), kept_.end(), 1),
+                            num_vertices);
+    return loops > 0 && last_.final_cost <=
+                            ChiSquareQuantile(robust.confidence, kDof * loops);
+  };
+  if (bent && last_.IsSolutionUsable() &&
+      options_.initialization != Initialization::kInput &&
+      !passes_global_test()) {
     Poses restart = *poses;
     SolverSummary summary;
     if (SolveKept(false, &restart, &summary) && summary.IsSolutionUsable() &&
