@@ -47,6 +47,10 @@ constexpr int kMaxPolishSteps = 10;
 // an inlier of 1e2 and dragged its vertices off (robust CB ended at 3.9x the
 // inlier optimum there instead of 1.006, docs/hardening.md).
 constexpr double kMinWeight = 1e-12;
+// Linearization: the fewest edges / cycles a thread is started for (see
+// mcb::ParallelFor; an SE(3) edge takes ~5 us, a cycle a few edges' worth).
+constexpr int kEdgesPerThread = 256;
+constexpr int kCyclesPerThread = 64;
 // Iterative refinement of the QP step: at most this many corrections, until
 // the linearized constraints G xi = -beta hold to this fraction of beta (or
 // to the absolute floor).
@@ -594,7 +598,9 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
   cycle_current_.resize(num_cycles, 0);
   std::vector<double> edge_costs(num_edges, 0.0);
   // Every edge and every cycle writes only its own slots, so both loops run
-  // in parallel and give the same result for any number of threads.
+  // in parallel and give the same result for any number of threads. A thread
+  // takes at least kEdgesPerThread edges / kCyclesPerThread cycles (a few
+  // microseconds each): below that, starting it costs more than it saves.
   std::vector<char> edge_ok(num_edges, 0);
   mcb::ParallelFor(0, num_edges, num_threads_, [&](int, int k) {
     Tangent residual;
@@ -638,7 +644,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     q->template segment<kDim>(kDim * k) = m * residual;
     if (!reuse) system_->W(k) = (m * m.transpose()) / weights_[k];
     edge_ok[k] = 1;
-  });
+  }, kEdgesPerThread);
   std::vector<char> cycle_ok(num_cycles, 0);
   std::vector<Blocks> thread_blocks(num_threads_);
   mcb::ParallelFor(0, num_cycles, num_threads_, [&](int thread, int i) {
@@ -668,7 +674,7 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
     }
     cycle_current_[i] = 1;
     cycle_ok[i] = 1;
-  });
+  }, kCyclesPerThread);
   *edge_cost = 0.0;
   for (const double cost : edge_costs) *edge_cost += cost;
   return std::all_of(edge_ok.begin(), edge_ok.end(),

@@ -8,6 +8,11 @@
 #include "glog/logging.h"
 
 namespace cbpgo {
+namespace {
+// Assembly of N: the fewest block columns a thread is started for (see
+// mcb::ParallelFor; a column costs about its cycle's length in 6x6 products).
+constexpr int kColumnsPerThread = 64;
+}  // namespace
 
 template <int kDim>
 struct CycleSpaceSystem<kDim>::Factorization {
@@ -204,7 +209,7 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
         BlockAt(block[i]).noalias() += g_[p] * w_gt;
       }
     }
-  });
+  }, kColumnsPerThread);
   factorization_->cholmod.factorize(matrix_);
   if (factorization_->cholmod.info() != Eigen::Success) {
     *error =

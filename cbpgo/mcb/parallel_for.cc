@@ -14,9 +14,11 @@ int ResolveNumThreads(int requested) {
 }
 
 void ParallelFor(int begin, int end, int num_threads,
-                 const std::function<void(int thread, int index)>& body) {
+                 const std::function<void(int thread, int index)>& body,
+                 int min_per_thread) {
   if (end <= begin) return;
-  num_threads = std::max(1, std::min(num_threads, end - begin));
+  num_threads = std::max(
+      1, std::min(num_threads, (end - begin) / std::max(1, min_per_thread)));
   if (num_threads == 1) {
     for (int i = begin; i < end; ++i) body(0, i);
     return;
