@@ -49,26 +49,35 @@ class SE3 {
   static SE3 Exp(const Vector6<T>& xi) {
     const Vector3<T> rho = xi.template head<3>();
     const Vector3<T> phi = xi.template tail<3>();
-    return SE3(SO3Exp(phi), SO3LeftJacobian(phi) * rho);
+    return SE3(SO3Exp(phi), SO3LeftJacobian(phi) * rho, Unit());
   }
 
   // Log(T) = [J_l(phi)^-1 t; phi], phi = Log_SO3(R) with |phi| in [0, pi].
+  // J_l^-1 t = t - 1/2 phi x t + C phi x (phi x t) by cross products, not a
+  // 3x3 matrix: this runs in every cost function, on Jets.
   Vector6<T> Log() const {
     const Vector3<T> phi = SO3Log(q_);
+    const T c =
+        geometry_internal::LeftJacobianInverseCoefficient(phi.squaredNorm());
+    const Vector3<T> phi_t = phi.cross(t_);
     Vector6<T> xi;
-    xi.template head<3>() = SO3LeftJacobianInverse(phi) * t_;
+    xi.template head<3>() = t_ - T(0.5) * phi_t + c * phi.cross(phi_t);
     xi.template tail<3>() = phi;
     return xi;
   }
 
+  // Inverse, products and casts of unit quaternions are unit: no
+  // renormalization (on Jets it would cost a square root and four divisions
+  // in every product of a cost function, for a radial derivative that the
+  // manifold's PlusJacobian projects out anyway).
   SE3 Inverse() const {
     const Eigen::Quaternion<T> q_inverse = q_.conjugate();
-    return SE3(q_inverse, -(q_inverse * t_));
+    return SE3(q_inverse, -(q_inverse * t_), Unit());
   }
 
   // Composition: (this * other)(x) = this(other(x)).
   SE3 operator*(const SE3& other) const {
-    return SE3(q_ * other.q_, t_ + q_ * other.t_);
+    return SE3(q_ * other.q_, t_ + q_ * other.t_, Unit());
   }
 
   // The action on a point: R p + t.
@@ -90,12 +99,20 @@ class SE3 {
 
   template <typename U>
   SE3<U> cast() const {
-    return SE3<U>(q_.template cast<U>(), t_.template cast<U>());
+    return SE3<U>(q_.template cast<U>(), t_.template cast<U>(),
+                  typename SE3<U>::Unit());
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
+  template <typename>
+  friend class SE3;
+  // Marks a q that is already unit (up to rounding).
+  struct Unit {};
+  SE3(const Eigen::Quaternion<T>& q, const Vector3<T>& t, Unit)
+      : q_(q), t_(t) {}
+
   Eigen::Quaternion<T> q_;
   Vector3<T> t_;
 };
