@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "Eigen/Core"
@@ -198,14 +199,20 @@ class CycleBasedSolver {
   // result) and their robust cost F_rho.
   double Recover(const RelativePoses& relative, Poses* poses,
                  double* robust_cost) const;
-  // The cost of an iterate for the log: Recover()'s, or without
-  // recover_each_iteration_ the edge-space cost (poses left untouched).
-  double IterateCost(const RelativePoses& relative, Poses* poses,
+  // T_i^-1 T_j of every edge for the poses Recover() would compose: its f
+  // without building the map of poses (a third of CB's time on kitti_00).
+  RelativePoses ImpliedRelativePoses(const RelativePoses& relative) const;
+  // The cost of an iterate for the log: Recover()'s f, or without
+  // recover_each_iteration_ the edge-space cost of `relative` itself.
+  double IterateCost(const RelativePoses& relative,
                      double* robust_cost) const {
-    if (recover_each_iteration_) return Recover(relative, poses, robust_cost);
-    *robust_cost = RobustRelativePoseObjective(constraints_, relative, loss_);
+    const RelativePoses implied = recover_each_iteration_
+                                      ? ImpliedRelativePoses(relative)
+                                      : RelativePoses();
+    const RelativePoses& t = recover_each_iteration_ ? implied : relative;
+    *robust_cost = RobustRelativePoseObjective(constraints_, t, loss_);
     return loss_ == nullptr ? *robust_cost
-                            : RelativePoseObjective(constraints_, relative);
+                            : RelativePoseObjective(constraints_, t);
   }
   void Record(int iteration, double cost, double robust_cost,
               const Eigen::VectorXd& beta, double step_norm, double step_size);
@@ -286,6 +293,10 @@ class CycleBasedSolver {
   std::vector<char> cycle_current_;     // per cycle: its G_ih valid
 
   Pose anchor_pose_;
+  // Positions in tree_.vertex_ids of each tree edge's (parent, child) and of
+  // each constraint's (begin, end), for ImpliedRelativePoses (Setup).
+  std::vector<std::pair<int, int>> tree_edge_vertices_;
+  std::vector<std::pair<int, int>> constraint_vertices_;
   std::vector<double> weights_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
   std::vector<mcb::Cycle> cycles_;  // the computed basis
@@ -310,6 +321,23 @@ bool CycleBasedSolver<Traits>::Setup() {
                           std::to_string(constraints_[k].id_end) +
                           "): " + error;
       return false;
+    }
+  }
+  if (recover_each_iteration_) {
+    const std::vector<int>& ids = tree_.vertex_ids;
+    auto position = [&](int id) {
+      return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
+                              ids.begin());
+    };
+    tree_edge_vertices_.clear();
+    for (const SpanningTree::TreeEdge& edge : tree_.edges) {
+      tree_edge_vertices_.emplace_back(position(edge.parent_id),
+                                       position(edge.child_id));
+    }
+    constraint_vertices_.clear();
+    for (const auto& c : constraints_) {
+      constraint_vertices_.emplace_back(position(c.id_begin),
+                                        position(c.id_end));
     }
   }
   if (given_basis_ != nullptr) {
@@ -768,6 +796,28 @@ double CycleBasedSolver<Traits>::Recover(const RelativePoses& relative,
 }
 
 template <typename Traits>
+typename CycleBasedSolver<Traits>::RelativePoses
+CycleBasedSolver<Traits>::ImpliedRelativePoses(
+    const RelativePoses& relative) const {
+  // The composition of ComposeAlongTree (BFS order: parents first), on the
+  // groups; the root (the smallest id) is position 0.
+  std::vector<Group> world(tree_.vertex_ids.size());
+  world[0] = Traits::ToGroup(anchor_pose_);
+  for (size_t e = 0; e < tree_.edges.size(); ++e) {
+    const SpanningTree::TreeEdge& edge = tree_.edges[e];
+    const auto [parent, child] = tree_edge_vertices_[e];
+    world[child] = world[parent] *
+                   Oriented(relative[edge.constraint], edge.forward ? 1 : -1);
+  }
+  RelativePoses implied(constraints_.size());
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    const auto [begin, end] = constraint_vertices_[k];
+    implied[k] = world[begin].Inverse() * world[end];
+  }
+  return implied;
+}
+
+template <typename Traits>
 void CycleBasedSolver<Traits>::Record(int iteration, double cost,
                                       double robust_cost,
                                       const Eigen::VectorXd& beta,
@@ -902,9 +952,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   RelativePoses& relative = run->relative;
   summary_->iterations_log.clear();
   auto stage = Clock::now();
-  Poses current;
   double robust_cost = 0.0;
-  double cost = IterateCost(relative, &current, &robust_cost);
+  double cost = IterateCost(relative, &robust_cost);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
   run->initial_cost = cost;
@@ -1040,10 +1089,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     }
 
     stage = Clock::now();
-    Poses next_poses;
     double next_robust_cost = 0.0;
-    const double next_cost =
-        IterateCost(next, &next_poses, &next_robust_cost);
+    const double next_cost = IterateCost(next, &next_robust_cost);
     summary_->AddStageTime("recovery", SecondsSince(stage));
     if (!std::isfinite(next_cost)) {
       termination = TerminationType::FAILURE;
@@ -1052,7 +1099,6 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     }
     relative.swap(next);
     beta.swap(next_beta);
-    current.swap(next_poses);
     cost = next_cost;
     robust_cost = next_robust_cost;
     run->iterations = iteration;
@@ -1092,11 +1138,11 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     }
     summary_->AddStageTime("recovery", SecondsSince(stage));
   }
-  if (polish || !recover_each_iteration_) {
-    stage = Clock::now();
-    cost = Recover(relative, &current, &robust_cost);
-    summary_->AddStageTime("recovery", SecondsSince(stage));
-  }
+  // The poses of the result, composed once; their f is the result's.
+  stage = Clock::now();
+  Poses current;
+  cost = Recover(relative, &current, &robust_cost);
+  summary_->AddStageTime("recovery", SecondsSince(stage));
 
   run->poses.swap(current);
   run->beta.swap(beta);
