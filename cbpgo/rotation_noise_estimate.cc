@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 #include <vector>
 
 #include "cbpgo/geometry/se2.h"
@@ -34,19 +33,28 @@ RotationNoiseEstimate Estimate(const Constraints& constraints,
   ComposeAlongTree(tree, Measurements(constraints),
                    typename Poses::mapped_type(), &poses);
   // Parent and depth of every vertex of the root's component (BFS order:
-  // parents come first).
-  std::unordered_map<int, std::pair<int, int>> parent_depth;
-  parent_depth[tree.root_id] = {tree.root_id, 0};
+  // parents come first), by position in tree.vertex_ids (-1: not in it).
+  // Vectors, not a hash map: the walks below take O(depth) steps each,
+  // thousands on an odometry chain.
+  const std::vector<int>& ids = tree.vertex_ids;
+  const auto position = [&](int id) {
+    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
+                            ids.begin());
+  };
+  std::vector<int> parent(ids.size(), -1), depth(ids.size(), -1);
+  parent[position(tree.root_id)] = position(tree.root_id);
+  depth[position(tree.root_id)] = 0;
   std::vector<bool> in_tree(constraints.size(), false);
   for (const SpanningTree::TreeEdge& edge : tree.edges) {
-    parent_depth[edge.child_id] = {edge.parent_id,
-                                   parent_depth[edge.parent_id].second + 1};
+    const int child = position(edge.child_id);
+    parent[child] = position(edge.parent_id);
+    depth[child] = depth[parent[child]] + 1;
     in_tree[edge.constraint] = true;
   }
   std::vector<int> loop_closures;
   for (size_t k = 0; k < constraints.size(); ++k) {
-    if (!in_tree[k] && parent_depth.count(constraints[k].id_begin) &&
-        parent_depth.count(constraints[k].id_end)) {
+    if (!in_tree[k] && depth[position(constraints[k].id_begin)] >= 0 &&
+        depth[position(constraints[k].id_end)] >= 0) {
       loop_closures.push_back(static_cast<int>(k));
     }
   }
@@ -59,14 +67,12 @@ RotationNoiseEstimate Estimate(const Constraints& constraints,
     const auto& z = constraints[loop_closures[s * loop_closures.size() / count]];
     // L = the tree path between the ends (walked up to their common
     // ancestor) plus the loop closure itself.
-    int a = z.id_begin, b = z.id_end, length = 1;
+    int a = position(z.id_begin), b = position(z.id_end), length = 1;
     while (a != b) {
-      const auto& pa = parent_depth[a];
-      const auto& pb = parent_depth[b];
-      if (pa.second >= pb.second) {
-        a = pa.first;
+      if (depth[a] >= depth[b]) {
+        a = parent[a];
       } else {
-        b = pb.first;
+        b = parent[b];
       }
       ++length;
     }
