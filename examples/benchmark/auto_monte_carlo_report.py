@@ -14,6 +14,8 @@ success is recomputed against it: |f/f* - 1| < the runs' --success_tolerance.
 RAW/<name>.json holds the fixed methods, RAW/<name>.auto2.json the new auto;
 RAW/<name>.shardK.json and RAW/<name>.shardK.auto2.json (K = 1, 2, ...), if
 present, are more graphs of the same dataset (another --seed), appended.
+Without any .auto2.json, auto is the `auto` of RAW/<name>.json itself (one
+run of every method on the same build) and there is no "auto (before)".
 """
 
 import argparse
@@ -26,7 +28,12 @@ LABELS = {"vb": "VB", "vb-chord": "VB-Chord", "cb-mcb": "CB-MCB",
 
 
 def merge(base, new):
-    """Per level: a list of graphs {method: run} with f* recomputed."""
+    """Per level: a list of graphs {method: run} with f* recomputed; new =
+    None: auto from base."""
+    if new is None:
+        new = base
+        base = dict(base, methods=[m if m != "auto" else "auto (same run)"
+                                   for m in base["methods"]])
     levels = []
     for lb, ln in zip(base["levels"], new["levels"]):
         assert lb["rotation_noise"] == ln["rotation_noise"]
@@ -35,6 +42,7 @@ def merge(base, new):
             assert rb["seed"] == rn["seed"], (rb["seed"], rn["seed"])
             runs = {m: r for m, r in zip(base["methods"], rb["results"])}
             runs["auto (before)"] = runs.pop("auto", None)
+            runs.pop("auto (same run)", None)
             runs["auto"] = rn["results"][new["methods"].index("auto")]
             f_star = min([rb["f_star"], rn["f_star"]] +
                          [r["f"] for r in runs.values() if r])
@@ -68,15 +76,20 @@ def main():
     p.add_argument("--header", default="")
     a = p.parse_args()
     out, rows, failures, above, missing = {}, [], [], [], []
-    for name in a.datasets.split(","):
+    names = a.datasets.split(",")
+    before = any(os.path.exists(os.path.join(a.dir, f"{n}.auto2.json"))
+                 for n in names)
+    for name in names:
         base_path = os.path.join(a.dir, f"{name}.json")
         new_path = os.path.join(a.dir, f"{name}.auto2.json")
-        if not (os.path.exists(base_path) and os.path.exists(new_path)):
-            rows.append(f"| {name} | not run |" + " |" * (len(FIXED) + 5))
+        if not (os.path.exists(base_path) and
+                (os.path.exists(new_path) or not before)):
+            rows.append(f"| {name} | not run |" +
+                        " |" * (len(FIXED) + 4 + before))
             missing.append(name)
             continue
         base = load_shards(a.dir, name, ".json")
-        new = load_shards(a.dir, name, ".auto2.json")
+        new = load_shards(a.dir, name, ".auto2.json") if before else None
         tol = base["success_tolerance"]
         methods = [m for m in FIXED if m in base["methods"]]
         result = {"graphs": 0, "levels": []}
@@ -119,8 +132,10 @@ def main():
                     fixed_cells += " | —"
             rows.append(
                 f"| {name} | {level['rotation_noise']:.2f} | {n} | "
-                f"{fixed_cells} | {rate.get('auto (before)', float('nan')):.2f}"
-                f" | {rate['auto']:.2f}"
+                f"{fixed_cells} | " +
+                (f"{rate.get('auto (before)', float('nan')):.2f} | "
+                 if before else "") +
+                f"{rate['auto']:.2f}"
                 f"{'' if rate['auto'] >= best else ' ✗'} | {two}/{n} | "
                 f"{max(ratio):.6f} |")
             result["levels"].append({
@@ -137,19 +152,24 @@ def main():
           a.header, "",
           "Cells: success rate (|f/f*−1| < 0.01, f* = the lowest f reached on "
           "the graph by VB from the truth or any run below); the best fixed "
-          "method(s) in bold. *auto (before)*: the rule before this change "
-          "(CB-MCB from the measurements unless ν > 1.3 |V|); *auto*: the "
-          "rule now, ✗ where below the best fixed method. *two starts*: "
+          "method(s) in bold. " +
+          ("*auto (before)*: the rule before this change "
+           "(CB-MCB from the measurements unless ν > 1.3 |V|); *auto*: the "
+           "rule now" if before else "*auto*: `Method::kAuto`, in the same "
+           "run as the fixed methods") +
+          ", ✗ where below the best fixed method. *two starts*: "
           "graphs where auto also ran CB-MCB from the chordal relaxation. "
           "*max f_auto/f_CB-MCB*: the largest ratio over the level's graphs "
           "(≥ 1.01 = auto ended in a worse minimum than CB-MCB). Mean "
-          "times are in the JSON only: the runs of auto and of the fixed "
-          "methods shared the cores with different other runs.",
+          "times are in the JSON only." + (
+              " The runs of auto and of the fixed methods shared the cores "
+              "with different other runs." if before else ""),
           "",
           "| dataset | rot [rad] | graphs | " +
           " | ".join(LABELS[m] for m in FIXED) +
-          " | auto (before) | auto | two starts | max f_auto/f_CB-MCB |",
-          "|" + "---|" * (len(FIXED) + 7)] + rows + [""]
+          (" | auto (before)" if before else "") +
+          " | auto | two starts | max f_auto/f_CB-MCB |",
+          "|" + "---|" * (len(FIXED) + 6 + before)] + rows + [""]
     counts = sorted({r["graphs"] for r in out.values()})
     md.append("**On the graphs measured (" +
               "–".join(str(c) for c in (counts[0], counts[-1])) +

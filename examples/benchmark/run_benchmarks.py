@@ -41,6 +41,7 @@ METHODS = {
     "cb-mcb": ("cb-mcb", "measurements"),
     "cb-mcb-chord": ("cb-mcb", "chordal"),
     "cb-fcb": ("cb-fcb", "measurements"),
+    "auto": ("auto", None),  # Method::kAuto picks the initialization too
 }
 LABELS = {
     "ceres": "VB (stock Ceres example)",
@@ -139,6 +140,7 @@ class Bench:
             with open(ref) as f:
                 self.reference = json.load(f).get("datasets", {})
         self.stock_bin = None
+        self.sim_files = {}  # simulated end-to-end graph -> its file
         self.e2e = {}  # dataset -> method -> list of run dicts
 
     # ---- helpers -----------------------------------------------------------
@@ -150,7 +152,25 @@ class Bench:
         return path
 
     def dataset(self, name):
+        if name in self.sim_files:
+            return self.sim_files[name]
         return os.path.join(self.args.data, name + ".g2o")
+
+    def simulate_e2e(self):
+        """The simulated graphs of the end-to-end table (--e2e_sims,
+        DIMd:POSES:RATIO): cbpgo_simulate, seed 1, VERTEX lines composed
+        from the noisy odometry (the stock examples' start)."""
+        for spec in self.args.e2e_sims:
+            dim, poses, ratio = spec.split(":")
+            name = (f"sim{dim}_{int(poses) // 1000}k_"
+                    f"{round(100 * float(ratio))}")
+            path = os.path.join(self.raw, name + ".g2o")
+            if not os.path.exists(path):
+                run([self.tool("simulate", "cbpgo_simulate"),
+                     f"--dimension={dim[0]}", f"--poses={poses}",
+                     f"--cycle_ratio={ratio}", "--seed=1",
+                     f"--output={path}"])
+            self.sim_files[name] = path
 
     def header(self):
         cpu = "unknown"
@@ -224,7 +244,8 @@ class Bench:
         os.makedirs(work, exist_ok=True)
         summary = os.path.join(work, "summary.json")
         wall, _ = run([self.cli(g2o), f"--input={g2o}",
-                       f"--method={cli_method}", f"--init={init}",
+                       f"--method={cli_method}",
+                       *([f"--init={init}"] if init else []),
                        f"--threads={self.args.threads}", f"--output_dir={work}",
                        f"--summary_json={summary}", "--progress=false",
                        *extra], ok_codes=(0, 2))  # 2: not converged
@@ -261,14 +282,27 @@ class Bench:
                 "own_f": 2.0 * float(final.group(1)) if final else None,
                 "init_note": init_note}
 
+    def default_method(self):
+        """The CLIs' --method default, as their --helpshort prints it."""
+        _, out = run([self.tool("pose_graph", "cbpgo_pose_graph_2d"),
+                      "--helpshort"], ok_codes=(0, 1))
+        m = re.search(r'-method \(.*?default: "([^"]+)"\)', out, re.S)
+        return m.group(1) if m else None
+
     def end_to_end(self):
         methods = [m for m in self.args.methods if m != "ceres" or
                    self.stock_bin]
-        for name in self.args.datasets:
+        self.simulate_e2e()
+        sim_methods = [m for m in self.args.e2e_sim_methods
+                       if m != "ceres" or self.stock_bin]
+        names = list(self.args.datasets) + list(self.sim_files)
+        for name in names:
             self.e2e[name] = {}
-            for method in methods:
+            sim = name in self.sim_files
+            for method in (sim_methods if sim else methods):
                 runs = []
-                for rep in range(self.args.repetitions):
+                for rep in range(self.args.e2e_sim_repetitions if sim
+                                 else self.args.repetitions):
                     try:
                         if method == "ceres":
                             runs.append(self.run_stock(name, rep))
@@ -285,50 +319,99 @@ class Bench:
         with open(os.path.join(self.raw, "end_to_end.json"), "w") as f:
             json.dump(self.e2e, f, indent=1)
 
-        rows = []
-        for name in self.args.datasets:
+        default = self.default_method()
+        rows, verdict = [], []
+        for name in names:
             res = self.e2e[name]
             ref = res.get("ceres")
             ref_t = median([r["wall"] for r in ref]) if ref else None
+            ref_st = median([r["solver_seconds"] for r in ref
+                             if r["solver_seconds"] is not None]) if ref \
+                else None
             ref_f = ref[0]["f"] if ref else None
-            f_star = self.reference.get(name + ".g2o", {}).get("f_star")
-            for method in methods:
+            # Simulated graphs have no REFERENCE.md value: f* is the lowest
+            # f of the run.
+            f_star = self.reference.get(name + ".g2o", {}).get("f_star") or (
+                min(r[0]["f"] for r in res.values() if r)
+                if name in self.sim_files and any(res.values()) else None)
+            for method in res:
                 runs = res.get(method)
                 if not runs:
-                    rows.append([name, LABELS[method], "FAILED"] + [""] * 8)
+                    rows.append([name, LABELS[method], "FAILED"] + [""] * 9)
                     continue
                 t = median([r["wall"] for r in runs])
                 st = median([r["solver_seconds"] for r in runs
                              if r["solver_seconds"] is not None])
                 f = runs[0]["f"]
                 note = runs[0].get("init_note", "")
+                chose = runs[0].get("summary", {}).get("method", "")
                 rows.append([
-                    name, LABELS[method], fmt(t), fmt(st),
+                    name, LABELS[method] + (f" → {chose}" if
+                                            method == "auto" and chose
+                                            else ""),
+                    fmt(t), fmt(st),
                     runs[0]["iterations"], f"{f:.10g}",
                     fmt(f / f_star - 1.0, 3) if f_star else "–",
                     "yes" if runs[0]["converged"] else "no",
                     fmt(t / ref_t, 3) if ref_t else "–",
+                    fmt(st / ref_st, 3) if ref_st else "–",
                     fmt(f / ref_f, 4) if ref_f else "–",
                     f"{runs[0]['own_f']:.10g}" if runs[0].get("own_f")
                     else "–"])
                 if note:
                     rows[-1][1] += f" ({note})"
+                if method == default and ref_t and ref_st:
+                    base = res.get("cb-mcb") or runs
+                    nu_ratio = base[0]["summary"]["nu"] / max(
+                        1, base[0]["summary"]["edges"])
+                    verdict.append((name, st / ref_st, t / ref_t, nu_ratio,
+                                    f / f_star - 1.0 if f_star else None))
+        summary = ""
+        if verdict:
+            worst_lib = max(verdict, key=lambda v: v[1])
+            worst_proc = max(verdict, key=lambda v: v[2])
+            sparse = [v for v in verdict if v[3] < 0.15]
+            worst_sparse = max(sparse, key=lambda v: v[1]) if sparse else None
+            summary = (
+                f"\nDefault method (`--method={default}`) against the stock "
+                f"example, issue #12's bounds: library ratio ≤ 1.0 "
+                f"everywhere — max {worst_lib[1]:.3g} ({worst_lib[0]}); "
+                f"≤ 0.25 where ν/|E| < 15% — " +
+                (f"max {worst_sparse[1]:.3g} ({worst_sparse[0]})"
+                 if worst_sparse else "no such graph") +
+                f"; process ratio ≤ 1.0 — max {worst_proc[2]:.3g} "
+                f"({worst_proc[0]}); datasets above a bound: " +
+                (", ".join(f"{v[0]} ({v[1]:.3g} / {v[2]:.3g})"
+                           for v in verdict
+                           if v[1] > 1.0 or v[2] > 1.0 or
+                           (v[3] < 0.15 and v[1] > 0.25)) or "none") + ".\n")
         self.md["end_to_end"] = ("## End to end\n\n" + self.header() +
                        f"; wall time = median of {self.args.repetitions} "
-                       "runs of the whole process (read, solve, write).\n\n"
+                       "runs of the whole process (read, solve, write; "
+                       f"{self.args.e2e_sim_repetitions} on the simulated "
+                       "graphs); "
+                       "solver = what the solver itself reports (Ceres' "
+                       "`Total`, cbpgo's `seconds.total`), median of the "
+                       "same runs.\n\n"
                        "f is cbpgo's objective of each method's output poses "
                        "(for the stock example scored by cbpgo_objective; it "
                        "minimizes its own residual, with L instead of Lᵀ for "
                        "Ω = LLᵀ and a quaternion error in 3D). f* from "
-                       "REFERENCE.md. Ratios are to the stock Ceres "
-                       "example. The last column is the function the stock "
+                       "REFERENCE.md; on the simulated graphs (cbpgo_simulate "
+                       "--seed=1, VERTEX lines composed from the noisy "
+                       "odometry) the lowest f of the run. Ratios are to the "
+                       "stock Ceres example: process = wall / its wall, "
+                       "library = solver / its solver. The last column is the "
+                       "function the stock "
                        "example itself minimized (2× its Ceres final cost): "
                        "where it differs from its f, the stock example "
                        "optimized another objective.\n\n" +
                        table(["dataset", "method", "wall [s]", "solver [s]",
                               "iterations", "final f", "f/f*−1",
-                              "converged", "time / stock", "f / stock",
-                              "stock's own cost (2× Ceres final)"], rows))
+                              "converged", "process / stock",
+                              "library / stock", "f / stock",
+                              "stock's own cost (2× Ceres final)"], rows) +
+                       summary)
 
     # ---- Table III and Fig. 6 (from the end-to-end runs) -------------------
     def table3(self):
@@ -765,6 +848,16 @@ def main():
                    "stock Ceres build")
     p.add_argument("--datasets", default=",".join(ALL_DATASETS))
     p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--e2e_sims", default="2d:100000:0.10,3d:50000:0.20",
+                   help="simulated graphs of the end-to-end table, "
+                   "DIMd:POSES:CYCLE_RATIO, comma-separated; none = no such "
+                   "graph")
+    p.add_argument("--e2e_sim_methods", default="ceres,vb-chord,cb-mcb,auto",
+                   help="the methods run on them (each solve of the 50k 3D "
+                   "graph takes 0.5-3 min, the stock example's longer)")
+    p.add_argument("--e2e_sim_repetitions", type=int, default=1,
+                   help="runs per method on them (the datasets: "
+                   "--repetitions)")
     p.add_argument("--repetitions", type=int, default=3)
     p.add_argument("--monte_carlo", type=int, default=20,
                    help="graphs per noise level (the paper: 100)")
@@ -810,19 +903,21 @@ def main():
         args.mc_datasets = "tinyGrid3D"
         args.no_stock_ceres = True
         args.scaling_datasets = "MIT"
+        args.e2e_sims = "none"
     args.datasets = [d for d in args.datasets.split(",") if d]
     args.methods = [m for m in args.methods.split(",") if m]
+    args.e2e_sims = [x for x in args.e2e_sims.split(",")
+                     if x and x != "none"]
+    args.e2e_sim_methods = [m for m in args.e2e_sim_methods.split(",") if m]
     args.mc_datasets = [d for d in args.mc_datasets.split(",") if d]
     args.mc_methods = [m for m in args.mc_methods.split(",") if m]
     args.mc_no_fcb = [d for d in args.mc_no_fcb.split(",") if d]
     args.mc_sharded = [d for d in args.mc_sharded.split(",") if d]
     args.scaling_datasets = [d for d in args.scaling_datasets.split(",") if d]
-    for m in args.methods:
+    for m in args.methods + args.e2e_sim_methods:
         if m not in METHODS:
             sys.exit(f"ERROR: unknown method {m}; known: {', '.join(METHODS)}")
-    # The Monte Carlo tool also runs Method::kAuto (the end-to-end tables do
-    # not: they compare fixed methods).
-    mc_known = [m for m in METHODS if m != "ceres"] + ["auto"]
+    mc_known = [m for m in METHODS if m != "ceres"]
     for m in args.mc_methods:
         if m not in mc_known:
             sys.exit(f"ERROR: unknown Monte Carlo method {m}; known: "

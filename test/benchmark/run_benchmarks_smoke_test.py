@@ -68,7 +68,9 @@ def main():
     for name in ("tinyGrid3D", "MIT"):
         f_star = reference[name + ".g2o"]["f_star"]
         runs = e2e.get(name, {})
-        check(len(runs) == 5, f"{name}: {len(runs)} methods ran, expected 5")
+        expected = len(run_benchmarks.METHODS) - 1  # all but the stock
+        check(len(runs) == expected,
+              f"{name}: {len(runs)} methods ran, expected {expected}")
         for method, method_runs in runs.items():
             check(len(method_runs) == 1, f"{name} {method}: no run")
             for r in method_runs:
