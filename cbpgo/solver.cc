@@ -430,11 +430,10 @@ std::string SolverSummary::FullReport() const {
   std::ostringstream out;
   out << "\ncbpgo Solver Report\n"
       << "-------------------\n";
+  // Not a fixed buffer: auto's reason runs past 160 characters.
   auto row = [&out](const std::string& name, const std::string& value) {
-    char buffer[160];
-    std::snprintf(buffer, sizeof(buffer), "%-34s%s\n", name.c_str(),
-                  value.c_str());
-    out << buffer;
+    out << name << std::string(name.size() < 34 ? 34 - name.size() : 1, ' ')
+        << value << "\n";
   };
   row("Method", MethodToString(method));
   if (!method_reason.empty()) row("Chosen by --method=auto", method_reason);

@@ -78,8 +78,13 @@ void ExpectAutoAsChosen(const Graph& graph, Method expected) {
       << automatic.message;
   EXPECT_EQ(automatic.method, expected);
   EXPECT_FALSE(automatic.method_reason.empty());
-  EXPECT_NE(automatic.FullReport().find("Chosen by --method=auto"),
-            std::string::npos);
+  // The whole reason on its row (it is longer than any fixed buffer), the
+  // next row on a line of its own.
+  EXPECT_NE(automatic.FullReport().find("Chosen by --method=auto           " +
+                                        automatic.method_reason +
+                                        "\nInitialization "),
+            std::string::npos)
+      << automatic.FullReport();
   // The same run as the chosen method and initialization asked for directly.
   const MethodChoice choice = ChooseMethod(
       automatic.num_vertices, automatic.num_edges, Initialization::kDefault,
