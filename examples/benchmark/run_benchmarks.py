@@ -256,14 +256,15 @@ class Bench:
                 "f0": s["initial_cost"], "converged": s["converged"],
                 "summary": s}
 
-    def run_stock(self, name, rep):
+    def run_stock(self, name, rep, timeout=None):
         g2o, init_note = self.with_vertices(name)
         d = self.dimension(g2o)
         work = os.path.join(self.raw, "runs", f"{name}_ceres_{rep}")
         os.makedirs(work, exist_ok=True)
         # The stock examples write poses_*.txt into the working directory.
         wall, out = run([os.path.join(self.stock_bin, f"pose_graph_{d}d"),
-                         f"--input={os.path.abspath(g2o)}"], cwd=work)
+                         f"--input={os.path.abspath(g2o)}"], cwd=work,
+                        timeout=timeout)
         with open(os.path.join(work, "stdout.txt"), "w") as f:
             f.write(out)
         iters = re.search(r"Minimizer iterations\s+(\d+)", out)
@@ -296,6 +297,7 @@ class Bench:
         sim_methods = [m for m in self.args.e2e_sim_methods
                        if m != "ceres" or self.stock_bin]
         names = list(self.args.datasets) + list(self.sim_files)
+        stock_timeout = {}  # graph -> seconds the stock example ran
         for name in names:
             self.e2e[name] = {}
             sim = name in self.sim_files
@@ -305,10 +307,18 @@ class Bench:
                                  else self.args.repetitions):
                     try:
                         if method == "ceres":
-                            runs.append(self.run_stock(name, rep))
+                            runs.append(self.run_stock(
+                                name, rep, self.args.e2e_sim_timeout
+                                if sim else None))
                         else:
                             runs.append(self.run_cbpgo(name, method, rep))
-                    except (RuntimeError, subprocess.TimeoutExpired) as e:
+                    except subprocess.TimeoutExpired:
+                        # The stock example on a big simulated graph: its
+                        # time is only bounded below.
+                        log(f"  {name} {method} timed out")
+                        stock_timeout[name] = self.args.e2e_sim_timeout
+                        break
+                    except RuntimeError as e:
                         log(f"  {name} {method} FAILED: {e}")
                         break
                 self.e2e[name][method] = runs
@@ -329,6 +339,13 @@ class Bench:
                              if r["solver_seconds"] is not None]) if ref \
                 else None
             ref_f = ref[0]["f"] if ref else None
+            # "<": the stock example timed out, the ratios are upper bounds.
+            bound = ""
+            if not ref and name in stock_timeout:
+                ref_t = ref_st = stock_timeout[name]
+                bound = "< "
+                rows.append([name, LABELS["ceres"],
+                             f"> {ref_t:g} (timed out)"] + [""] * 9)
             # Simulated graphs have no REFERENCE.md value: f* is the lowest
             # f of the run.
             f_star = self.reference.get(name + ".g2o", {}).get("f_star") or (
@@ -336,6 +353,8 @@ class Bench:
                 if name in self.sim_files and any(res.values()) else None)
             for method in res:
                 runs = res.get(method)
+                if not runs and method == "ceres" and bound:
+                    continue  # its "timed out" row is above
                 if not runs:
                     rows.append([name, LABELS[method], "FAILED"] + [""] * 9)
                     continue
@@ -353,8 +372,8 @@ class Bench:
                     runs[0]["iterations"], f"{f:.10g}",
                     fmt(f / f_star - 1.0, 3) if f_star else "–",
                     "yes" if runs[0]["converged"] else "no",
-                    fmt(t / ref_t, 3) if ref_t else "–",
-                    fmt(st / ref_st, 3) if ref_st else "–",
+                    bound + fmt(t / ref_t, 3) if ref_t else "–",
+                    bound + fmt(st / ref_st, 3) if ref_st else "–",
                     fmt(f / ref_f, 4) if ref_f else "–",
                     f"{runs[0]['own_f']:.10g}" if runs[0].get("own_f")
                     else "–"])
@@ -855,6 +874,9 @@ def main():
     p.add_argument("--e2e_sim_methods", default="ceres,vb-chord,cb-mcb,auto",
                    help="the methods run on them (each solve of the 50k 3D "
                    "graph takes 0.5-3 min, the stock example's longer)")
+    p.add_argument("--e2e_sim_timeout", type=float, default=1200,
+                   help="seconds before the stock example is stopped on a "
+                   "simulated graph (its ratios are then bounds)")
     p.add_argument("--e2e_sim_repetitions", type=int, default=1,
                    help="runs per method on them (the datasets: "
                    "--repetitions)")
