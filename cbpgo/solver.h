@@ -4,7 +4,7 @@
 // A drop-in for BuildOptimizationProblem() + SolveOptimizationProblem() of the
 // Ceres pose-graph examples:
 //
-//   cbpgo::SolverOptions options;            // CB-MCB from the measurements
+//   cbpgo::SolverOptions options;            // auto: CB-MCB or VB-chordal
 //   cbpgo::SolverSummary summary;
 //   if (!cbpgo::Solve(options, constraints, &poses, &summary)) {
 //     LOG(ERROR) << summary.message;         // bad input: nothing was solved
@@ -48,7 +48,7 @@ enum class Method {
   // One variable per pose; Ceres, sparse normal Cholesky (Sec. IV, Eq. (2)).
   kVertexBased,
   // One variable per edge, constrained by a minimum cycle basis; SQP
-  // (Sec. V, Eq. (4)-(6)). The default.
+  // (Sec. V, Eq. (4)-(6)).
   kCycleBasedMinimumBasis,
   // As above with the fundamental cycle basis of a BFS spanning tree.
   kCycleBasedFundamentalBasis,
@@ -56,7 +56,10 @@ enum class Method {
   // whichever the graph's sizes predict to be faster; CB also from the
   // chordal relaxation, keeping the lower f, when the odometry cycles show
   // high rotation noise (method_choice.h); SolverSummary::method,
-  // initialization and method_reason say which and why.
+  // initialization and method_reason say which and why. The default: in
+  // Fig. 5's Monte Carlo on every dataset its success rate is at or above
+  // the best fixed method's at every noise level and it never ends above
+  // CB-MCB's f (examples/benchmark/results/auto_monte_carlo.md).
   kAuto,
 };
 
@@ -118,7 +121,7 @@ struct IterationSummary {
 };
 
 struct SolverOptions {
-  Method method = Method::kCycleBasedMinimumBasis;
+  Method method = Method::kAuto;
   Initialization initialization = Initialization::kDefault;
 
   // Stopping, as in Sec. IX of the paper.

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  cbpgo::SolverOptions options;  // cycle-based, minimum cycle basis
+  cbpgo::SolverOptions options;  // auto: CB-MCB, or VB where nu > 1.3 |V|
   cbpgo::SolverSummary summary;
   if (!cbpgo::Solve(options, graph.constraints, &graph.poses, &summary)) {
     std::cerr << summary.message << "\n";

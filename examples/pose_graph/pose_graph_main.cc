@@ -41,7 +41,7 @@
 DEFINE_string(input, "",
               "The pose graph (g2o or TORO). Without it, a built-in simulated "
               "graph is solved.");
-DEFINE_string(method, "cb-mcb",
+DEFINE_string(method, "auto",
               "vb, cb-mcb, cb-fcb or auto (cb-mcb or vb from the chordal "
               "relaxation, whichever the graph's sizes predict faster; "
               "cb-mcb also from the chordal relaxation, the lower f kept, "
