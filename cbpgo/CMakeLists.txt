@@ -50,6 +50,17 @@ add_subdirectory(ceres_adapter)
 add_subdirectory(robust)
 add_subdirectory(incremental)
 
+# ceres_adapter/'s two files that instantiate the autodiff cost functions
+# (Jet<double, 7> in 3D): GCC does not inline Eigen's fixed-size loops over a
+# Jet's 7 derivatives, and those calls were 40% of CB's linearization (issue
+# #12: CB-MCB on tinyGrid3D 0.49 -> 0.20 ms). Forcing them inline changes no
+# result. Here, not in ceres_adapter/: a source property is seen only by the
+# targets of its directory.
+set_source_files_properties(
+  ceres_adapter/cycle_linearization.cc ceres_adapter/vertex_based_problem.cc
+  PROPERTIES COMPILE_DEFINITIONS
+    "EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
+
 # H14: fixed vertices and priors contracted into a ground vertex.
 target_sources(cbpgo PRIVATE
   ground_contraction.cc

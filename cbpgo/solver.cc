@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <set>
 #include <sstream>
-#include <thread>
 #include <type_traits>
 
 #include "cbpgo/ceres_adapter/pose_graph_cost_functions.h"
@@ -14,6 +13,7 @@
 #include "cbpgo/chordal_initialization.h"
 #include "cbpgo/cycle_based_solver.h"
 #include "cbpgo/ground_contraction.h"
+#include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/method_choice.h"
 #include "cbpgo/robust/robust_solver.h"
 #include "cbpgo/rotation_noise_estimate.h"
@@ -77,10 +77,7 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   summary->method = options.method;
   summary->dimension = dimension;
   summary->has_loss_function = options.loss_function != nullptr;
-  summary->num_threads = options.num_threads > 0
-                             ? options.num_threads
-                             : static_cast<int>(std::max(
-                                   1u, std::thread::hardware_concurrency()));
+  summary->num_threads = mcb::ResolveNumThreads(options.num_threads);
   auto reject = [&](const std::string& message) {
     summary->termination_type = TerminationType::INVALID_INPUT;
     summary->message = message;

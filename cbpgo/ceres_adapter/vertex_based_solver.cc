@@ -7,11 +7,11 @@
 #include <memory>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/ceres_adapter/vertex_based_problem.h"
+#include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/objective.h"
 #include "ceres/iteration_callback.h"
 #include "ceres/problem.h"
@@ -137,10 +137,7 @@ bool SolveVertexBasedImpl(
   solver_options.function_tolerance = 1e-16;
   solver_options.gradient_tolerance = 1e-16;
   solver_options.parameter_tolerance = 0.0;
-  solver_options.num_threads =
-      options.num_threads > 0
-          ? options.num_threads
-          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  solver_options.num_threads = mcb::ResolveNumThreads(options.num_threads);
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   solver_options.update_state_every_iteration = true;

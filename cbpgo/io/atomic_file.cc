@@ -45,10 +45,13 @@ bool WriteFileAtomically(const std::string& path, const std::string& contents,
   const mode_t umask_value = umask(0);
   umask(umask_value);
   fchmod(fd, 0666 & ~umask_value);
-  const bool synced = fsync(fd) == 0;
-  const bool closed = close(fd) == 0;
-  if (!synced || !closed) {
-    *error = Reason(path, "flush to disk failed");
+  // No fsync: the rename is what makes an interrupted run (a signal, a kill)
+  // leave the old file or the whole new one. fsync would add durability
+  // across a power loss, at ~0.2-0.5 ms per file here (seconds on a busy
+  // disk), more than a whole solve of a small graph; like the Ceres examples,
+  // g2o and GTSAM, that is left to the file system.
+  if (close(fd) != 0) {
+    *error = Reason(path, "write failed");
     unlink(temporary.c_str());
     return false;
   }

@@ -10,7 +10,11 @@ namespace mcb {
 
 int ResolveNumThreads(int requested) {
   if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
+  // Read once: glibc answers hardware_concurrency() from sysfs (an open and a
+  // read), and solvers resolve their thread count in every SQP iteration.
+  static const int cores =
+      static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return cores;
 }
 
 void ParallelFor(int begin, int end, int num_threads,
