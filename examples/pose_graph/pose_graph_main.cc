@@ -11,6 +11,7 @@
 // 2 stopped at --max_num_iterations without converging (outputs written,
 // usable); 3 numerical failure (nothing written).
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -234,7 +235,8 @@ int Run() {
     // With a loss, the robust cost sum rho(s) the method minimizes, too.
     const bool robust =
         options.loss_function != nullptr || options.robust.enabled;
-    options.iteration_callback = [robust](const IterationSummary& iteration) {
+    options.iteration_callback = [robust, last_flush = 0.0](
+                                     const IterationSummary& iteration) mutable {
       if (iteration.iteration == 0) {
         std::printf("%4s %16s %12s %12s %8s %10s%s\n", "iter", "cost",
                     "|step|", "cycle_res", "step", "total_time",
@@ -246,7 +248,13 @@ int Run() {
                   iteration.seconds);
       if (robust) std::printf(" % 16.9e", iteration.robust_cost);
       std::printf("\n");
-      std::fflush(stdout);
+      // Piped or redirected, stdout is block-buffered: flush at most every
+      // 0.2 s so that a long solve shows its progress (| tee) while a small
+      // one does not pay a write per line (0.25 ms of a 6 ms run).
+      if (std::fabs(iteration.seconds - last_flush) >= 0.2) {
+        std::fflush(stdout);
+        last_flush = iteration.seconds;
+      }
     };
   }
 
