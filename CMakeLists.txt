@@ -11,7 +11,9 @@ endif()
 option(CBPGO_BUILD_TESTS "Build the GoogleTest suite" ${CBPGO_IS_TOP_LEVEL})
 option(CBPGO_BUILD_EXAMPLES "Build the command-line tools and examples" ${CBPGO_IS_TOP_LEVEL})
 option(CBPGO_INSTALL "Generate install rules" ${CBPGO_IS_TOP_LEVEL})
-option(BUILD_SHARED_LIBS "Build cbpgo as a shared library" ON)
+# Static by default, as Ceres (and Debian's libceres-dev): the tools then load
+# two shared objects fewer, 0.5 ms of a 6 ms run on a small graph (issue #12).
+option(BUILD_SHARED_LIBS "Build cbpgo as a shared library" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
