@@ -34,10 +34,14 @@ MethodChoice ChooseMethod(int num_vertices, int num_edges,
                   rotation_noise, choice.also_from_chordal ? ">" : "<=",
                   kAutoTwoStartRotationNoise);
     choice.reason += buffer;
-    choice.reason += choice.also_from_chordal
-                         ? ": from the measurements and from the chordal "
-                           "relaxation, the lower f kept"
-                         : ": from the measurements";
+    if (choice.also_from_chordal) {
+      choice.reason += ": from the measurements, then from the chordal "
+                       "relaxation unless the first converged in < " +
+                       std::to_string(kAutoChordalStartIterations) +
+                       " iterations, the lower f kept";
+    } else {
+      choice.reason += ": from the measurements";
+    }
   }
   return choice;
 }

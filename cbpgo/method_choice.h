@@ -19,7 +19,12 @@
 // the graphs reach f*, neither a subset of the other). So when the rotation
 // noise estimated from the odometry cycles (rotation_noise_estimate.h)
 // exceeds kAutoTwoStartRotationNoise, CB runs from both and keeps the lower
-// f: never above CB-MCB's f, at twice the cost, only on noisy graphs.
+// f: never above CB-MCB's f, at twice the cost, only on noisy graphs. The
+// second start is skipped when the first converged within
+// kAutoChordalStartIterations - 1 iterations: in that Monte Carlo (458 graphs
+// with two starts) every graph the measurements missed took >= 10 iterations,
+// and none that converged within 6 ended in another minimum than the chordal
+// start's (one at 7 did, 0.15% above it); 243 of the 458 skip it.
 
 #ifndef CBPGO_METHOD_CHOICE_H_
 #define CBPGO_METHOD_CHOICE_H_
@@ -40,10 +45,15 @@ inline constexpr double kAutoVertexBasedCycleRatio = 1.3;
 // 1 ms) and torus3D's (0.048: twice the CB time there).
 inline constexpr double kAutoTwoStartRotationNoise = 0.03;
 
+// CB's start from the chordal relaxation runs only if the start from the
+// measurements did not converge in fewer iterations than this (see above).
+inline constexpr int kAutoChordalStartIterations = 7;
+
 struct MethodChoice {
   Method method = Method::kCycleBasedMinimumBasis;
   Initialization initialization = Initialization::kDefault;
-  // CB: solve again from the chordal relaxation and keep the lower f.
+  // CB: solve again from the chordal relaxation and keep the lower f, unless
+  // the first solve converged in < kAutoChordalStartIterations iterations.
   bool also_from_chordal = false;
   std::string reason;  // for the report and the JSON
 };

@@ -110,7 +110,14 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
                         initial_poses, dimension);
     std::string reason = choice.reason;
     // The robust back end starts from its own estimate, not the measurements.
-    if (choice.also_from_chordal && !options.robust.enabled) {
+    const bool converged_quickly =
+        ok && summary->termination_type == TerminationType::CONVERGENCE &&
+        summary->iterations < kAutoChordalStartIterations;
+    if (choice.also_from_chordal && !options.robust.enabled &&
+        converged_quickly) {
+      reason += " (converged in " + std::to_string(summary->iterations) +
+                " iterations: one start)";
+    } else if (choice.also_from_chordal && !options.robust.enabled) {
       chosen.initialization = Initialization::kChordal;
       Poses chordal = input;
       Poses chordal_initial;

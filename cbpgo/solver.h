@@ -55,7 +55,8 @@ enum class Method {
   // kCycleBasedMinimumBasis or kVertexBased (from the chordal relaxation),
   // whichever the graph's sizes predict to be faster; CB also from the
   // chordal relaxation, keeping the lower f, when the odometry cycles show
-  // high rotation noise (method_choice.h); SolverSummary::method,
+  // high rotation noise and the first start converges slowly
+  // (method_choice.h); SolverSummary::method,
   // initialization and method_reason say which and why. The default: in
   // Fig. 5's Monte Carlo on every dataset its success rate is at or above
   // the best fixed method's at every noise level and it never ends above

@@ -129,45 +129,87 @@ TEST(SolveAuto, SmallGrid3DRunsVbAndReachesFStar) {
   EXPECT_NEAR(summary.final_cost, 1035.850665, 1e-4 * 1035.850665);
 }
 
-// Two starts: auto returns the lower f of CB-MCB from the measurements and
-// from the chordal relaxation, each equal to the direct run, and the reason
-// names both.
-TEST(SolveAuto, NoisyRotationsKeepTheLowerOfTwoStarts) {
+// A noisy simulated graph (rotation noise above kAutoTwoStartRotationNoise)
+// and the direct CB-MCB solve of it from the measurements.
+SimulatedGraph2d NoisyGraph(double rotation_noise, uint64_t seed,
+                            SolverSummary* from_measurements) {
   SimulationOptions simulation;
   simulation.num_poses = 300;
   simulation.cycle_ratio = 0.1;
-  simulation.rotation_noise = 0.15;
+  simulation.rotation_noise = rotation_noise;
+  simulation.seed = seed;
   SimulatedGraph2d simulated;
   std::string error;
-  ASSERT_TRUE(Simulate(simulation, &simulated, &error)) << error;
-  ASSERT_GT(EstimateRotationNoise(simulated.constraints).sigma,
+  EXPECT_TRUE(Simulate(simulation, &simulated, &error)) << error;
+  EXPECT_GT(EstimateRotationNoise(simulated.constraints).sigma,
             kAutoTwoStartRotationNoise);
+  SolverOptions options;
+  options.method = Method::kCycleBasedMinimumBasis;
+  MapOfPoses2d poses;
+  EXPECT_TRUE(
+      Solve(options, simulated.constraints, &poses, from_measurements));
+  return simulated;
+}
+
+// Method::kAuto on `simulated`; it must solve it with CB-MCB.
+SolverSummary SolveWithAuto(const SimulatedGraph2d& simulated,
+                            MapOfPoses2d* poses) {
   SolverOptions options;
   options.method = Method::kAuto;
   SolverSummary automatic;
-  MapOfPoses2d poses;
-  ASSERT_TRUE(Solve(options, simulated.constraints, &poses, &automatic))
+  EXPECT_TRUE(Solve(options, simulated.constraints, poses, &automatic))
       << automatic.message;
   EXPECT_EQ(automatic.method, Method::kCycleBasedMinimumBasis);
+  return automatic;
+}
+
+// Two starts: when the start from the measurements needs many iterations,
+// auto returns the lower f of CB-MCB from the measurements and from the
+// chordal relaxation, each equal to the direct run, and the reason names
+// both.
+TEST(SolveAuto, NoisyRotationsKeepTheLowerOfTwoStarts) {
+  SolverSummary direct_measurements;
+  const SimulatedGraph2d simulated =
+      NoisyGraph(0.20, 1, &direct_measurements);
+  ASSERT_GE(direct_measurements.iterations, kAutoChordalStartIterations);
+  MapOfPoses2d poses;
+  const SolverSummary automatic = SolveWithAuto(simulated, &poses);
   EXPECT_NE(automatic.method_reason.find("from chordal)"), std::string::npos)
       << automatic.method_reason;
-  double f[2];
-  const Initialization starts[2] = {Initialization::kMeasurements,
-                                    Initialization::kChordal};
-  for (int s = 0; s < 2; ++s) {
-    options.method = Method::kCycleBasedMinimumBasis;
-    options.initialization = starts[s];
-    SolverSummary direct;
-    MapOfPoses2d direct_poses;
-    ASSERT_TRUE(Solve(options, simulated.constraints, &direct_poses, &direct));
-    f[s] = direct.final_cost;
-  }
-  EXPECT_EQ(automatic.final_cost, std::min(f[0], f[1]));
+  SolverOptions options;
+  options.method = Method::kCycleBasedMinimumBasis;
+  options.initialization = Initialization::kChordal;
+  SolverSummary direct_chordal;
+  MapOfPoses2d direct_poses;
+  ASSERT_TRUE(
+      Solve(options, simulated.constraints, &direct_poses, &direct_chordal));
+  const double f_measurements = direct_measurements.final_cost;
+  const double f_chordal = direct_chordal.final_cost;
+  EXPECT_EQ(automatic.final_cost, std::min(f_measurements, f_chordal));
   EXPECT_EQ(automatic.initialization,
-            f[1] < f[0] ? Initialization::kChordal
-                        : Initialization::kMeasurements);
+            f_chordal < f_measurements ? Initialization::kChordal
+                                       : Initialization::kMeasurements);
   EXPECT_NEAR(Objective(poses, simulated.constraints), automatic.final_cost,
               1e-9 * automatic.final_cost);
+}
+
+// A start from the measurements that converges within a few iterations is
+// kept alone: the result is the direct run's, and the reason says so.
+TEST(SolveAuto, QuickConvergenceSkipsTheChordalStart) {
+  SolverSummary direct;
+  const SimulatedGraph2d simulated = NoisyGraph(0.15, 0, &direct);
+  ASSERT_EQ(direct.termination_type, TerminationType::CONVERGENCE);
+  ASSERT_LT(direct.iterations, kAutoChordalStartIterations);
+  MapOfPoses2d poses;
+  const SolverSummary automatic = SolveWithAuto(simulated, &poses);
+  EXPECT_EQ(automatic.initialization, Initialization::kMeasurements);
+  EXPECT_EQ(automatic.final_cost, direct.final_cost);
+  EXPECT_EQ(automatic.iterations, direct.iterations);
+  EXPECT_NE(automatic.method_reason.find(
+                "converged in " + std::to_string(direct.iterations) +
+                " iterations: one start"),
+            std::string::npos)
+      << automatic.method_reason;
 }
 
 }  // namespace

@@ -46,7 +46,8 @@ DEFINE_string(method, "auto",
               "vb, cb-mcb, cb-fcb or auto (cb-mcb or vb from the chordal "
               "relaxation, whichever the graph's sizes predict faster; "
               "cb-mcb also from the chordal relaxation, the lower f kept, "
-              "when the odometry cycles show rotation noise > 0.03 rad).");
+              "when the odometry cycles show rotation noise > 0.03 rad and "
+              "the first start needs 7 or more iterations).");
 DEFINE_string(init, "default",
               "default (measurements for cb-*, odometry for vb), "
               "measurements, odometry, chordal, or input (the file's VERTEX "
