@@ -202,12 +202,7 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
 
   const std::vector<int>& ids = tree.vertex_ids;
   const int num_vertices = static_cast<int>(ids.size());
-  auto index_of = [&ids](int id) {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
-    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
-    return static_cast<int>(it - ids.begin());
-  };
-  const int anchor_index = index_of(tree.root_id);
+  const int anchor_index = tree.IndexOf(tree.root_id);
   if (num_vertices == 1) {
     (*poses)[tree.root_id] = anchor;
     return true;
@@ -220,7 +215,7 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
                                     Traits::Unknown(anchor_rotation));
   for (const auto& c : constraints) {
     const double w = Traits::RotationWeight(c);
-    rotations.AddTerm(index_of(c.id_begin), index_of(c.id_end),
+    rotations.AddTerm(tree.IndexOf(c.id_begin), tree.IndexOf(c.id_end),
                       Traits::MeasuredRotation(c).transpose(),
                       Block::Identity(), Eigen::Matrix<double, D, M>::Zero(),
                       w * Block::Identity());
@@ -244,8 +239,8 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
   BlockLeastSquares<D, 1> translations(num_vertices, anchor_index,
                                        Traits::PoseTranslation(anchor));
   for (const auto& c : constraints) {
-    const int i = index_of(c.id_begin);
-    const int j = index_of(c.id_end);
+    const int i = tree.IndexOf(c.id_begin);
+    const int j = tree.IndexOf(c.id_end);
     const Rotation measured = Traits::MeasuredRotation(c);
     const Rotation error_rotation =
         measured.transpose() * rotation[i].transpose() * rotation[j];

@@ -324,20 +324,15 @@ bool CycleBasedSolver<Traits>::Setup() {
     }
   }
   if (recover_each_iteration_) {
-    const std::vector<int>& ids = tree_.vertex_ids;
-    auto position = [&](int id) {
-      return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
-                              ids.begin());
-    };
     tree_edge_vertices_.clear();
     for (const SpanningTree::TreeEdge& edge : tree_.edges) {
-      tree_edge_vertices_.emplace_back(position(edge.parent_id),
-                                       position(edge.child_id));
+      tree_edge_vertices_.emplace_back(tree_.IndexOf(edge.parent_id),
+                                       tree_.IndexOf(edge.child_id));
     }
     constraint_vertices_.clear();
     for (const auto& c : constraints_) {
-      constraint_vertices_.emplace_back(position(c.id_begin),
-                                        position(c.id_end));
+      constraint_vertices_.emplace_back(tree_.IndexOf(c.id_begin),
+                                        tree_.IndexOf(c.id_end));
     }
   }
   if (given_basis_ != nullptr) {
@@ -418,11 +413,6 @@ template <typename Traits>
 bool CycleBasedSolver<Traits>::ComputeBasis() {
   const int num_edges = static_cast<int>(constraints_.size());
   const std::vector<int>& ids = tree_.vertex_ids;
-  auto index_of = [&ids](int id) {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), id);
-    CHECK(it != ids.end() && *it == id) << "vertex " << id << " not in tree";
-    return static_cast<int>(it - ids.begin());
-  };
 
   // Loose edges: information below kLooseEdgeRatio of the median edge's.
   // W_k = J_k^-1 J_k^-T of such an edge dwarfs the other blocks of N, so
@@ -459,7 +449,7 @@ bool CycleBasedSolver<Traits>::ComputeBasis() {
   mcb::Graph graph(static_cast<int>(ids.size()));
   for (int e = 0; e < num_edges; ++e) {
     const auto& c = constraints_[constraint_of[e]];
-    graph.AddEdge(index_of(c.id_begin), index_of(c.id_end),
+    graph.AddEdge(tree_.IndexOf(c.id_begin), tree_.IndexOf(c.id_end),
                   e < num_firm ? 1 : int64_t{num_edges} + 1);
   }
   mcb::MinimumCycleBasisOptions mcb_options;

@@ -33,28 +33,25 @@ RotationNoiseEstimate Estimate(const Constraints& constraints,
   ComposeAlongTree(tree, Measurements(constraints),
                    typename Poses::mapped_type(), &poses);
   // Parent and depth of every vertex of the root's component (BFS order:
-  // parents come first), by position in tree.vertex_ids (-1: not in it).
+  // parents come first), by tree.IndexOf (depth -1: not in it).
   // Vectors, not a hash map: the walks below take O(depth) steps each,
   // thousands on an odometry chain.
-  const std::vector<int>& ids = tree.vertex_ids;
-  const auto position = [&](int id) {
-    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
-                            ids.begin());
-  };
-  std::vector<int> parent(ids.size(), -1), depth(ids.size(), -1);
-  parent[position(tree.root_id)] = position(tree.root_id);
-  depth[position(tree.root_id)] = 0;
+  const size_t num_vertices = tree.vertex_ids.size();
+  std::vector<int> parent(num_vertices, -1), depth(num_vertices, -1);
+  const int root = tree.IndexOf(tree.root_id);
+  parent[root] = root;
+  depth[root] = 0;
   std::vector<bool> in_tree(constraints.size(), false);
   for (const SpanningTree::TreeEdge& edge : tree.edges) {
-    const int child = position(edge.child_id);
-    parent[child] = position(edge.parent_id);
+    const int child = tree.IndexOf(edge.child_id);
+    parent[child] = tree.IndexOf(edge.parent_id);
     depth[child] = depth[parent[child]] + 1;
     in_tree[edge.constraint] = true;
   }
   std::vector<int> loop_closures;
   for (size_t k = 0; k < constraints.size(); ++k) {
-    if (!in_tree[k] && depth[position(constraints[k].id_begin)] >= 0 &&
-        depth[position(constraints[k].id_end)] >= 0) {
+    if (!in_tree[k] && depth[tree.IndexOf(constraints[k].id_begin)] >= 0 &&
+        depth[tree.IndexOf(constraints[k].id_end)] >= 0) {
       loop_closures.push_back(static_cast<int>(k));
     }
   }
@@ -67,7 +64,7 @@ RotationNoiseEstimate Estimate(const Constraints& constraints,
     const auto& z = constraints[loop_closures[s * loop_closures.size() / count]];
     // L = the tree path between the ends (walked up to their common
     // ancestor) plus the loop closure itself.
-    int a = position(z.id_begin), b = position(z.id_end), length = 1;
+    int a = tree.IndexOf(z.id_begin), b = tree.IndexOf(z.id_end), length = 1;
     while (a != b) {
       if (depth[a] >= depth[b]) {
         a = parent[a];

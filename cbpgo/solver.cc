@@ -110,14 +110,14 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
                         initial_poses, dimension);
     std::string reason = choice.reason;
     // The robust back end starts from its own estimate, not the measurements.
+    const bool two_starts = choice.also_from_chordal && !options.robust.enabled;
     const bool converged_quickly =
         ok && summary->termination_type == TerminationType::CONVERGENCE &&
         summary->iterations < kAutoChordalStartIterations;
-    if (choice.also_from_chordal && !options.robust.enabled &&
-        converged_quickly) {
+    if (two_starts && converged_quickly) {
       reason += " (converged in " + std::to_string(summary->iterations) +
                 " iterations: one start)";
-    } else if (choice.also_from_chordal && !options.robust.enabled) {
+    } else if (two_starts) {
       chosen.initialization = Initialization::kChordal;
       Poses chordal = input;
       Poses chordal_initial;

@@ -75,6 +75,13 @@ std::vector<std::pair<int, int>> EdgeEndpoints(
   return EndpointsOf(constraints);
 }
 
+int SpanningTree::IndexOf(int id) const {
+  const auto it = std::lower_bound(vertex_ids.begin(), vertex_ids.end(), id);
+  CHECK(it != vertex_ids.end() && *it == id) << "vertex " << id
+                                             << " not in the tree";
+  return static_cast<int>(it - vertex_ids.begin());
+}
+
 SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
                                const std::vector<int>& extra_vertex_ids) {
   SpanningTree tree;
@@ -88,10 +95,6 @@ SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   if (ids.empty()) return tree;
   const int n = static_cast<int>(ids.size());
-  auto index_of = [&ids](int id) {
-    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), id) -
-                            ids.begin());
-  };
 
   // Kruskal with odometry first: the odometry chain is the tree a SLAM front
   // end would compose, and its fundamental cycles stay local.
@@ -104,8 +107,8 @@ SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
   for (const bool odometry_pass : {true, false}) {
     for (size_t k = 0; k < edges.size(); ++k) {
       if (IsOdometry(edges[k]) != odometry_pass) continue;
-      const int a = index_of(edges[k].first);
-      const int b = index_of(edges[k].second);
+      const int a = tree.IndexOf(edges[k].first);
+      const int b = tree.IndexOf(edges[k].second);
       if (!sets.Union(a, b)) continue;
       adjacency[a].push_back({static_cast<int>(k), b});
       adjacency[b].push_back({static_cast<int>(k), a});

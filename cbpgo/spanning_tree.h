@@ -45,6 +45,9 @@ struct SpanningTree {
   std::vector<int> component_sizes;
 
   bool IsConnected() const { return component_sizes.size() == 1; }
+  // The position of vertex `id` in vertex_ids (CHECKs that it is there): the
+  // index the algorithms on a tree keep their per-vertex arrays by.
+  int IndexOf(int id) const;
 };
 
 // (id_begin, id_end) of each constraint, in order: the `edges` of

@@ -149,6 +149,14 @@ TEST(SpanningTree, DisconnectedInputAndExtraVertices) {
   EXPECT_EQ(tree.vertex_ids, (std::vector<int>{3, 4, 5, 7, 10, 11, 20}));
 }
 
+TEST(SpanningTree, IndexOfIsThePositionInVertexIds) {
+  const SpanningTree tree = BuildSpanningTree(Edges{{10, 11}, {4, 5}}, {20, 7});
+  for (size_t i = 0; i < tree.vertex_ids.size(); ++i) {
+    EXPECT_EQ(tree.IndexOf(tree.vertex_ids[i]), static_cast<int>(i));
+  }
+  EXPECT_DEATH(tree.IndexOf(6), "vertex 6 not in the tree");
+}
+
 TEST(SpanningTree, RootIsSmallestIdEvenIfIsolated) {
   const Edges edges = {{5, 6}};
   const SpanningTree tree = BuildSpanningTree(edges, {2});
