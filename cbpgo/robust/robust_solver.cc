@@ -79,6 +79,13 @@ constexpr double kStepChiSquare = 1.0;
 // chordal starts saved three iterations and cost 0.19 s, 1.22x).
 constexpr double kChordalStart = 10.0;
 
+// The odometry cycles' variance factor (the first rounds' scale) is their
+// chi2 at this quantile over chi2(d)'s: robust while fewer than 90% of the
+// loop closures are wrong, if wrong ones fit their cycles worse than true
+// ones. The median was not (intel + 1000 local, 56% wrong: scale 1 instead
+// of ~0.02, 25 wrong 2-step loop closures kept, 3.8x f* -> 1.003x).
+constexpr double kOdometryScaleQuantile = 0.1;
+
 // The loops of a connected graph: |E| - |V| + 1.
 int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
@@ -166,8 +173,8 @@ class RobustPipeline {
   // its degrees of freedom d (|E_kept| - |V| + 1), the factor by which the
   // stated covariances are too small (> 1) or too large (< 1) on this graph
   // (the geodesists' variance of unit weight). The tests divide chi2 by it,
-  // so a graph whose information is uniformly pessimistic (intel: 0.02) or
-  // Only ever stricter: clamped to [1e-4, 1], 1 until 10 loop closures are
+  // so that on a graph whose information is uniformly pessimistic (intel:
+  // 0.02) a wrong loop closure does not pass on the slack. Only ever stricter: clamped to [1e-4, 1], 1 until 10 loop closures are
   // kept (an over-confident graph is the second chance's case).
   double VarianceFactor(const Poses& poses, int num_vertices) const;
   // f / d of the kept graph, unclamped; NaN below 10 loop closures.
@@ -554,21 +561,24 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   const double corroboration =
       ChiSquareQuantile(robust.corroboration_confidence, kDof);
   // Before any loop closure is kept the variance factor comes from the
-  // odometry cycles themselves: their median chi2 over chi2(d)'s median,
-  // at most 1. Robust to fewer than half wrong loop closures; on intel
-  // (pessimistic information, odometry-cycle chi2 ~0.01) it keeps the
-  // first round from accepting wrong loop closures on short cycles, which
-  // pass the test at the stated information.
+  // odometry cycles themselves (kOdometryScaleQuantile), at most 1. On intel
+  // (pessimistic information, odometry-cycle chi2 ~0.01) it keeps the first
+  // rounds from accepting wrong loop closures on short cycles, which pass
+  // the test at the stated information.
   {
     std::vector<double> odometry;
     for (int k = 0; k < num_edges; ++k) {
       if (!kept_[k]) odometry.push_back(chi2[k]);
     }
     if (odometry.size() >= 10) {
-      std::nth_element(odometry.begin(),
-                       odometry.begin() + odometry.size() / 2, odometry.end());
-      const double median = odometry[odometry.size() / 2];
-      scale_ = std::clamp(median / ChiSquareQuantile(0.5, kDof), 1e-4, 1.0);
+      const size_t at =
+          static_cast<size_t>(kOdometryScaleQuantile * odometry.size());
+      std::nth_element(odometry.begin(), odometry.begin() + at,
+                       odometry.end());
+      scale_ = std::clamp(
+          odometry[at] / ChiSquareQuantile(kOdometryScaleQuantile, kDof), 1e-4,
+          1.0);
+      VLOG(1) << "robust: variance factor from the odometry cycles " << scale_;
     }
   }
   double test_seconds = 0.0, gauss_newton_seconds = 0.0;
@@ -645,7 +655,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
             << passing[count - 1].first;
 
     stage_start = Clock::now();
-    scale_ = ClampedVarianceFactor(factor_after);
+    // Below 10 accepted loop closures the kept graph says nothing yet: the
+    // odometry cycles' estimate stays.
+    if (std::isfinite(factor_after)) {
+      scale_ = ClampedVarianceFactor(factor_after);
+    }
     // Data snooping: an accepted loop closure that the others now contradict
     // (leave-one-out chi2 beyond Band()) leaves the kept set and is tested
     // again with the rest; a wrong one accepted early cannot then bend the

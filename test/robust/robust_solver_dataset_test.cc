@@ -111,7 +111,12 @@ INSTANTIATE_TEST_SUITE_P(
                       // threshold needs a corroborating neighbor (before:
                       // 7.4 and 6.1 times f*).
                       Case{"MIT.g2o", Mode::kLocal, 100, 1},
-                      Case{"MIT.g2o", Mode::kLocal, 100, 2}),
+                      Case{"MIT.g2o", Mode::kLocal, 100, 2},
+                      // Met since the odometry cycles' variance factor is
+                      // their 10% quantile's, kept until 10 loop closures
+                      // are accepted (before: 3.8 and 3.6 times f*).
+                      Case{"intel.g2o", Mode::kLocal, 1000, 0},
+                      Case{"intel.g2o", Mode::kLocal, 1000, 2}),
     Name);
 
 }  // namespace
