@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "Eigen/Cholesky"
 #include "Eigen/Core"
@@ -52,6 +53,23 @@ bool ConstraintCovariance(const Constraint& constraint, int index,
   return true;
 }
 
+// The error of measurement `z` (covariance `z_covariance`) at relative pose
+// `x`: e = Log(z^-1 x), J = J_r(e)^-1 and z's covariance in e's frame,
+// J Ad(E^-1) Sigma_z Ad(E^-1)^T J^T (the noise model above).
+template <typename Group, typename Matrix>
+struct MeasurementError {
+  MeasurementError(const Group& z, const Matrix& z_covariance, const Group& x) {
+    const Group error = z.Inverse() * x;
+    e = error.Log();
+    j = RightJacobianInverse(e);
+    const Matrix ad = error.Inverse().Adjoint();
+    z_part = j * ad * z_covariance * ad.transpose() * j.transpose();
+  }
+  Eigen::Matrix<double, Matrix::RowsAtCompileTime, 1> e;
+  Matrix j;
+  Matrix z_part;
+};
+
 // chi2 of measurement `z` with covariance `z_covariance` against the
 // prediction `prediction` with covariance `prediction_covariance`; +inf when
 // not finite or the covariance is not positive definite. chi2 is also, to
@@ -65,55 +83,40 @@ double InnovationChiSquare(const Group& z, const Matrix& z_covariance,
                            const Group& prediction,
                            const Matrix& prediction_covariance,
                            double* joint_s = nullptr) {
-  const Group error = z.Inverse() * prediction;
-  const auto e = error.Log();
-  const Matrix ad = error.Inverse().Adjoint();
-  const Matrix j = RightJacobianInverse(e);
-  const Matrix z_part = j * ad * z_covariance * ad.transpose() * j.transpose();
+  const MeasurementError<Group, Matrix> m(z, z_covariance, prediction);
   const Matrix covariance =
-      j * prediction_covariance * j.transpose() + z_part;
+      m.j * prediction_covariance * m.j.transpose() + m.z_part;
   const Eigen::LDLT<Matrix> ldlt(covariance);
-  const auto whitened = ldlt.solve(e);
-  const double chi2 = e.dot(whitened);
+  const auto whitened = ldlt.solve(m.e);
+  const double chi2 = m.e.dot(whitened);
   if (ldlt.info() != Eigen::Success || !std::isfinite(chi2) ||
       !ldlt.isPositive()) {
     if (joint_s != nullptr) *joint_s = std::numeric_limits<double>::infinity();
     return std::numeric_limits<double>::infinity();
   }
-  if (joint_s != nullptr) *joint_s = whitened.dot(z_part * whitened);
+  if (joint_s != nullptr) *joint_s = whitened.dot(m.z_part * whitened);
   return chi2;
 }
 
-// The same test for a measurement that is already part of the estimate
-// (Baarda's data snooping): its residual e at the joint estimate `joint`
-// with the joint posterior covariance `joint_covariance` of that relative
-// pose has covariance Q = Sigma_z' - Sigma_joint', and e^T Q^-1 e is its
-// innovation chi2 against the other measurements (leave one out), without
-// re-solving. Computed in the measurement's whitened frame, where Q's
-// eigenvalues are the redundancy numbers in [0, 1]: a direction with
-// redundancy below kMinRedundancy is one the measurement alone determines
-// (nothing else tests it, and e vanishes there with it) and is left out;
-// a direct inverse of Q there loses the whole test to round-off (MIT: half
-// of its loop closures came out 0, one at a true cost of 64).
-template <typename Group, typename Matrix>
-double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
-                            const Group& joint,
-                            const Matrix& joint_covariance) {
+// e^T Q^-1 e for Q = z_part - joint_part, the covariance of a residual e at
+// a joint estimate (data snooping, below), in the measurements' whitened
+// frame, where Q's eigenvalues are the redundancy numbers in [0, 1]: a
+// direction with redundancy below 1e-6 is one the measurements alone
+// determine (nothing else tests it, and e vanishes there with it) and is
+// left out; a direct inverse of Q there loses the whole test to round-off
+// (MIT: half of its loop closures came out 0, one at a true cost of 64).
+template <typename Matrix, typename Vector>
+double RedundancyChiSquare(const Matrix& z_part, const Matrix& joint_part,
+                           const Vector& e) {
   constexpr double kMinRedundancy = 1e-6;
-  const Group error = z.Inverse() * joint;
-  const auto e = error.Log();
-  const Matrix ad = error.Inverse().Adjoint();
-  const Matrix j = RightJacobianInverse(e);
-  const Matrix z_part = j * ad * z_covariance * ad.transpose() * j.transpose();
   const Eigen::LLT<Matrix> z_llt(z_part);
   if (z_llt.info() != Eigen::Success) return 0.0;
-  // L^-1 Q L^-T = I - L^-1 Sigma_joint' L^-T.
+  // L^-1 Q L^-T = I - L^-1 joint_part L^-T.
   const Matrix joint_whitened = z_llt.matrixL().solve(
-      z_llt.matrixL()
-          .solve(j * joint_covariance * j.transpose())
-          .transpose());
+      z_llt.matrixL().solve(joint_part).transpose());
   const Matrix q_whitened =
-      Matrix::Identity() - 0.5 * (joint_whitened + joint_whitened.transpose());
+      Matrix::Identity(e.size(), e.size()) -
+      0.5 * (joint_whitened + joint_whitened.transpose());
   const Eigen::SelfAdjointEigenSolver<Matrix> eigen(q_whitened);
   if (eigen.info() != Eigen::Success) {
     return std::numeric_limits<double>::infinity();
@@ -128,6 +131,46 @@ double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
     }
   }
   return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
+}
+
+// The same test for a measurement that is already part of the estimate
+// (Baarda's data snooping): its residual e at the joint estimate `joint`
+// with the joint posterior covariance `joint_covariance` of that relative
+// pose has covariance Q = Sigma_z' - Sigma_joint', and e^T Q^-1 e is its
+// innovation chi2 against the other measurements (leave one out), without
+// re-solving.
+template <typename Group, typename Matrix>
+double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
+                            const Group& joint,
+                            const Matrix& joint_covariance) {
+  const MeasurementError<Group, Matrix> m(z, z_covariance, joint);
+  return RedundancyChiSquare(Matrix(m.z_part),
+                             Matrix(m.j * joint_covariance * m.j.transpose()),
+                             m.e);
+}
+
+// Data snooping of n measurements left out together: `errors` at the joint
+// estimate and `joint_covariance`, the (n d) x (n d) joint posterior
+// covariance of their relative poses (cross-covariances included). Siblings
+// that hold each other in place (wrong loop closures sharing one error, each
+// passing leave-one-out while the others stay) are tested against the rest
+// of the graph alone: their chi2 together, ~ chi2(n d) if consistent.
+template <typename Group, typename Matrix>
+double GroupLeaveOneOutChiSquare(
+    const std::vector<MeasurementError<Group, Matrix>>& errors,
+    const Eigen::MatrixXd& joint_covariance) {
+  constexpr int kDim = Matrix::RowsAtCompileTime;
+  const int n = static_cast<int>(errors.size());
+  Eigen::MatrixXd z_part = Eigen::MatrixXd::Zero(n * kDim, n * kDim);
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(n * kDim, n * kDim);
+  Eigen::VectorXd e(n * kDim);
+  for (int i = 0; i < n; ++i) {
+    z_part.block<kDim, kDim>(i * kDim, i * kDim) = errors[i].z_part;
+    j.block<kDim, kDim>(i * kDim, i * kDim) = errors[i].j;
+    e.segment<kDim>(i * kDim) = errors[i].e;
+  }
+  return RedundancyChiSquare(
+      z_part, Eigen::MatrixXd(j * joint_covariance * j.transpose()), e);
 }
 
 // How loose the prediction is for the test: the largest eigenvalue of

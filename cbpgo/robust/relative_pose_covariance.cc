@@ -189,10 +189,11 @@ struct RelativePoseCovariance<Traits>::Factor {
   }
   int Batch() const { return l != nullptr && l->is_super ? kBatch : 1; }
   // Covariance() of pairs[0, count), count <= kCount (1 or kBatch: w's
-  // narrow or wide y), into covariances.
+  // narrow or wide y), into covariances; with `joint`, also their joint
+  // covariance (JointCovariance()).
   template <int kCount>
   void Solve(const std::pair<int, int>* pairs, int count, Workspace* w,
-             Matrix* covariances) const;
+             Matrix* covariances, Eigen::MatrixXd* joint = nullptr) const;
 };
 
 template <typename Traits>
@@ -477,7 +478,7 @@ template <typename Traits>
 template <int kCount>
 void RelativePoseCovariance<Traits>::Factor::Solve(
     const std::pair<int, int>* pairs, int count, Workspace* w,
-    Matrix* covariances) const {
+    Matrix* covariances, Eigen::MatrixXd* joint) const {
   // U^T: the rows of pose a hold -Ad(T_b^-1 T_a)^T, those of b identity;
   // permuted into the factor's order (P H P^T = L L^T). Query q owns the
   // columns [q kDim, (q + 1) kDim) of y.
@@ -510,6 +511,7 @@ void RelativePoseCovariance<Traits>::Factor::Solve(
     set_rows(a, q, -(poses[b].Inverse() * poses[a]).Adjoint().transpose());
     set_rows(b, q, Matrix::Identity());
   }
+  if (joint != nullptr) joint->setZero(count * kDim, count * kDim);
   if (reach.empty()) return;
   // Y = L^-1 P U^T over the reach's nodes in increasing order (a node's
   // ancestors come after it), then Cov_q = Y_q^T Y_q. A query whose own
@@ -549,6 +551,10 @@ void RelativePoseCovariance<Traits>::Factor::Solve(
     for (int q = 0; q < count; ++q) {
       const auto yq = yk.template middleCols<kDim>(q * kDim);
       covariances[q].noalias() += yq.transpose() * yq;
+    }
+    if (joint != nullptr) {
+      const auto used = yk.leftCols(count * kDim);
+      joint->noalias() += used.transpose() * used;
     }
   }
   for (const int k : reach) {
@@ -670,6 +676,27 @@ RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
   }
   factor_->template Solve<1>(&pair, 1, &factor_->workspaces[0], &covariance);
   return covariance;
+}
+
+template <typename Traits>
+Eigen::MatrixXd RelativePoseCovariance<Traits>::JointCovariance(
+    const std::vector<std::pair<int, int>>& pairs) const {
+  CHECK(factor_ != nullptr);
+  static_assert(kMaxJointPairs == Factor::kBatch);
+  CHECK_LE(pairs.size(), static_cast<size_t>(kMaxJointPairs));
+  Factor& f = *factor_;
+  if (f.workspaces.empty()) f.workspaces.push_back(f.NewWorkspace());
+  typename Factor::Workspace& w = f.workspaces[0];
+  // A simplicial factor's workspace has no wide y (Batch() is 1).
+  if (w.wide.rows() == 0) {
+    w.wide.setZero(static_cast<int>(f.node_of.size()),
+                   Factor::kBatch * Traits::kTangentSize);
+  }
+  Matrix covariances[Factor::kBatch];
+  Eigen::MatrixXd joint;
+  f.template Solve<Factor::kBatch>(pairs.data(), static_cast<int>(pairs.size()),
+                                   &w, covariances, &joint);
+  return joint;
 }
 
 template <typename Traits>

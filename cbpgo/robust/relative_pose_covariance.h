@@ -63,6 +63,13 @@ class RelativePoseCovariance {
   void Covariances(
       const std::vector<std::pair<int, int>>& pairs, int num_threads,
       std::vector<Matrix, Eigen::aligned_allocator<Matrix>>* covariances) const;
+  // The joint covariance of the relative poses of up to kMaxJointPairs
+  // pairs: (n d) x (n d), Covariance() of each on the diagonal and their
+  // cross-covariances off it (one forward solve with n d right-hand sides).
+  // Not safe to call from several threads at once, as Covariance().
+  static constexpr int kMaxJointPairs = 8;
+  Eigen::MatrixXd JointCovariance(
+      const std::vector<std::pair<int, int>>& pairs) const;
 
  private:
   struct Factor;

@@ -88,6 +88,46 @@ TEST(LeaveOneOutChiSquare, DropsOnlyTheDirectionTheMeasurementDetermines) {
   }
 }
 
+// Two siblings z1a, z1b of one value (a wrong group's shared measurement)
+// and z2 (the rest of the graph) of the same relative pose: left out
+// together, the siblings' chi2 is the innovation of their fusion against
+// z2; each left out alone is held by the other and sees less.
+template <typename Group>
+void ExpectGroupLeaveOneOutIsTheGroupsInnovation() {
+  using Matrix = decltype(Group().Adjoint());
+  constexpr int kDim = Matrix::RowsAtCompileTime;
+  std::mt19937 random(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Matrix s1a = RandomCovariance<Matrix>(1e-12, &random);
+    const Matrix s1b = RandomCovariance<Matrix>(1e-12, &random);
+    const Matrix s2 = RandomCovariance<Matrix>(1e-12, &random);
+    const Matrix siblings = (s1a.inverse() + s1b.inverse()).inverse();
+    const TwoMeasurements<Group> m(siblings, s2, &random);
+    const double innovation = InnovationChiSquare(m.z1, siblings, m.z2, s2);
+    const std::vector<MeasurementError<Group, Matrix>> errors = {
+        {m.z1, s1a, m.joint}, {m.z1, s1b, m.joint}};
+    Eigen::MatrixXd joint_covariance(2 * kDim, 2 * kDim);
+    joint_covariance << m.joint_covariance, m.joint_covariance,
+        m.joint_covariance, m.joint_covariance;
+    const double group = GroupLeaveOneOutChiSquare(errors, joint_covariance);
+    EXPECT_NEAR(group, innovation, 1e-3 * innovation) << "trial " << trial;
+    const double alone =
+        LeaveOneOutChiSquare(m.z1, s1a, m.joint, m.joint_covariance);
+    EXPECT_LT(alone, 0.9 * group) << "trial " << trial;
+    // A group of one is the single test.
+    EXPECT_NEAR(GroupLeaveOneOutChiSquare(
+                    std::vector<MeasurementError<Group, Matrix>>{
+                        {m.z1, s1a, m.joint}},
+                    Eigen::MatrixXd(m.joint_covariance)),
+                alone, 1e-9 * alone);
+  }
+}
+
+TEST(GroupLeaveOneOutChiSquare, IsTheGroupsInnovationAgainstTheOthers) {
+  ExpectGroupLeaveOneOutIsTheGroupsInnovation<SE2<double>>();
+  ExpectGroupLeaveOneOutIsTheGroupsInnovation<SE3<double>>();
+}
+
 // Nothing else measures the relative pose: nothing tests the measurement.
 TEST(LeaveOneOutChiSquare, IsZeroForAMeasurementAlone) {
   std::mt19937 random(5);

@@ -12,13 +12,15 @@ namespace {
 const std::vector<std::pair<int, int>> kEdges = {
     {0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 0}, {1, 3}, {2, 4}, {4, 2}};
 
-// U H^-1 U^T with H and U from numeric Jacobians and a dense inverse.
+// U H^-1 U^T with H and U from numeric Jacobians and a dense inverse; with
+// `joint`, also that of the pairs' U stacked (their joint covariance).
 template <typename Traits>
 std::vector<typename Traits::Jacobian,
             Eigen::aligned_allocator<typename Traits::Jacobian>>
 DenseCovariances(const typename Traits::Constraints& graph,
                  const typename Traits::Poses& poses, int anchor,
-                 const std::vector<std::pair<int, int>>& pairs) {
+                 const std::vector<std::pair<int, int>>& pairs,
+                 Eigen::MatrixXd* joint = nullptr) {
   using Group = typename Traits::Group;
   using Tangent = typename Traits::Tangent;
   constexpr int kDim = Traits::kTangentSize;
@@ -65,15 +67,19 @@ DenseCovariances(const typename Traits::Constraints& graph,
   std::vector<typename Traits::Jacobian,
               Eigen::aligned_allocator<typename Traits::Jacobian>>
       covariances;
-  for (const auto& [a, b] : pairs) {
+  Eigen::MatrixXd stacked(kDim * pairs.size(), n);
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const auto& [a, b] = pairs[p];
     Eigen::MatrixXd u(kDim, n);
     for (int i = 0; i < n; ++i) {
       Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
       h(i) = 1e-6;
       u.col(i) = (relative(a, b, h) - relative(a, b, -h)) / 2e-6;
     }
+    stacked.middleRows(kDim * p, kDim) = u;
     covariances.push_back(u * h_inverse * u.transpose());
   }
+  if (joint != nullptr) *joint = stacked * h_inverse * stacked.transpose();
   return covariances;
 }
 
@@ -98,6 +104,18 @@ void ExpectDense(const std::vector<std::pair<int, int>>& edges,
   RelativePoseCovariance<Traits> covariance;
   std::string error;
   ASSERT_TRUE(covariance.Compute(graph, poses, 0, &error)) << error;
+  Eigen::MatrixXd dense_joint;
+  const std::vector<std::pair<int, int>> joint_pairs(
+      pairs.begin(),
+      pairs.begin() +
+          std::min<size_t>(pairs.size(),
+                           RelativePoseCovariance<Traits>::kMaxJointPairs));
+  DenseCovariances<Traits>(graph, poses, 0, joint_pairs, &dense_joint);
+  const Eigen::MatrixXd joint = covariance.JointCovariance(joint_pairs);
+  EXPECT_LT((joint - dense_joint).norm(), 1e-5 * (1.0 + dense_joint.norm()))
+      << "joint covariance, seed " << seed << "\n"
+      << joint << "\n\n"
+      << dense_joint;
   const auto dense = DenseCovariances<Traits>(graph, poses, 0, pairs);
   for (size_t i = 0; i < pairs.size(); ++i) {
     const auto& [a, b] = pairs[i];
