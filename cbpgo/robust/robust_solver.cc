@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <set>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
@@ -86,6 +87,11 @@ constexpr double kChordalStart = 10.0;
 // of ~0.02, 25 wrong 2-step loop closures kept, 3.8x f* -> 1.003x).
 constexpr double kOdometryScaleQuantile = 0.1;
 
+// Loop closures whose ends lie within this many ids of each other's are
+// siblings: a front end's run along a revisited stretch, or wrong ones
+// sharing one error (grouped outliers: (v1 + j, v2 + j) for j < 10).
+constexpr int kSiblingReach = 10;
+
 // The loops of a connected graph: |E| - |V| + 1.
 int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
@@ -158,6 +164,17 @@ class RobustPipeline {
                            const RelativePoseCovariance<Traits>& posterior,
                            std::vector<int>* edges,
                            std::vector<double>* loo) const;
+  // Group data snooping: an accepted loop closure with a rejected sibling
+  // (kSiblingReach; a group partly accepted) is tested with its accepted
+  // siblings, nearest first and at most kMaxJointPairs, left out together
+  // (GroupLeaveOneOutChiSquare): wrong siblings hold each other in place,
+  // so each passes leave-one-out while the others stay (sim2d + 10x10
+  // groups, seed 1: two kept at chi2 8 and 7.5, together 56, 1.083x f*).
+  // A group beyond `band` for one member and the test's threshold for each
+  // other one leaves: the loop closures it returns.
+  std::vector<int> GroupsBeyondBand(
+      const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
+      double band) const;
   // How far a loop closure's chi2 may reach and be kept: kTailMargin times
   // the reach of the accepted ones' leave-one-out chi2 `loo` as one tail
   // (tail_reach.h), within [q, max(kSecondChance q, threshold)] for
@@ -380,6 +397,83 @@ void RobustPipeline<Traits>::AcceptedLeaveOneOut(
             Traits::ToGroup(poses.at(c.id_end)),
         predictions[i]));
   }
+}
+
+template <typename Traits>
+std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
+    const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
+    double band) const {
+  using Group = typename Traits::Group;
+  constexpr int kMaxGroup = RelativePoseCovariance<Traits>::kMaxJointPairs;
+  // Loop closures by their ends (lower id first), sorted by the lower.
+  std::vector<std::pair<std::pair<int, int>, int>> by_ends;
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    if (trusted_[k]) continue;
+    const auto& c = constraints_[k];
+    by_ends.push_back({std::minmax(c.id_begin, c.id_end), static_cast<int>(k)});
+  }
+  std::sort(by_ends.begin(), by_ends.end());
+  std::set<std::vector<int>> tested;
+  std::vector<char> leaving(constraints_.size(), 0);
+  for (size_t i = 0; i < by_ends.size(); ++i) {
+    const auto [ends, k] = by_ends[i];
+    if (!kept_[k]) continue;
+    // (distance, sibling) of the accepted siblings; whether one is rejected.
+    std::vector<std::pair<int, int>> siblings;
+    bool rejected_sibling = false;
+    auto visit = [&](size_t j) {
+      const auto [other, m] = by_ends[j];
+      if (std::abs(other.first - ends.first) > kSiblingReach) return false;
+      if (std::abs(other.second - ends.second) <= kSiblingReach) {
+        if (kept_[m]) {
+          siblings.emplace_back(std::abs(other.first - ends.first) +
+                                    std::abs(other.second - ends.second),
+                                m);
+        } else {
+          rejected_sibling = true;
+        }
+      }
+      return true;
+    };
+    for (size_t j = i + 1; j < by_ends.size() && visit(j); ++j) {
+    }
+    for (size_t j = i; j-- > 0 && visit(j);) {
+    }
+    if (!rejected_sibling || siblings.empty()) continue;
+    std::sort(siblings.begin(), siblings.end());
+    std::vector<int> members = {k};
+    for (size_t j = 0; j < siblings.size() && members.size() < kMaxGroup;
+         ++j) {
+      members.push_back(siblings[j].second);
+    }
+    std::sort(members.begin(), members.end());
+    if (!tested.insert(members).second) continue;
+    std::vector<std::pair<int, int>> pairs;
+    std::vector<MeasurementError<Group, Matrix>> errors;
+    for (const int m : members) {
+      const auto& c = constraints_[m];
+      pairs.emplace_back(c.id_begin, c.id_end);
+      errors.emplace_back(Traits::Measurement(c), covariances_[m],
+                          Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+                              Traits::ToGroup(poses.at(c.id_end)));
+    }
+    const double chi2 =
+        GroupLeaveOneOutChiSquare(errors, posterior.JointCovariance(pairs));
+    const double reach =
+        band + ChiSquareQuantile(options_.robust.confidence,
+                                 kDof * (static_cast<int>(members.size()) - 1)) *
+                   scale_;
+    VLOG(2) << "robust group of " << members.size() << " at loop closure " << k
+            << ": chi2 " << chi2 << ", reach " << reach;
+    if (!(chi2 <= reach)) {
+      for (const int m : members) leaving[m] = 1;
+    }
+  }
+  std::vector<int> result;
+  for (size_t k = 0; k < leaving.size(); ++k) {
+    if (leaving[k]) result.push_back(static_cast<int>(k));
+  }
+  return result;
 }
 
 template <typename Traits>
@@ -732,6 +826,12 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 21 -> 84, and let in 36 wrong ones, 42x -> 11x).
   double widest = std::numeric_limits<double>::infinity();
   double first_factor = nan;
+  // A loop closure these tests dropped does not join again in a later pass:
+  // the last pass's joining is not tested again, so one that left on its
+  // leave-one-out chi2 would come back for good (sim2d + 10x10 groups, seed
+  // 2: a wrong one at chi2 28.7 dropped in the second pass, back in the
+  // third, 1.037x f*; intel + 1000 random, seed 0, 1.061x).
+  std::vector<char> dropped_here(num_edges, 0);
   for (int again = 0; again < 3; ++again) {
     stage_start = Clock::now();
     // Gauss-Newton left the posterior factorized at *poses.
@@ -751,18 +851,26 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     const double band = std::min(Band(loo, threshold), widest);
     widest = band;
     int dropped = 0;
-    std::vector<char> just_dropped(num_edges, 0);
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       if (!(loo[i] <= band)) {
         const int k = accepted_edges[i];
         kept_[k] = 0;
-        just_dropped[k] = 1;
+        dropped_here[k] = 1;
         decisions[k].kind = EdgeDecision::Kind::kRejected;
         decisions[k].reason = EdgeDecision::Reason::kPosterior;
         decisions[k].posterior_chi_square = loo[i];
         decisions[k].round = -1;
         ++dropped;
       }
+    }
+    for (const int k : GroupsBeyondBand(*poses, posterior, band)) {
+      if (!kept_[k]) continue;
+      kept_[k] = 0;
+      dropped_here[k] = 1;
+      decisions[k].kind = EdgeDecision::Kind::kRejected;
+      decisions[k].reason = EdgeDecision::Reason::kPosterior;
+      decisions[k].round = -1;
+      ++dropped;
     }
     VLOG(1) << "robust second chance: band " << band << " (q "
             << threshold * scale_ << "), dropped " << dropped;
@@ -775,7 +883,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     std::vector<std::pair<double, int>> joining;
     const double q = threshold * scale_;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] && !just_dropped[k] && chi2[k] <= band &&
+      if (!kept_[k] && !dropped_here[k] && chi2[k] <= band &&
           (chi2[k] <= q || Corroborated(k, kept_, threshold))) {
         joining.emplace_back(chi2[k], k);
       }

@@ -10,12 +10,16 @@
 #include "cbpgo/false_loop_closures.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "gtest/gtest.h"
 #include "test/test_data.h"
 
 namespace cbpgo {
 namespace {
+
+// Not a file: the simulated 2000-pose graph of the robust benchmark.
+constexpr char kSimulated[] = "sim2d";
 
 struct Case {
   const char* dataset;
@@ -37,12 +41,23 @@ class RobustSolverDataset : public ::testing::TestWithParam<Case> {};
 
 TEST_P(RobustSolverDataset, EndsAtTheCleanOptimum) {
   const Case& test = GetParam();
-  CBPGO_REQUIRE_DATASET(test.dataset);
   PoseGraph2d graph;
   std::string error;
-  ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath(test.dataset), &graph,
-                              &error))
-      << error;
+  if (std::string(test.dataset) == kSimulated) {
+    // The robust benchmark's sim2d (run_robust_benchmark.py).
+    SimulationOptions simulation;
+    simulation.num_poses = 2000;
+    simulation.cycle_ratio = 0.1;
+    simulation.seed = 11;
+    SimulatedGraph2d simulated;
+    ASSERT_TRUE(Simulate(simulation, &simulated, &error)) << error;
+    graph.constraints = simulated.constraints;
+  } else {
+    CBPGO_REQUIRE_DATASET(test.dataset);
+    ASSERT_TRUE(ReadPoseGraph2d(testing::DatasetPath(test.dataset), &graph,
+                                &error))
+        << error;
+  }
   SolverOptions options;
   MapOfPoses2d clean_poses;
   SolverSummary clean;
@@ -116,7 +131,15 @@ INSTANTIATE_TEST_SUITE_P(
                       // their 10% quantile's, kept until 10 loop closures
                       // are accepted (before: 3.8 and 3.6 times f*).
                       Case{"intel.g2o", Mode::kLocal, 1000, 0},
-                      Case{"intel.g2o", Mode::kLocal, 1000, 2}),
+                      Case{"intel.g2o", Mode::kLocal, 1000, 2},
+                      // Met since a loop closure the last tests dropped
+                      // stays out (before: 1.061 and 1.037 times f*).
+                      Case{"intel.g2o", Mode::kRandom, 1000, 0},
+                      Case{kSimulated, Mode::kGroup, 100, 2},
+                      // Met since siblings are also left out together
+                      // (before: 1.083 and 6.03 times f*).
+                      Case{kSimulated, Mode::kGroup, 100, 1},
+                      Case{kSimulated, Mode::kGroup, 1000, 1}),
     Name);
 
 }  // namespace
