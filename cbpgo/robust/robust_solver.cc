@@ -826,12 +826,16 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 21 -> 84, and let in 36 wrong ones, 42x -> 11x).
   double widest = std::numeric_limits<double>::infinity();
   double first_factor = nan;
-  // A loop closure these tests dropped does not join again in a later pass:
+  // The pass that dropped each loop closure (-1: none). A dropped one joins
+  // again in a later pass only within q, not on the band's second chance:
   // the last pass's joining is not tested again, so one that left on its
   // leave-one-out chi2 would come back for good (sim2d + 10x10 groups, seed
   // 2: a wrong one at chi2 28.7 dropped in the second pass, back in the
-  // third, 1.037x f*; intel + 1000 random, seed 0, 1.061x).
-  std::vector<char> dropped_here(num_edges, 0);
+  // third at 25 with a corroborator, 1.037x f*; intel + 1000 random, seed 0,
+  // 1.061x). Within q it may: the leave-one-out chi2 is first order at the
+  // estimate with it, the test at the estimate without it (tinyGrid3D: a
+  // true one dropped at leave-one-out 22.5 costs the rest 10.8, chi2 11).
+  std::vector<int> dropped_in(num_edges, -1);
   for (int again = 0; again < 3; ++again) {
     stage_start = Clock::now();
     // Gauss-Newton left the posterior factorized at *poses.
@@ -855,7 +859,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       if (!(loo[i] <= band)) {
         const int k = accepted_edges[i];
         kept_[k] = 0;
-        dropped_here[k] = 1;
+        dropped_in[k] = again;
         decisions[k].kind = EdgeDecision::Kind::kRejected;
         decisions[k].reason = EdgeDecision::Reason::kPosterior;
         decisions[k].posterior_chi_square = loo[i];
@@ -866,7 +870,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     for (const int k : GroupsBeyondBand(*poses, posterior, band)) {
       if (!kept_[k]) continue;
       kept_[k] = 0;
-      dropped_here[k] = 1;
+      dropped_in[k] = again;
       decisions[k].kind = EdgeDecision::Kind::kRejected;
       decisions[k].reason = EdgeDecision::Reason::kPosterior;
       decisions[k].round = -1;
@@ -883,8 +887,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     std::vector<std::pair<double, int>> joining;
     const double q = threshold * scale_;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] && !dropped_here[k] && chi2[k] <= band &&
-          (chi2[k] <= q || Corroborated(k, kept_, threshold))) {
+      if (kept_[k] || dropped_in[k] == again) continue;
+      if (dropped_in[k] >= 0 ? chi2[k] <= q
+                             : chi2[k] <= band &&
+                                   (chi2[k] <= q ||
+                                    Corroborated(k, kept_, threshold))) {
         joining.emplace_back(chi2[k], k);
       }
     }

@@ -142,5 +142,33 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{kSimulated, Mode::kGroup, 1000, 1}),
     Name);
 
+// The 3D grids, clean: nothing rejected, f*. On tinyGrid3D (3 loop
+// closures) a true one's leave-one-out chi2 at the estimate with it (22.5,
+// first order) is twice its cost to the rest (10.8); it must join again.
+TEST(RobustSolverDataset3d, CleanGridsKeepEveryLoopClosure) {
+  for (const char* dataset : {"tinyGrid3D.g2o", "smallGrid3D.g2o"}) {
+    CBPGO_REQUIRE_DATASET(dataset);
+    PoseGraph3d graph;
+    std::string error;
+    ASSERT_TRUE(
+        ReadPoseGraph3d(testing::DatasetPath(dataset), &graph, &error))
+        << error;
+    SolverOptions options;
+    MapOfPoses clean_poses;
+    SolverSummary clean;
+    ASSERT_TRUE(Solve(options, graph.constraints, &clean_poses, &clean));
+    options.robust.enabled = true;
+    MapOfPoses poses;
+    SolverSummary summary;
+    ASSERT_TRUE(Solve(options, graph.constraints, &poses, &summary))
+        << summary.message;
+    EXPECT_TRUE(summary.rejected_edges.empty())
+        << dataset << ": " << summary.rejected_edges.size() << " rejected";
+    EXPECT_NEAR(Objective(poses, graph.constraints) / clean.final_cost, 1.0,
+                1e-4)
+        << dataset;
+  }
+}
+
 }  // namespace
 }  // namespace cbpgo
