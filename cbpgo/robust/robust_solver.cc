@@ -191,8 +191,9 @@ class RobustPipeline {
   // stated covariances are too small (> 1) or too large (< 1) on this graph
   // (the geodesists' variance of unit weight). The tests divide chi2 by it,
   // so that on a graph whose information is uniformly pessimistic (intel:
-  // 0.02) a wrong loop closure does not pass on the slack. Only ever stricter: clamped to [1e-4, 1], 1 until 10 loop closures are
-  // kept (an over-confident graph is the second chance's case).
+  // 0.02) a wrong loop closure does not pass on the slack. Only ever
+  // stricter: clamped to [1e-4, 1], 1 until 10 loop closures are kept (an
+  // over-confident graph is the second chance's case).
   double VarianceFactor(const Poses& poses, int num_vertices) const;
   // f / d of the kept graph, unclamped; NaN below 10 loop closures.
   double RawVarianceFactor(const Poses& poses, int num_vertices) const;
@@ -435,10 +436,9 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
       }
       return true;
     };
-    for (size_t j = i + 1; j < by_ends.size() && visit(j); ++j) {
-    }
-    for (size_t j = i; j-- > 0 && visit(j);) {
-    }
+    // Outward from i in both directions while the lower ends are in reach.
+    for (size_t j = i + 1; j < by_ends.size() && visit(j); ++j) continue;
+    for (size_t j = i; j-- > 0 && visit(j);) continue;
     if (!rejected_sibling || siblings.empty()) continue;
     std::sort(siblings.begin(), siblings.end());
     std::vector<int> members = {k};
@@ -459,10 +459,10 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
     }
     const double chi2 =
         GroupLeaveOneOutChiSquare(errors, posterior.JointCovariance(pairs));
+    const int others = static_cast<int>(members.size()) - 1;
     const double reach =
-        band + ChiSquareQuantile(options_.robust.confidence,
-                                 kDof * (static_cast<int>(members.size()) - 1)) *
-                   scale_;
+        band +
+        ChiSquareQuantile(options_.robust.confidence, kDof * others) * scale_;
     VLOG(2) << "robust group of " << members.size() << " at loop closure " << k
             << ": chi2 " << chi2 << ", reach " << reach;
     if (!(chi2 <= reach)) {
@@ -855,26 +855,22 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     const double band = std::min(Band(loo, threshold), widest);
     widest = band;
     int dropped = 0;
-    for (size_t i = 0; i < accepted_edges.size(); ++i) {
-      if (!(loo[i] <= band)) {
-        const int k = accepted_edges[i];
-        kept_[k] = 0;
-        dropped_in[k] = again;
-        decisions[k].kind = EdgeDecision::Kind::kRejected;
-        decisions[k].reason = EdgeDecision::Reason::kPosterior;
-        decisions[k].posterior_chi_square = loo[i];
-        decisions[k].round = -1;
-        ++dropped;
-      }
-    }
-    for (const int k : GroupsBeyondBand(*poses, posterior, band)) {
-      if (!kept_[k]) continue;
+    auto drop = [&](int k) {
       kept_[k] = 0;
       dropped_in[k] = again;
       decisions[k].kind = EdgeDecision::Kind::kRejected;
       decisions[k].reason = EdgeDecision::Reason::kPosterior;
       decisions[k].round = -1;
       ++dropped;
+    };
+    for (size_t i = 0; i < accepted_edges.size(); ++i) {
+      if (!(loo[i] <= band)) {
+        drop(accepted_edges[i]);
+        decisions[accepted_edges[i]].posterior_chi_square = loo[i];
+      }
+    }
+    for (const int k : GroupsBeyondBand(*poses, posterior, band)) {
+      if (kept_[k]) drop(k);
     }
     VLOG(1) << "robust second chance: band " << band << " (q "
             << threshold * scale_ << "), dropped " << dropped;
