@@ -417,7 +417,9 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
   std::set<std::vector<int>> tested;
   std::vector<char> leaving(constraints_.size(), 0);
   for (size_t i = 0; i < by_ends.size(); ++i) {
-    const auto [ends, k] = by_ends[i];
+    // Not a structured binding: the lambda below captures it (C++17).
+    const std::pair<int, int> ends = by_ends[i].first;
+    const int k = by_ends[i].second;
     if (!kept_[k]) continue;
     // (distance, sibling) of the accepted siblings; whether one is rejected.
     std::vector<std::pair<int, int>> siblings;
@@ -863,8 +865,21 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       decisions[k].round = -1;
       ++dropped;
     };
+    // Beyond the test's threshold an accepted loop closure stays only if
+    // another accepted one corroborates it, as one joins below: the band is
+    // for a heavy tail, whose true members have neighbors that share their
+    // error (kitti_00 + 1000 local, seed 1: a wrong 8-step one accepted in
+    // round 0 at leave-one-out chi2 ~8 against q = 4.2, 1.082x f* -> 1.0).
+    // Decided before any leaves, so that the order does not matter.
+    const double q_stay = threshold * scale_;
+    std::vector<char> leave(accepted_edges.size(), 0);
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
-      if (!(loo[i] <= band)) {
+      leave[i] = !(loo[i] <= band) ||
+                 (loo[i] > q_stay &&
+                  !Corroborated(accepted_edges[i], kept_, threshold));
+    }
+    for (size_t i = 0; i < accepted_edges.size(); ++i) {
+      if (leave[i]) {
         drop(accepted_edges[i]);
         decisions[accepted_edges[i]].posterior_chi_square = loo[i];
       }

@@ -139,7 +139,12 @@ INSTANTIATE_TEST_SUITE_P(
                       // Met since siblings are also left out together
                       // (before: 1.083 and 6.03 times f*).
                       Case{kSimulated, Mode::kGroup, 100, 1},
-                      Case{kSimulated, Mode::kGroup, 1000, 1}),
+                      Case{kSimulated, Mode::kGroup, 1000, 1},
+                      // Met since an accepted loop closure beyond the
+                      // threshold stays only if corroborated (before: 1.082
+                      // and 1.100 times f*).
+                      Case{"kitti_00.g2o", Mode::kLocal, 1000, 1},
+                      Case{kSimulated, Mode::kLocal, 1000, 0}),
     Name);
 
 // The 3D grids, clean: nothing rejected, f*. On tinyGrid3D (3 loop
