@@ -144,9 +144,8 @@ double LeaveOneOutChiSquare(const Group& z, const Matrix& z_covariance,
                             const Group& joint,
                             const Matrix& joint_covariance) {
   const MeasurementError<Group, Matrix> m(z, z_covariance, joint);
-  return RedundancyChiSquare(Matrix(m.z_part),
-                             Matrix(m.j * joint_covariance * m.j.transpose()),
-                             m.e);
+  return RedundancyChiSquare(
+      m.z_part, Matrix(m.j * joint_covariance * m.j.transpose()), m.e);
 }
 
 // Data snooping of n measurements left out together: `errors` at the joint

@@ -871,11 +871,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // error (kitti_00 + 1000 local, seed 1: a wrong 8-step one accepted in
     // round 0 at leave-one-out chi2 ~8 against q = 4.2, 1.082x f* -> 1.0).
     // Decided before any leaves, so that the order does not matter.
-    const double q_stay = threshold * scale_;
+    const double q = threshold * scale_;
     std::vector<char> leave(accepted_edges.size(), 0);
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       leave[i] = !(loo[i] <= band) ||
-                 (loo[i] > q_stay &&
+                 (loo[i] > q &&
                   !Corroborated(accepted_edges[i], kept_, threshold));
     }
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
@@ -888,7 +888,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       if (kept_[k]) drop(k);
     }
     VLOG(1) << "robust second chance: band " << band << " (q "
-            << threshold * scale_ << "), dropped " << dropped;
+            << q << "), dropped " << dropped;
     // Beyond the test's threshold q a loop closure joins only if an
     // accepted one corroborates it: manhattan's stiff true ones lie among
     // others that agree with them, while MIT's wrong ones within the band
@@ -896,7 +896,6 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // q none is asked for (asking from the corroboration threshold on, as
     // the rounds do, drops two of manhattan's true ones: 1.003x f*).
     std::vector<std::pair<double, int>> joining;
-    const double q = threshold * scale_;
     for (int k = 0; k < num_edges; ++k) {
       if (kept_[k] || dropped_in[k] == again) continue;
       if (dropped_in[k] >= 0 ? chi2[k] <= q
