@@ -485,5 +485,24 @@ TEST_F(PoseGraphToolTest, RunsTheBuiltInExampleWithoutArguments) {
   EXPECT_TRUE(Exists("poses_optimized.txt"));
 }
 
+// The loader must not look for the tools' libraries in the working
+// directory: a build-tree RUNPATH of empty entries ("::::", CMake's padding
+// for the install RPATH) made it, so a file named like one of them there
+// stopped the tool ("libglog.so.1: file too short") or would have been
+// loaded in place of the system's.
+TEST_F(PoseGraphToolTest, LoadsNoLibraryFromTheWorkingDirectory) {
+  const std::string input = Write("square.g2o", kSquare2d);
+  for (const char* library :
+       {"libglog.so.1", "libgflags.so.2.2", "libcholmod.so.3",
+        "liblapack.so.3", "libstdc++.so.6", "libm.so.6", "libc.so.6"}) {
+    Write(library, "not a library\n");
+  }
+  const CommandResult run =
+      RunCommand("cd '" + directory_ + "' && " + kTool2d +
+                 " --progress=false --input='" + input + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Exists("poses_optimized.txt"));
+}
+
 }  // namespace
 }  // namespace cbpgo
