@@ -88,7 +88,11 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
   std::string error;
   if (!options.IsValid(&error)) return reject("invalid options: " + error);
   if (constraints.empty()) return reject("the pose graph has no constraints");
-  if (options.method == Method::kAuto) {
+  // The robust back end chooses for the graph it keeps (its clean solve
+  // calls Solve() again): false loop closures inflate nu (sphere2500 + 1000
+  // random: 3450 / 2500 > 1.3 chose VB, 0.95 s, for a kept graph where
+  // CB-MCB takes 0.65 s).
+  if (options.method == Method::kAuto && !options.robust.enabled) {
     // The sizes of the graph solved: the fixed vertices are one, priors are
     // edges to the world frame (a vertex of its own without fixed ones).
     std::set<int> ids(options.fixed_ids.begin(), options.fixed_ids.end());
@@ -109,8 +113,7 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
     bool ok = SolveImpl(chosen, constraints, priors, poses, summary,
                         initial_poses, dimension);
     std::string reason = choice.reason;
-    // The robust back end starts from its own estimate, not the measurements.
-    const bool two_starts = choice.also_from_chordal && !options.robust.enabled;
+    const bool two_starts = choice.also_from_chordal;
     const bool converged_quickly =
         ok && summary->termination_type == TerminationType::CONVERGENCE &&
         summary->iterations < kAutoChordalStartIterations;

@@ -57,7 +57,8 @@ enum class Method {
   // chordal relaxation, keeping the lower f, when the odometry cycles show
   // high rotation noise and the first start converges slowly
   // (method_choice.h); SolverSummary::method,
-  // initialization and method_reason say which and why. The default: in
+  // initialization and method_reason say which and why. With the robust
+  // back end, the sizes are those of the graph it keeps. The default: in
   // Fig. 5's Monte Carlo on every dataset its success rate is at or above
   // the best fixed method's at every noise level and it never ends above
   // CB-MCB's f (examples/benchmark/results/auto_monte_carlo.md).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "cbpgo/method_choice.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
@@ -82,6 +83,29 @@ TEST(RobustSolver, RejectsAddedFalseLoopClosures3d) {
       3, Method::kCycleBasedMinimumBasis);
   ExpectFalseLoopClosuresRejected<SimulatedGraph3d, MapOfPoses>(
       3, Method::kVertexBased);
+}
+
+// Method::kAuto chooses for the graph the robust back end keeps: false loop
+// closures push the input's nu / |V| beyond kAutoVertexBasedCycleRatio (VB),
+// the kept graph's stays far below it (CB-MCB).
+TEST(RobustSolver, AutoChoosesForTheKeptGraph) {
+  const auto clean = SimulatedGraph<SimulatedGraph2d>(2, 1);
+  auto corrupted = clean.constraints;
+  const std::set<int> wrong =
+      testing::AppendFalseLoopClosures(700, 500, 1, &corrupted);
+  ASSERT_GT(static_cast<double>(corrupted.size() - 500 + 1) / 500,
+            kAutoVertexBasedCycleRatio);
+  SolverOptions options;
+  ASSERT_EQ(options.method, Method::kAuto);
+  options.robust.enabled = true;
+  MapOfPoses2d poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, corrupted, &poses, &summary)) << summary.message;
+  EXPECT_GE(summary.rejected_edges.size(), 0.9 * wrong.size());
+  EXPECT_EQ(summary.method, Method::kCycleBasedMinimumBasis)
+      << summary.method_reason;
+  EXPECT_NE(summary.method_reason.find("<= 1.3"), std::string::npos)
+      << summary.method_reason;
 }
 
 // Without outliers nothing is rejected, also a true loop closure whose
