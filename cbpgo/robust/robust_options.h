@@ -48,7 +48,9 @@ struct RobustOptions {
   int max_rounds = 8;
   // A round whose accepted loop closures raise the accepted graph's
   // variance factor (f over its degrees of freedom) more than
-  // max_factor_jump times is undone and its sharper half accepted instead;
+  // max_factor_jump times is undone and tried again without those whose
+  // residual stands out at its result, or, where none does, with its
+  // sharper half;
   // such a round repeats its step of the schedule, up to max_extra_rounds
   // times in all.
   double max_factor_jump = 3.0;

@@ -87,6 +87,17 @@ constexpr double kChordalStart = 10.0;
 // of ~0.02, 25 wrong 2-step loop closures kept, 3.8x f* -> 1.003x).
 constexpr double kOdometryScaleQuantile = 0.1;
 
+// A batch that fails AcceptGuarded's guard: its members whose s at the
+// failed result is beyond this many times the batch's median leave it before
+// it is tried again (at most kCulpritRetries times, then it is halved). A
+// wrong loop closure keeps its error where the true ones spread theirs over
+// the graph: sphere2500 + 1000 random, 15 failed batches of 90-1585, the
+// wrong ones at 8-4500x the median s (12 of the 15 batches: every wrong one
+// beyond 20x), the true ones' 99th percentile at 6-60x. A true one taken
+// out only waits for a later round.
+constexpr double kCulprit = 20.0;
+constexpr int kCulpritRetries = 4;
+
 // Loop closures whose ends lie within this many ids of each other's are
 // siblings: a front end's run along a revisited stretch, or wrong ones
 // sharing one error (grouped outliers: (v1 + j, v2 + j) for j < 10).
@@ -212,9 +223,11 @@ class RobustPipeline {
   // together (a group of wrong ones that agree with each other, or many on
   // loose predictions at once): while the variance factor jumps beyond
   // RobustOptions::max_factor_jump times `factor_before` (if finite), they
-  // are undone, *poses restored and the first half tried. True if it
-  // halved; *factor_after is RawVarianceFactor() at the result. Stops at a
-  // failed solve, leaving it accepted.
+  // are undone and *poses restored; those whose s at the failed result
+  // stands out (kCulprit) leave the batch and the rest is tried again, or
+  // where none stands out, the first half. True if it shrank the batch;
+  // *factor_after is RawVarianceFactor() at the result. Stops at a failed
+  // solve, leaving it accepted.
   template <typename SolveFn>
   bool AcceptGuarded(const std::vector<std::pair<double, int>>& candidates,
                      double factor_before, int num_vertices, int round,
@@ -495,10 +508,15 @@ bool RobustPipeline<Traits>::AcceptGuarded(
     Poses* poses, std::vector<EdgeDecision>* decisions, SolveFn solve,
     double* factor_after) {
   const Poses before = *poses;
+  // The batch, in the candidates' order: culprits leave it, the rest keep
+  // their order for a halving.
+  std::vector<int> batch;
+  for (const auto& candidate : candidates) batch.push_back(candidate.second);
   bool halved = false;
+  int retries = 0;
   while (true) {
     for (size_t i = 0; i < *count; ++i) {
-      const int k = candidates[i].second;
+      const int k = batch[i];
       kept_[k] = 1;
       (*decisions)[k].kind = EdgeDecision::Kind::kInlier;
       (*decisions)[k].reason = EdgeDecision::Reason::kConsistent;
@@ -511,19 +529,46 @@ bool RobustPipeline<Traits>::AcceptGuarded(
         !(*factor_after > options_.robust.max_factor_jump * factor_before)) {
       return halved;
     }
-    VLOG(1) << "robust round " << round << ": variance factor "
-            << factor_before << " -> " << *factor_after << " with " << *count
-            << " accepted; halved";
+    std::vector<double> s(*count);
     for (size_t i = 0; i < *count; ++i) {
-      const int k = candidates[i].second;
+      const auto& c = constraints_[batch[i]];
+      const auto r =
+          EdgeResidual(poses->at(c.id_begin), poses->at(c.id_end), c);
+      s[i] = r.dot(c.information * r);
+    }
+    std::vector<double> sorted = s;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2,
+                     sorted.end());
+    const double limit = kCulprit * sorted[sorted.size() / 2];
+    for (size_t i = 0; i < *count; ++i) {
+      const int k = batch[i];
       kept_[k] = 0;
       (*decisions)[k].kind = EdgeDecision::Kind::kRejected;
       (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
       (*decisions)[k].round = -1;
     }
     *poses = before;
-    *count /= 2;
     halved = true;
+    size_t kept = 0;
+    if (retries < kCulpritRetries) {
+      for (size_t i = 0; i < *count; ++i) {
+        if (!(s[i] > limit)) batch[kept++] = batch[i];
+      }
+    }
+    if (kept > 0 && kept < *count) {
+      ++retries;
+      VLOG(1) << "robust round " << round << ": variance factor "
+              << factor_before << " -> " << *factor_after << " with "
+              << *count << " accepted; " << *count - kept
+              << " beyond " << kCulprit << "x the median s left";
+      batch.erase(batch.begin() + kept, batch.begin() + *count);
+      *count = kept;
+    } else {
+      VLOG(1) << "robust round " << round << ": variance factor "
+              << factor_before << " -> " << *factor_after << " with "
+              << *count << " accepted; halved";
+      *count /= 2;
+    }
   }
 }
 
@@ -747,8 +792,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     if (!solved) return fail("robust: " + error);
     rounds = round + 1;
     VLOG(1) << "robust round " << round << ": accepted " << count << " of "
-            << passing.size() << " passing, spread up to "
-            << passing[count - 1].first;
+            << passing.size() << " passing";
 
     stage_start = Clock::now();
     // Below 10 accepted loop closures the kept graph says nothing yet: the

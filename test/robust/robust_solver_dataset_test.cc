@@ -144,7 +144,10 @@ INSTANTIATE_TEST_SUITE_P(
                       // threshold stays only if corroborated (before: 1.082
                       // and 1.100 times f*).
                       Case{"kitti_00.g2o", Mode::kLocal, 1000, 1},
-                      Case{kSimulated, Mode::kLocal, 1000, 0}),
+                      Case{kSimulated, Mode::kLocal, 1000, 0},
+                      // Met since a batch that fails the guard loses its
+                      // culprits before it is halved (before: 1.093).
+                      Case{kSimulated, Mode::kGroup, 1000, 0}),
     Name);
 
 // The 3D grids, clean: nothing rejected, f*. On tinyGrid3D (3 loop
@@ -173,6 +176,38 @@ TEST(RobustSolverDataset3d, CleanGridsKeepEveryLoopClosure) {
                 1e-4)
         << dataset;
   }
+}
+
+// smallGrid3D (173 true loop closures) + 100 groups of 10 false ones:
+// rejected, f*. Met since a batch that fails the guard loses its culprits
+// before it is halved (before: two kept, 1.037x f*).
+TEST(RobustSolverDataset3d, SmallGridWithAThousandGroupedFalseLoopClosures) {
+  CBPGO_REQUIRE_DATASET("smallGrid3D.g2o");
+  PoseGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph3d(testing::DatasetPath("smallGrid3D.g2o"), &graph,
+                              &error))
+      << error;
+  SolverOptions options;
+  MapOfPoses clean_poses;
+  SolverSummary clean;
+  ASSERT_TRUE(Solve(options, graph.constraints, &clean_poses, &clean));
+  VectorOfConstraints corrupted = graph.constraints;
+  std::vector<int> false_edges;
+  FalseLoopClosureOptions corruption;
+  corruption.mode = Mode::kGroup;
+  corruption.num_outliers = 1000;
+  corruption.seed = 0;
+  ASSERT_TRUE(AddFalseLoopClosures(corruption, &corrupted, &false_edges, &error))
+      << error;
+  options.robust.enabled = true;
+  MapOfPoses poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, corrupted, &poses, &summary)) << summary.message;
+  EXPECT_EQ(std::set<int>(summary.rejected_edges.begin(),
+                          summary.rejected_edges.end()),
+            std::set<int>(false_edges.begin(), false_edges.end()));
+  EXPECT_LE(Objective(poses, graph.constraints) / clean.final_cost, 1.01);
 }
 
 }  // namespace
