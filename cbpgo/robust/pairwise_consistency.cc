@@ -20,7 +20,7 @@ bool PairwiseConsistency<Traits>::Build(
 
 template <typename Traits>
 typename PairwiseConsistency<Traits>::Pair PairwiseConsistency<Traits>::Test(
-    int i, int j) const {
+    int i, int j, double max_chi_square) const {
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   const auto& ci = (*constraints_)[i];
@@ -69,7 +69,10 @@ typename PairwiseConsistency<Traits>::Pair PairwiseConsistency<Traits>::Test(
       !std::isfinite(pair.chi_square)) {
     pair.chi_square = std::numeric_limits<double>::infinity();
   }
-  pair.spread = PredictionSpread(own, Matrix(0.5 * (rest + rest.transpose())));
+  pair.spread =
+      pair.chi_square <= max_chi_square
+          ? PredictionSpread(own, Matrix(0.5 * (rest + rest.transpose())))
+          : std::numeric_limits<double>::infinity();
   return pair;
 }
 

@@ -21,6 +21,7 @@
 #ifndef CBPGO_ROBUST_PAIRWISE_CONSISTENCY_H_
 #define CBPGO_ROBUST_PAIRWISE_CONSISTENCY_H_
 
+#include <limits>
 #include <string>
 
 #include "cbpgo/robust/odometry_cycles.h"
@@ -47,8 +48,13 @@ class PairwiseConsistency {
   // not positive definite.
   bool Build(const typename Traits::Constraints& constraints,
              const SpanningTree& tree, std::string* error);
-  // The test of loop closures i and j (indices into the constraints).
-  Pair Test(int i, int j) const;
+  // The test of loop closures i and j (indices into the constraints). The
+  // spread (a generalized eigenvalue problem, a third of a test) is +inf,
+  // not computed, where chi_square > max_chi_square: a pair that fails its
+  // test is asked nothing else (robust_solver.cc's corroboration search).
+  Pair Test(int i, int j,
+            double max_chi_square =
+                std::numeric_limits<double>::infinity()) const;
 
  private:
   const typename Traits::Constraints* constraints_ = nullptr;

@@ -132,5 +132,33 @@ TEST(PairwiseConsistency, NeighborsPredictMoreSharplyThanTheOdometry) {
   EXPECT_LT(pair.spread, spread[9]);
 }
 
+// With a bound on chi2 the spread is computed only for a pair within it;
+// chi2 is the same either way.
+TEST(PairwiseConsistency, SpreadOnlyWithinTheChiSquareBound) {
+  const auto graph = testing::RandomGraph<VectorOfConstraints2d>(kEdges, 5);
+  const SpanningTree tree = BuildSpanningTree(graph);
+  PairwiseConsistency<CycleTraits2d> pairwise;
+  std::string error;
+  ASSERT_TRUE(pairwise.Build(graph, tree, &error)) << error;
+  int checked = 0;
+  const std::vector<int> loops = LoopClosures(graph.size(), tree);
+  for (const int i : loops) {
+    for (const int j : loops) {
+      const auto full = pairwise.Test(i, j);
+      ASSERT_TRUE(std::isfinite(full.chi_square));
+      if (i == j || !(full.chi_square > 0.0)) continue;
+      ASSERT_TRUE(std::isfinite(full.spread));
+      const auto within = pairwise.Test(i, j, full.chi_square);
+      EXPECT_EQ(within.chi_square, full.chi_square);
+      EXPECT_EQ(within.spread, full.spread);
+      const auto beyond = pairwise.Test(i, j, 0.5 * full.chi_square);
+      EXPECT_EQ(beyond.chi_square, full.chi_square);
+      EXPECT_TRUE(std::isinf(beyond.spread));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
 }  // namespace
 }  // namespace cbpgo
