@@ -134,6 +134,12 @@ class RobustPipeline {
     }
     return kept;
   }
+  // s = r^T Omega r of edge k at `poses`.
+  double EdgeCost(const Poses& poses, int k) const {
+    const auto& c = constraints_[k];
+    const auto r = EdgeResidual(poses.at(c.id_begin), poses.at(c.id_end), c);
+    return r.dot(c.information * r);
+  }
   // Gauss-Newton on the accepted graph from *poses, until the step, the
   // change of f or the next step's chi2 (kStepChiSquare) is small; `posterior`
   // is left factorized at the result. False, with *error, if H is singular.
@@ -509,10 +515,10 @@ bool RobustPipeline<Traits>::AcceptGuarded(
     double* factor_after) {
   const Poses before = *poses;
   // The batch, in the candidates' order: culprits leave it, the rest keep
-  // their order for a halving.
+  // their order for a halving. It only shrinks: *count == batch.size().
   std::vector<int> batch;
-  for (const auto& candidate : candidates) batch.push_back(candidate.second);
-  bool halved = false;
+  for (size_t i = 0; i < *count; ++i) batch.push_back(candidates[i].second);
+  bool shrank = false;
   int retries = 0;
   while (true) {
     for (size_t i = 0; i < *count; ++i) {
@@ -523,19 +529,14 @@ bool RobustPipeline<Traits>::AcceptGuarded(
       (*decisions)[k].round = round;
     }
     *factor_after = std::numeric_limits<double>::quiet_NaN();
-    if (!solve(poses)) return halved;
+    if (!solve(poses)) return shrank;
     *factor_after = RawVarianceFactor(*poses, num_vertices);
     if (*count < 2 || !std::isfinite(factor_before) ||
         !(*factor_after > options_.robust.max_factor_jump * factor_before)) {
-      return halved;
+      return shrank;
     }
     std::vector<double> s(*count);
-    for (size_t i = 0; i < *count; ++i) {
-      const auto& c = constraints_[batch[i]];
-      const auto r =
-          EdgeResidual(poses->at(c.id_begin), poses->at(c.id_end), c);
-      s[i] = r.dot(c.information * r);
-    }
+    for (size_t i = 0; i < *count; ++i) s[i] = EdgeCost(*poses, batch[i]);
     std::vector<double> sorted = s;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2,
                      sorted.end());
@@ -548,7 +549,7 @@ bool RobustPipeline<Traits>::AcceptGuarded(
       (*decisions)[k].round = -1;
     }
     *poses = before;
-    halved = true;
+    shrank = true;
     size_t kept = 0;
     if (retries < kCulpritRetries) {
       for (size_t i = 0; i < *count; ++i) {
@@ -561,13 +562,14 @@ bool RobustPipeline<Traits>::AcceptGuarded(
               << factor_before << " -> " << *factor_after << " with "
               << *count << " accepted; " << *count - kept
               << " beyond " << kCulprit << "x the median s left";
-      batch.erase(batch.begin() + kept, batch.begin() + *count);
+      batch.resize(kept);
       *count = kept;
     } else {
       VLOG(1) << "robust round " << round << ": variance factor "
               << factor_before << " -> " << *factor_after << " with "
               << *count << " accepted; halved";
       *count /= 2;
+      batch.resize(*count);
     }
   }
 }
@@ -728,7 +730,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // Whether loop closures left the kept set after the estimate had moved
   // with them (the restart's case, below): in the rounds, once the rest's
   // f fell by more than kBend as the estimate relaxed without them. A
-  // halved round does not count: it restores the estimate from before.
+  // shrunk round does not count: it restores the estimate from before.
   bool bent = false;
   // Whether chi2 and spread are those at the estimate, a converged
   // Gauss-Newton's, with posterior_ factorized there.
@@ -775,7 +777,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     RelativePoseCovariance<Traits>& posterior = posterior_;
     bool solved = true;
     double factor_after = nan;
-    const bool halved = AcceptGuarded(
+    const bool shrank = AcceptGuarded(
         passing, factor_before, num_vertices, round, &count, &estimate,
         &decisions,
         [&](Poses* p) {
@@ -832,9 +834,9 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     Retest(estimate, posterior, &chi2, &spread, &decisions);
     tested_at_optimum = gauss_newton_converged_;
     test_seconds += SecondsSince(stage_start);
-    // A halved round repeats its step of the schedule, while the extra
+    // A shrunk round repeats its step of the schedule, while the extra
     // rounds left can still finish it.
-    if (!halved ||
+    if (!shrank ||
         max_iterations - (round + 1) <= robust.max_rounds - schedule) {
       ++schedule;
     }
@@ -1016,9 +1018,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   const ceres::LossFunction* loss = options_.loss_function.get();
   for (int k = 0; k < num_edges; ++k) {
-    const auto& c = constraints_[k];
-    const auto r = EdgeResidual(poses->at(c.id_begin), poses->at(c.id_end), c);
-    decisions[k].s = r.dot(c.information * r);
+    decisions[k].s = EdgeCost(*poses, k);
     if (loss == nullptr || !kept_[k] ||
         decisions[k].kind == EdgeDecision::Kind::kTrusted) {
       continue;
