@@ -84,8 +84,9 @@ struct EdgeDecision {
   Reason reason = Reason::kOdometryTree;
   // The statistics behind the decision (NaN where not computed): the
   // odometry-cycle chi-square, the last chi-square against the accepted
-  // graph, its PredictionSpread, the round that accepted it (-1: never)
-  // and s = r^T Omega r at the result.
+  // graph (far beyond any threshold, a lower bound of it: one against a
+  // looser prediction, which saved the query), its PredictionSpread, the
+  // round that accepted it (-1: never) and s = r^T Omega r at the result.
   double odometry_chi_square = 0.0;
   double posterior_chi_square = 0.0;
   double spread = 0.0;

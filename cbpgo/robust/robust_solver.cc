@@ -55,6 +55,18 @@ constexpr double kModelMargin = 1.25;
 // threshold, 65), up to 6.4x the posterior's. 100x (1627 in 2D) is far
 // beyond both.
 constexpr double kHopeless = 100.0;
+// How far beyond the test's threshold a loop closure's chi2 against its last
+// posterior prediction must be for Retest() to skip its query. While no loop
+// closure has left the kept set since, the graph only gained information, so
+// that prediction's covariance bounds the current one from above (at the
+// same linearization) and the chi2 the current one from below. No decision
+// reads a chi2 beyond kSecondChance times the threshold (the widest band).
+// The bound is first order: the estimate moves between the tests. Over the
+// benchmark's cases (every graph and outlier set, seed 0) it reached 5.8
+// thresholds where the chi2 was within the band (MIT + 1000 random: 3.5),
+// up to 6.4x the chi2, and skipped 77k queries with the same decisions
+// (torus3D + 1000 local or random: 0.72-0.8x the time).
+constexpr double kBeyondReach = 10.0;
 // The pipeline's Gauss-Newton stops once its next step is this short
 // against the tests' posterior: f - model = xi^T H xi, and no relative pose
 // moves by more than sqrt(xi^T H xi / scale) (1) standard deviation of its
@@ -171,10 +183,27 @@ class RobustPipeline {
   // prediction is beyond hopeless_ gets that chi2 and its odometry spread
   // instead, without a query (kitti_00 + 1000 random: 635 of 1116 in round
   // 0, wrong ones; on loose odometry, manhattan or sphere2500, hardly any).
+  // Likewise a loop closure whose chi2 against its last posterior
+  // prediction is beyond beyond_reach_, while that prediction is valid
+  // (kBeyondReach; torus3D + 1000 local: ~900 of ~1000 queries in each of
+  // the rounds after the true loop closures are in).
   void Retest(const Poses& poses,
               const RelativePoseCovariance<Traits>& posterior,
               std::vector<double>* chi2, std::vector<double>* spread,
-              std::vector<EdgeDecision>* decisions) const;
+              std::vector<EdgeDecision>* decisions);
+  // Takes loop closure k out of the kept set.
+  void Reject(int k, std::vector<EdgeDecision>* decisions) {
+    kept_[k] = 0;
+    (*decisions)[k].kind = EdgeDecision::Kind::kRejected;
+    (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
+    (*decisions)[k].round = -1;
+  }
+  // Reject() of one kept at the last Retest(): the predictions queried so
+  // far no longer bound the next ones.
+  void Drop(int k, std::vector<EdgeDecision>* decisions) {
+    Reject(k, decisions);
+    first_valid_retest_ = retests_ + 1;
+  }
   // Leave-one-out chi2 (innovation.h) at `poses` of every accepted loop
   // closure, into *edges and *loo.
   void AcceptedLeaveOneOut(const Poses& poses,
@@ -258,6 +287,14 @@ class RobustPipeline {
   // test's threshold).
   std::vector<Matrix, Eigen::aligned_allocator<Matrix>> odometry_predictions_;
   double hopeless_ = std::numeric_limits<double>::infinity();
+  // Each loop closure's last queried posterior prediction covariance and
+  // the Retest() that queried it (-1: none); those of Retest() number
+  // first_valid_retest_ on bound the current ones (Drop()).
+  std::vector<Matrix, Eigen::aligned_allocator<Matrix>> last_predictions_;
+  std::vector<int> predicted_in_;
+  int retests_ = 0;
+  int first_valid_retest_ = 0;
+  double beyond_reach_ = std::numeric_limits<double>::infinity();
   // Every loop closure that corroborates k, once a search among those in
   // play found none (the pair tests do not change with the estimate).
   std::vector<std::vector<int>> corroborators_;
@@ -352,18 +389,19 @@ template <typename Traits>
 void RobustPipeline<Traits>::Retest(
     const Poses& poses, const RelativePoseCovariance<Traits>& posterior,
     std::vector<double>* chi2, std::vector<double>* spread,
-    std::vector<EdgeDecision>* decisions) const {
+    std::vector<EdgeDecision>* decisions) {
+  ++retests_;
   std::vector<int> edges;
   std::vector<std::pair<int, int>> pairs;
-  int skipped = 0;
+  int skipped = 0, skipped_stale = 0;
   for (size_t k = 0; k < constraints_.size(); ++k) {
     if (kept_[k]) continue;
     const auto& c = constraints_[k];
-    const double bound = InnovationChiSquare(
-        Traits::Measurement(c), covariances_[k],
+    const typename Traits::Group x =
         Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
-            Traits::ToGroup(poses.at(c.id_end)),
-        odometry_predictions_[k]);
+        Traits::ToGroup(poses.at(c.id_end));
+    const double bound = InnovationChiSquare(
+        Traits::Measurement(c), covariances_[k], x, odometry_predictions_[k]);
     if (bound > hopeless_) {
       (*chi2)[k] = (*decisions)[k].posterior_chi_square = bound;
       (*spread)[k] = (*decisions)[k].spread = odometry_spread_[k];
@@ -371,11 +409,23 @@ void RobustPipeline<Traits>::Retest(
       ++skipped;
       continue;
     }
+    if (predicted_in_[k] >= first_valid_retest_) {
+      const double stale = InnovationChiSquare(
+          Traits::Measurement(c), covariances_[k], x, last_predictions_[k]);
+      if (stale > beyond_reach_) {
+        // The spread stays the last query's.
+        (*chi2)[k] = (*decisions)[k].posterior_chi_square = stale;
+        (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
+        ++skipped_stale;
+        continue;
+      }
+    }
     edges.push_back(static_cast<int>(k));
     pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
   }
   VLOG(2) << "robust tests: " << edges.size() << " queries, " << skipped
-          << " beyond the odometry's bound";
+          << " beyond the odometry's bound, " << skipped_stale
+          << " beyond the last prediction's";
   std::vector<Matrix, Eigen::aligned_allocator<Matrix>> predictions;
   posterior.Covariances(pairs, options_.num_threads, &predictions);
   for (size_t i = 0; i < edges.size(); ++i) {
@@ -388,6 +438,8 @@ void RobustPipeline<Traits>::Retest(
             Traits::ToGroup(poses.at(c.id_end)),
         prediction_covariance);
     (*spread)[k] = PredictionSpread(covariances_[k], prediction_covariance);
+    last_predictions_[k] = prediction_covariance;
+    predicted_in_[k] = retests_;
     (*decisions)[k].posterior_chi_square = (*chi2)[k];
     (*decisions)[k].spread = (*spread)[k];
     (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
@@ -541,13 +593,8 @@ bool RobustPipeline<Traits>::AcceptGuarded(
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2,
                      sorted.end());
     const double limit = kCulprit * sorted[sorted.size() / 2];
-    for (size_t i = 0; i < *count; ++i) {
-      const int k = batch[i];
-      kept_[k] = 0;
-      (*decisions)[k].kind = EdgeDecision::Kind::kRejected;
-      (*decisions)[k].reason = EdgeDecision::Reason::kPosterior;
-      (*decisions)[k].round = -1;
-    }
+    // Not kept at the last Retest(): its predictions still bound.
+    for (size_t i = 0; i < *count; ++i) Reject(batch[i], decisions);
     *poses = before;
     shrank = true;
     size_t kept = 0;
@@ -701,6 +748,9 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 2. Rounds of acceptance, sharpest prediction first.
   const double threshold = ChiSquareQuantile(robust.confidence, kDof);
   hopeless_ = kHopeless * threshold;
+  beyond_reach_ = kBeyondReach * threshold;
+  last_predictions_.resize(num_edges);
+  predicted_in_.assign(num_edges, -1);
   const double corroboration =
       ChiSquareQuantile(robust.corroboration_confidence, kDof);
   // Before any loop closure is kept the variance factor comes from the
@@ -814,10 +864,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       const int k = accepted_edges[i];
       if (loo[i] > band) {
-        kept_[k] = 0;
-        decisions[k].kind = EdgeDecision::Kind::kRejected;
-        decisions[k].reason = EdgeDecision::Reason::kPosterior;
-        decisions[k].round = -1;
+        Drop(k, &decisions);
         ++dropped;
       }
     }
@@ -904,11 +951,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     widest = band;
     int dropped = 0;
     auto drop = [&](int k) {
-      kept_[k] = 0;
+      Drop(k, &decisions);
       dropped_in[k] = again;
-      decisions[k].kind = EdgeDecision::Kind::kRejected;
-      decisions[k].reason = EdgeDecision::Reason::kPosterior;
-      decisions[k].round = -1;
       ++dropped;
     };
     // Beyond the test's threshold an accepted loop closure stays only if

@@ -251,6 +251,54 @@ TEST(RelativePoseCovariance, ReusedOnGrowingGraphEqualsFresh3d) {
   ExpectReusedEqualsFresh<CycleTraits3d>();
 }
 
+// At the same poses, a graph that gains edges predicts every relative pose
+// at least as sharply: the covariances shrink in the Loewner order. The
+// robust rounds' Retest() skips a query on this (a chi2 against an earlier
+// prediction bounds the current one from below).
+template <typename Traits>
+void ExpectGainedEdgesSharpen() {
+  std::vector<std::pair<int, int>> edges, pairs;
+  for (int i = 0; i + 1 < 50; ++i) edges.emplace_back(i, i + 1);
+  const size_t chain = edges.size();
+  for (int i = 0; i + 6 < 50; i += 3) edges.emplace_back(i + 6, i);
+  for (int i = 0; i + 25 < 50; i += 5) edges.emplace_back(i, i + 25);
+  for (int i = 0; i < 50; i += 3) pairs.emplace_back(i, (17 * i + 11) % 50);
+  const auto all =
+      testing::RandomGraph<typename Traits::Constraints>(edges, 9);
+  const typename Traits::Poses poses = OdometryPoses<Traits>(all);
+  using Batch = std::vector<typename Traits::Jacobian,
+                            Eigen::aligned_allocator<typename Traits::Jacobian>>;
+  Batch before;
+  std::string error;
+  for (const size_t size : {chain, chain + 1, chain + 4, edges.size()}) {
+    RelativePoseCovariance<Traits> covariance;
+    ASSERT_TRUE(covariance.Compute(
+        typename Traits::Constraints(all.begin(), all.begin() + size), poses,
+        0, &error))
+        << error;
+    Batch now;
+    covariance.Covariances(pairs, 1, &now);
+    for (size_t i = 0; !before.empty() && i < pairs.size(); ++i) {
+      const typename Traits::Jacobian gained = before[i] - now[i];
+      const double lowest =
+          Eigen::SelfAdjointEigenSolver<typename Traits::Jacobian>(gained)
+              .eigenvalues()
+              .minCoeff();
+      EXPECT_GE(lowest, -1e-9 * before[i].norm())
+          << size << " edges, " << pairs[i].first << " -> " << pairs[i].second;
+    }
+    before = now;
+  }
+}
+
+TEST(RelativePoseCovariance, GainedEdgesSharpenEveryPrediction2d) {
+  ExpectGainedEdgesSharpen<CycleTraits2d>();
+}
+
+TEST(RelativePoseCovariance, GainedEdgesSharpenEveryPrediction3d) {
+  ExpectGainedEdgesSharpen<CycleTraits3d>();
+}
+
 // Compute()'s costs: f is the objective's, the model's minimum lies below
 // it, and Gauss-Newton converges to where the model predicted.
 template <typename Traits>
