@@ -19,10 +19,9 @@ bool PairwiseConsistency<Traits>::Build(
 }
 
 template <typename Traits>
-typename PairwiseConsistency<Traits>::Pair PairwiseConsistency<Traits>::Test(
-    int i, int j, double max_chi_square) const {
+void PairwiseConsistency<Traits>::Cycle(int i, int j, Vector* c, Matrix* own,
+                                        Matrix* rest) const {
   using Group = typename Traits::Group;
-  using Matrix = typename Traits::Jacobian;
   const auto& ci = (*constraints_)[i];
   const auto& cj = (*constraints_)[j];
   const std::array<int, 4> v = {
@@ -36,44 +35,75 @@ typename PairwiseConsistency<Traits>::Pair PairwiseConsistency<Traits>::Test(
       odometry_.Pose(v[2]) * Traits::Measurement(cj) * t_bj.Inverse();
   const Group y = x_i.Inverse() * x_j;
   const Group inverse_bi = t_bi.Inverse();
-  const auto c = (inverse_bi * y * t_bi).Log();
+  *c = (inverse_bi * y * t_bi).Log();
 
   const Matrix r = inverse_bi.Adjoint();
   const Matrix ad_y = y.Inverse().Adjoint();
-  // g = sum_p G_p delta_vp + N_i n_i + N_j n_j.
+  // g = sum_p G_p delta_vp + N_i n_i + N_j n_j; Cov(delta) is symmetric in
+  // (p, q), so each pair of terms is one product and its transpose.
   const std::array<Matrix, 4> g = {
       Matrix(-r * ad_y * x_i.Inverse().Adjoint()), r,
       Matrix(r * x_j.Inverse().Adjoint()), Matrix(-r)};
-  Matrix odometry = Matrix::Zero();
+  Matrix odometry = Matrix::Zero(), cross = Matrix::Zero();
   for (int p = 0; p < 4; ++p) {
-    for (int q = 0; q < 4; ++q) {
-      odometry += g[p] * odometry_.CrossCovariance(v[p], v[q]) *
-                  g[q].transpose();
+    odometry.noalias() +=
+        g[p] * odometry_.CrossCovariance(v[p], v[p]) * g[p].transpose();
+    for (int q = p + 1; q < 4; ++q) {
+      cross.noalias() +=
+          g[p] * odometry_.CrossCovariance(v[p], v[q]) * g[q].transpose();
     }
   }
+  odometry += cross + cross.transpose();
   const Matrix n_i = -r * ad_y * t_bi.Adjoint();
   const Matrix n_j = r * t_bj.Adjoint();
-  const Matrix jacobian = RightJacobianInverse(c);
-  const Matrix own = jacobian * n_i * odometry_.Covariance(i) *
-                     n_i.transpose() * jacobian.transpose();
-  const Matrix rest =
-      jacobian *
-      (odometry + n_j * odometry_.Covariance(j) * n_j.transpose()) *
-      jacobian.transpose();
+  const Matrix jacobian = RightJacobianInverse(*c);
+  *own = jacobian * n_i * odometry_.Covariance(i) * n_i.transpose() *
+         jacobian.transpose();
+  *rest = jacobian *
+          (odometry + n_j * odometry_.Covariance(j) * n_j.transpose()) *
+          jacobian.transpose();
+  *rest = 0.5 * (*rest + rest->transpose());
+}
 
-  Pair pair;
-  const Matrix covariance = own + rest;
+template <typename Traits>
+double PairwiseConsistency<Traits>::ChiSquare(const Vector& c,
+                                              const Matrix& covariance) {
   const Eigen::LDLT<Matrix> ldlt(covariance);
-  pair.chi_square = c.dot(ldlt.solve(c));
+  const double chi_square = c.dot(ldlt.solve(c));
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-      !std::isfinite(pair.chi_square)) {
-    pair.chi_square = std::numeric_limits<double>::infinity();
+      !std::isfinite(chi_square)) {
+    return std::numeric_limits<double>::infinity();
   }
-  pair.spread =
-      pair.chi_square <= max_chi_square
-          ? PredictionSpread(own, Matrix(0.5 * (rest + rest.transpose())))
-          : std::numeric_limits<double>::infinity();
+  return chi_square;
+}
+
+template <typename Traits>
+typename PairwiseConsistency<Traits>::Pair PairwiseConsistency<Traits>::Test(
+    int i, int j, double max_chi_square) const {
+  Vector c;
+  Matrix own, rest;
+  Cycle(i, j, &c, &own, &rest);
+  Pair pair;
+  pair.chi_square = ChiSquare(c, own + rest);
+  pair.spread = pair.chi_square <= max_chi_square
+                    ? PredictionSpread(own, rest)
+                    : std::numeric_limits<double>::infinity();
   return pair;
+}
+
+template <typename Traits>
+bool PairwiseConsistency<Traits>::Corroborates(int i, int j,
+                                               double max_chi_square,
+                                               double max_spread) const {
+  Vector c;
+  Matrix own, rest;
+  Cycle(i, j, &c, &own, &rest);
+  if (!(ChiSquare(c, own + rest) <= max_chi_square)) return false;
+  // spread < max_spread, the largest generalized eigenvalue of (rest, own)
+  // below it, iff max_spread own - rest is positive definite: a Cholesky
+  // factorization, not the eigenproblem (a third of a test).
+  const Eigen::LLT<Matrix> llt(max_spread * own - rest);
+  return llt.info() == Eigen::Success;
 }
 
 template class PairwiseConsistency<CycleTraits2d>;

@@ -55,8 +55,20 @@ class PairwiseConsistency {
   Pair Test(int i, int j,
             double max_chi_square =
                 std::numeric_limits<double>::infinity()) const;
+  // Whether Test(i, j) has chi_square <= max_chi_square and spread <
+  // max_spread, without the spread's eigenproblem.
+  bool Corroborates(int i, int j, double max_chi_square,
+                    double max_spread) const;
 
  private:
+  using Matrix = typename Traits::Jacobian;
+  using Vector = Eigen::Matrix<double, Traits::kTangentSize, 1>;
+  // The pair's cycle c = Log(C), i's share of its covariance (own) and the
+  // rest's.
+  void Cycle(int i, int j, Vector* c, Matrix* own, Matrix* rest) const;
+  // c^T Sigma^-1 c; +inf if not finite or Sigma not positive definite.
+  static double ChiSquare(const Vector& c, const Matrix& covariance);
+
   const typename Traits::Constraints* constraints_ = nullptr;
   OdometryPropagation<Traits> odometry_;
 };

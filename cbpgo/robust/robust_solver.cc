@@ -626,9 +626,7 @@ bool RobustPipeline<Traits>::Corroborated(int k,
                                           const std::vector<char>& in_play,
                                           double threshold) {
   auto corroborates = [&](int j) {
-    const auto pair = pairwise_.Test(k, j, threshold);
-    return pair.chi_square <= threshold &&
-           pair.spread < odometry_spread_[k];
+    return pairwise_.Corroborates(k, j, threshold, odometry_spread_[k]);
   };
   if (has_corroborators_[k]) {
     for (const int j : corroborators_[k]) {

@@ -160,5 +160,46 @@ TEST(PairwiseConsistency, SpreadOnlyWithinTheChiSquareBound) {
   EXPECT_GT(checked, 0);
 }
 
+// Corroborates() is Test()'s two comparisons, the spread's by a Cholesky
+// factorization: the same answer on either side of each pair's own chi2
+// and spread.
+template <typename Traits>
+void ExpectCorroboratesAsTested() {
+  const auto graph =
+      testing::RandomGraph<typename Traits::Constraints>(kEdges, 7);
+  const SpanningTree tree = BuildSpanningTree(graph);
+  PairwiseConsistency<Traits> pairwise;
+  std::string error;
+  ASSERT_TRUE(pairwise.Build(graph, tree, &error)) << error;
+  int checked = 0;
+  const std::vector<int> loops = LoopClosures(graph.size(), tree);
+  for (const int i : loops) {
+    for (const int j : loops) {
+      const auto pair = pairwise.Test(i, j);
+      if (i == j || !(pair.chi_square > 0.0)) continue;
+      ASSERT_TRUE(std::isfinite(pair.spread));
+      for (const double chi : {0.99, 1.01}) {
+        for (const double spread : {0.99, 1.01}) {
+          EXPECT_EQ(pairwise.Corroborates(i, j, chi * pair.chi_square,
+                                          spread * pair.spread),
+                    chi > 1.0 && spread > 1.0)
+              << i << ", " << j << ": x" << chi << " chi2, x" << spread
+              << " spread";
+        }
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(PairwiseConsistency, CorroboratesAsTested2d) {
+  ExpectCorroboratesAsTested<CycleTraits2d>();
+}
+
+TEST(PairwiseConsistency, CorroboratesAsTested3d) {
+  ExpectCorroboratesAsTested<CycleTraits3d>();
+}
+
 }  // namespace
 }  // namespace cbpgo
