@@ -132,31 +132,43 @@ TEST(PairwiseConsistency, NeighborsPredictMoreSharplyThanTheOdometry) {
   EXPECT_LT(pair.spread, spread[9]);
 }
 
-// With a bound on chi2 the spread is computed only for a pair within it;
-// chi2 is the same either way.
-TEST(PairwiseConsistency, SpreadOnlyWithinTheChiSquareBound) {
-  const auto graph = testing::RandomGraph<VectorOfConstraints2d>(kEdges, 5);
+// body(pairwise, i, j, Test(i, j)) for every two distinct loop closures of
+// a random graph whose pair cycle has a positive chi2; how many.
+template <typename Traits, typename Body>
+int ForEachTestedPair(unsigned seed, Body body) {
+  const auto graph =
+      testing::RandomGraph<typename Traits::Constraints>(kEdges, seed);
   const SpanningTree tree = BuildSpanningTree(graph);
-  PairwiseConsistency<CycleTraits2d> pairwise;
+  PairwiseConsistency<Traits> pairwise;
   std::string error;
-  ASSERT_TRUE(pairwise.Build(graph, tree, &error)) << error;
+  EXPECT_TRUE(pairwise.Build(graph, tree, &error)) << error;
   int checked = 0;
   const std::vector<int> loops = LoopClosures(graph.size(), tree);
   for (const int i : loops) {
     for (const int j : loops) {
-      const auto full = pairwise.Test(i, j);
-      ASSERT_TRUE(std::isfinite(full.chi_square));
-      if (i == j || !(full.chi_square > 0.0)) continue;
-      ASSERT_TRUE(std::isfinite(full.spread));
-      const auto within = pairwise.Test(i, j, full.chi_square);
-      EXPECT_EQ(within.chi_square, full.chi_square);
-      EXPECT_EQ(within.spread, full.spread);
-      const auto beyond = pairwise.Test(i, j, 0.5 * full.chi_square);
-      EXPECT_EQ(beyond.chi_square, full.chi_square);
-      EXPECT_TRUE(std::isinf(beyond.spread));
+      const auto pair = pairwise.Test(i, j);
+      EXPECT_TRUE(std::isfinite(pair.chi_square));
+      if (i == j || !(pair.chi_square > 0.0)) continue;
+      EXPECT_TRUE(std::isfinite(pair.spread));
+      body(pairwise, i, j, pair);
       ++checked;
     }
   }
+  return checked;
+}
+
+// With a bound on chi2 the spread is computed only for a pair within it;
+// chi2 is the same either way.
+TEST(PairwiseConsistency, SpreadOnlyWithinTheChiSquareBound) {
+  const int checked = ForEachTestedPair<CycleTraits2d>(
+      5, [](const auto& pairwise, int i, int j, const auto& full) {
+        const auto within = pairwise.Test(i, j, full.chi_square);
+        EXPECT_EQ(within.chi_square, full.chi_square);
+        EXPECT_EQ(within.spread, full.spread);
+        const auto beyond = pairwise.Test(i, j, 0.5 * full.chi_square);
+        EXPECT_EQ(beyond.chi_square, full.chi_square);
+        EXPECT_TRUE(std::isinf(beyond.spread));
+      });
   EXPECT_GT(checked, 0);
 }
 
@@ -165,31 +177,18 @@ TEST(PairwiseConsistency, SpreadOnlyWithinTheChiSquareBound) {
 // and spread.
 template <typename Traits>
 void ExpectCorroboratesAsTested() {
-  const auto graph =
-      testing::RandomGraph<typename Traits::Constraints>(kEdges, 7);
-  const SpanningTree tree = BuildSpanningTree(graph);
-  PairwiseConsistency<Traits> pairwise;
-  std::string error;
-  ASSERT_TRUE(pairwise.Build(graph, tree, &error)) << error;
-  int checked = 0;
-  const std::vector<int> loops = LoopClosures(graph.size(), tree);
-  for (const int i : loops) {
-    for (const int j : loops) {
-      const auto pair = pairwise.Test(i, j);
-      if (i == j || !(pair.chi_square > 0.0)) continue;
-      ASSERT_TRUE(std::isfinite(pair.spread));
-      for (const double chi : {0.99, 1.01}) {
-        for (const double spread : {0.99, 1.01}) {
-          EXPECT_EQ(pairwise.Corroborates(i, j, chi * pair.chi_square,
-                                          spread * pair.spread),
-                    chi > 1.0 && spread > 1.0)
-              << i << ", " << j << ": x" << chi << " chi2, x" << spread
-              << " spread";
+  const int checked = ForEachTestedPair<Traits>(
+      7, [](const auto& pairwise, int i, int j, const auto& pair) {
+        for (const double chi : {0.99, 1.01}) {
+          for (const double spread : {0.99, 1.01}) {
+            EXPECT_EQ(pairwise.Corroborates(i, j, chi * pair.chi_square,
+                                            spread * pair.spread),
+                      chi > 1.0 && spread > 1.0)
+                << i << ", " << j << ": x" << chi << " chi2, x" << spread
+                << " spread";
+          }
         }
-      }
-      ++checked;
-    }
-  }
+      });
   EXPECT_GT(checked, 0);
 }
 
