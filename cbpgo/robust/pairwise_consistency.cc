@@ -99,6 +99,9 @@ bool PairwiseConsistency<Traits>::Corroborates(int i, int j,
   Matrix own, rest;
   Cycle(i, j, &c, &own, &rest);
   if (!(ChiSquare(c, own + rest) <= max_chi_square)) return false;
+  if (!(max_spread < std::numeric_limits<double>::infinity())) {
+    return std::isfinite(PredictionSpread(own, rest));
+  }
   // spread < max_spread, the largest generalized eigenvalue of (rest, own)
   // below it, iff max_spread own - rest is positive definite: a Cholesky
   // factorization, not the eigenproblem (a third of a test).

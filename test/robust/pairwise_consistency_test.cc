@@ -1,5 +1,7 @@
 #include "cbpgo/robust/pairwise_consistency.h"
 
+#include <limits>
+
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/robust/odometry_cycles.h"
 #include "cbpgo/spanning_tree.h"
@@ -188,6 +190,9 @@ void ExpectCorroboratesAsTested() {
                 << " spread";
           }
         }
+        EXPECT_TRUE(pairwise.Corroborates(
+            i, j, 1.01 * pair.chi_square,
+            std::numeric_limits<double>::infinity()));
       });
   EXPECT_GT(checked, 0);
 }
