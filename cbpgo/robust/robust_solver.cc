@@ -393,6 +393,10 @@ void RobustPipeline<Traits>::Retest(
   ++retests_;
   std::vector<int> edges;
   std::vector<std::pair<int, int>> pairs;
+  // The queried ones' relative poses at `poses`.
+  std::vector<typename Traits::Group,
+              Eigen::aligned_allocator<typename Traits::Group>>
+      relative;
   int skipped = 0, skipped_stale = 0;
   for (size_t k = 0; k < constraints_.size(); ++k) {
     if (kept_[k]) continue;
@@ -421,7 +425,8 @@ void RobustPipeline<Traits>::Retest(
       }
     }
     edges.push_back(static_cast<int>(k));
-    pairs.emplace_back(constraints_[k].id_begin, constraints_[k].id_end);
+    pairs.emplace_back(c.id_begin, c.id_end);
+    relative.push_back(x);
   }
   VLOG(2) << "robust tests: " << edges.size() << " queries, " << skipped
           << " beyond the odometry's bound, " << skipped_stale
@@ -432,11 +437,8 @@ void RobustPipeline<Traits>::Retest(
     const int k = edges[i];
     const auto& c = constraints_[k];
     const Matrix& prediction_covariance = predictions[i];
-    (*chi2)[k] = InnovationChiSquare(
-        Traits::Measurement(c), covariances_[k],
-        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
-            Traits::ToGroup(poses.at(c.id_end)),
-        prediction_covariance);
+    (*chi2)[k] = InnovationChiSquare(Traits::Measurement(c), covariances_[k],
+                                     relative[i], prediction_covariance);
     (*spread)[k] = PredictionSpread(covariances_[k], prediction_covariance);
     last_predictions_[k] = prediction_covariance;
     predicted_in_[k] = retests_;
