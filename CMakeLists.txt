@@ -71,6 +71,26 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)   # also defines SuiteSparse::CHOLMOD, glog::glog, gflags
 find_package(Threads REQUIRED)
 
+# The tools link SuiteSparse, glog and gflags from their archives where they
+# are installed (cmake/StaticDependencies.cmake): on a 9-pose graph the start-
+# up of ~26 shared objects is most of a run (issue #12). Only at the top
+# level (it changes the imported targets a parent project shares), not for a
+# shared libcbpgo (it would carry its own copies), not in the sanitizer
+# builds (their start-up does not matter).
+if(CBPGO_IS_TOP_LEVEL AND NOT BUILD_SHARED_LIBS AND NOT CBPGO_SANITIZE
+   AND NOT CBPGO_SANITIZE_THREAD)
+  set(_cbpgo_static_default ON)
+else()
+  set(_cbpgo_static_default OFF)
+endif()
+option(CBPGO_STATIC_DEPENDENCIES
+       "Link SuiteSparse, glog and gflags from their static archives where installed"
+       ${_cbpgo_static_default})
+if(CBPGO_STATIC_DEPENDENCIES)
+  include(cmake/StaticDependencies.cmake)
+  cbpgo_use_static_dependencies()
+endif()
+
 add_subdirectory(cbpgo)
 
 if(CBPGO_BUILD_EXAMPLES)

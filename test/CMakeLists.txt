@@ -50,6 +50,17 @@ if(CBPGO_BUILD_EXAMPLES)
                    cbpgo_monte_carlo)
 endif()
 
+# The tools load none of the shared objects CBPGO_STATIC_DEPENDENCIES linked
+# from archives.
+get_property(_cbpgo_replaced GLOBAL PROPERTY CBPGO_STATIC_REPLACED)
+if(CBPGO_BUILD_EXAMPLES AND _cbpgo_replaced)
+  add_test(NAME static_dependencies
+           COMMAND ${CMAKE_COMMAND}
+                   -DTOOL=$<TARGET_FILE:cbpgo_pose_graph_3d>
+                   "-DREPLACED=${_cbpgo_replaced}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/static_dependencies_test.cmake)
+endif()
+
 # The installed CMake package works for another project.
 if(CBPGO_INSTALL)
   add_test(NAME install_consumer

@@ -301,26 +301,44 @@ class Bench:
         for name in names:
             self.e2e[name] = {}
             sim = name in self.sim_files
-            for method in (sim_methods if sim else methods):
-                runs = []
-                for rep in range(self.args.e2e_sim_repetitions if sim
-                                 else self.args.repetitions):
+            graph_methods = sim_methods if sim else methods
+            runs_of = {method: [] for method in graph_methods}
+            stopped = set()  # timed out or failed: no more runs
+            # The methods take turns within each repetition, so that the
+            # machine's drift hits every method alike; a graph whose runs
+            # all take under 0.1 s gets --e2e_small_repetitions of them
+            # (the process of a 9-pose solve is ~8 ms, and its 3-run
+            # medians swing by +-15% on these machines).
+            reps = self.args.e2e_sim_repetitions if sim \
+                else self.args.repetitions
+            rep = 0
+            while rep < reps:
+                for method in graph_methods:
+                    if method in stopped:
+                        continue
                     try:
                         if method == "ceres":
-                            runs.append(self.run_stock(
+                            runs_of[method].append(self.run_stock(
                                 name, rep, self.args.e2e_sim_timeout
                                 if sim else None))
                         else:
-                            runs.append(self.run_cbpgo(name, method, rep))
+                            runs_of[method].append(
+                                self.run_cbpgo(name, method, rep))
                     except subprocess.TimeoutExpired:
                         # The stock example on a big simulated graph: its
                         # time is only bounded below.
                         log(f"  {name} {method} timed out")
                         stock_timeout[name] = self.args.e2e_sim_timeout
-                        break
+                        stopped.add(method)
                     except RuntimeError as e:
                         log(f"  {name} {method} FAILED: {e}")
-                        break
+                        stopped.add(method)
+                walls = [r["wall"] for runs in runs_of.values() for r in runs]
+                if rep == 0 and not sim and walls and max(walls) < 0.1:
+                    reps = max(reps, self.args.e2e_small_repetitions)
+                rep += 1
+            for method in graph_methods:
+                runs = runs_of[method]
                 self.e2e[name][method] = runs
                 if runs:
                     log(f"  {name:12s} {method:13s} wall "
@@ -406,7 +424,10 @@ class Bench:
                            (v[3] < 0.15 and v[1] > 0.25)) or "none") + ".\n")
         self.md["end_to_end"] = ("## End to end\n\n" + self.header() +
                        f"; wall time = median of {self.args.repetitions} "
-                       "runs of the whole process (read, solve, write; "
+                       "runs of the whole process (read, solve, write; the "
+                       "methods take turns in each repetition; "
+                       f"{self.args.e2e_small_repetitions} runs where every "
+                       "run took under 0.1 s; "
                        f"{self.args.e2e_sim_repetitions} on the simulated "
                        "graphs); "
                        "solver = what the solver itself reports (Ceres' "
@@ -881,6 +902,9 @@ def main():
                    help="runs per method on them (the datasets: "
                    "--repetitions)")
     p.add_argument("--repetitions", type=int, default=3)
+    p.add_argument("--e2e_small_repetitions", type=int, default=21,
+                   help="end-to-end runs per method on a graph whose first "
+                   "runs all took under 0.1 s (default 21)")
     p.add_argument("--monte_carlo", type=int, default=20,
                    help="graphs per noise level (the paper: 100)")
     p.add_argument("--mc_datasets", default="manhattan,sphere2500")
@@ -920,7 +944,7 @@ def main():
     args.started = datetime.datetime.utcnow()
     if args.quick:
         args.datasets = "tinyGrid3D,MIT"
-        args.repetitions = 1
+        args.repetitions = args.e2e_small_repetitions = 1
         args.monte_carlo = 2
         args.mc_datasets = "tinyGrid3D"
         args.no_stock_ceres = True

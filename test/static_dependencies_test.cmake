@@ -1,0 +1,27 @@
+# CBPGO_STATIC_DEPENDENCIES (cmake/StaticDependencies.cmake): a tool built
+# with it loads none of the shared objects whose archives it links. Run as
+#   cmake -DTOOL=<executable> -DREPLACED="libcholmod.so;..." -P this file
+cmake_minimum_required(VERSION 3.16)  # if(IN_LIST)
+find_program(READELF NAMES readelf)
+if(NOT READELF)
+  message(FATAL_ERROR "readelf not found (binutils)")
+endif()
+execute_process(COMMAND ${READELF} -d ${TOOL} OUTPUT_VARIABLE dynamic
+                RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "readelf -d ${TOOL} failed: ${status}")
+endif()
+string(REGEX MATCHALL "\\(NEEDED\\)[^\n]*\\[[^]\n]+\\]" needed "${dynamic}")
+if(NOT needed)
+  message(FATAL_ERROR "${TOOL}: no NEEDED entries read:\n${dynamic}")
+endif()
+foreach(entry IN LISTS needed)
+  string(REGEX MATCH "\\[([^]]+)\\]" soname "${entry}")
+  set(soname "${CMAKE_MATCH_1}")
+  string(REGEX REPLACE "\\.so(\\.[0-9.]+)?$" ".so" shared "${soname}")
+  if(shared IN_LIST REPLACED)
+    message(FATAL_ERROR "${TOOL} still needs ${soname}")
+  endif()
+endforeach()
+list(LENGTH needed count)
+message(STATUS "${TOOL}: ${count} shared objects needed, none of ${REPLACED}")
