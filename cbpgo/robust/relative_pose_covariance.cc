@@ -154,16 +154,20 @@ struct RelativePoseCovariance<Traits>::Factor {
   // W = L_RJ L_JJ^-1 for node k's columns J and rows R below,
   // Z_RJ = -Z_RR W and Z_JJ = (L_JJ L_JJ^T)^-1 - W^T Z_RJ, Z_RR gathered
   // from the ancestors (R is a clique of the filled graph, so in the
-  // pattern).
-  void SelectedInverse() const;
-  // Its flops (and kNodeCost per node).
+  // pattern). Disjoint subtrees on `num_threads` threads (0: the
+  // hardware's).
+  void SelectedInverse(int num_threads) const;
+  // Its flops at node k (and kNodeCost), and in all.
+  double SelectedInverseCost(int k) const {
+    const double width = first[k + 1] - first[k];
+    const double below = num_rows[k] - width;
+    return kNodeCost + width * width * width +
+           2.0 * below * width * (width + below);
+  }
   double SelectedInverseCost() const {
     double cost = 0.0;
     for (size_t k = 0; k < num_rows.size(); ++k) {
-      const double width = first[k + 1] - first[k];
-      const double below = num_rows[k] - width;
-      cost += kNodeCost + width * width * width +
-              2.0 * below * width * (width + below);
+      cost += SelectedInverseCost(static_cast<int>(k));
     }
     return cost;
   }
@@ -564,21 +568,23 @@ void RelativePoseCovariance<Traits>::Factor::Solve(
 }
 
 template <typename Traits>
-void RelativePoseCovariance<Traits>::Factor::SelectedInverse() const {
+void RelativePoseCovariance<Traits>::Factor::SelectedInverse(
+    int num_threads) const {
   const int nodes = static_cast<int>(num_rows.size());
   z.assign(num_values, 0.0);
   using Block = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
   using MutableBlock = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
-  // Buffers at their largest size, viewed at each node's.
+  using View = Eigen::Map<Eigen::MatrixXd>;
   int widest = 0;
   for (int k = 0; k < nodes; ++k) {
     widest = std::max(widest, first[k + 1] - first[k]);
   }
-  std::vector<double> w_buffer(static_cast<size_t>(max_below) * widest),
-      z_rr_buffer(static_cast<size_t>(max_below) * max_below),
-      inverse_buffer(static_cast<size_t>(widest) * widest);
-  using View = Eigen::Map<Eigen::MatrixXd>;
-  for (int k = nodes - 1; k >= 0; --k) {
+  // Buffers at their largest size, viewed at each node's; one set per
+  // thread.
+  struct Buffers {
+    std::vector<double> w, z_rr, inverse;
+  };
+  auto node = [&](int k, Buffers* b) {
     const int nscol = first[k + 1] - first[k];
     const int nsrow = num_rows[k];
     const int below = nsrow - nscol;
@@ -586,13 +592,13 @@ void RelativePoseCovariance<Traits>::Factor::SelectedInverse() const {
                    Eigen::OuterStride<>(nsrow));
     MutableBlock zk(z.data() + value_begin[k], nsrow, nscol,
                     Eigen::OuterStride<>(nsrow));
-    View inverse(inverse_buffer.data(), nscol, nscol);
+    View inverse(b->inverse.data(), nscol, nscol);
     inverse.setIdentity();
     lk.topRows(nscol).template triangularView<Eigen::Lower>().solveInPlace(
         inverse);  // L_JJ^-1
     zk.topRows(nscol).noalias() = inverse.transpose() * inverse;
-    if (below == 0) continue;
-    View w(w_buffer.data(), below, nscol);
+    if (below == 0) return;
+    View w(b->w.data(), below, nscol);
     w = lk.bottomRows(below);
     lk.topRows(nscol)
         .template triangularView<Eigen::Lower>()
@@ -600,7 +606,7 @@ void RelativePoseCovariance<Traits>::Factor::SelectedInverse() const {
     // Z_RR from the ancestors' columns: row r1 >= r2 of column r2 sits in
     // r2's node's row list, found by a merge walk.
     const int* below_rows = rows + row_begin[k] + nscol;
-    View z_rr(z_rr_buffer.data(), below, below);
+    View z_rr(b->z_rr.data(), below, below);
     for (int j2 = 0; j2 < below; ++j2) {
       const int r2 = below_rows[j2];
       const int k2 = node_of[r2];
@@ -617,7 +623,96 @@ void RelativePoseCovariance<Traits>::Factor::SelectedInverse() const {
     }
     zk.bottomRows(below).noalias() = -z_rr * w;
     zk.topRows(nscol).noalias() -= w.transpose() * zk.bottomRows(below);
+  };
+  auto new_buffers = [&] {
+    return Buffers{std::vector<double>(static_cast<size_t>(max_below) * widest),
+                   std::vector<double>(static_cast<size_t>(max_below) *
+                                       max_below),
+                   std::vector<double>(static_cast<size_t>(widest) * widest)};
+  };
+  // A node needs only its ancestors' Z (its rows below are their columns),
+  // so disjoint subtrees of the elimination tree are independent. The nodes
+  // are in postorder (a subtree is the range [lowest[k], k]): the top of the
+  // tree runs first, from the root down, then the subtrees below it in
+  // parallel, each from its root down; every node computes what it would
+  // alone, so the result does not depend on the threads.
+  const int threads = std::min(mcb::ResolveNumThreads(num_threads), 8);
+  std::vector<int> lowest(nodes);
+  std::vector<double> cost(nodes);
+  std::vector<int> size(nodes, 1);
+  bool postordered = true;
+  for (int k = 0; k < nodes; ++k) {
+    lowest[k] = k;
+    cost[k] = SelectedInverseCost(k);
   }
+  for (int k = 0; k < nodes; ++k) {
+    const int p = parent[k];
+    if (p < 0) continue;
+    if (p <= k) postordered = false;
+    if (!postordered) break;
+    lowest[p] = std::min(lowest[p], lowest[k]);
+    cost[p] += cost[k];
+    size[p] += size[k];
+  }
+  for (int k = 0; postordered && k < nodes; ++k) {
+    postordered = k - lowest[k] + 1 == size[k];
+  }
+  // Split the largest subtree into its root (to the top) and its children
+  // while it is more than a 1 / (2 threads) share of the work.
+  std::vector<int> subtrees;  // roots
+  std::vector<char> top(nodes, 0);
+  if (threads > 1 && postordered) {
+    double total = 0.0;
+    for (int k = 0; k < nodes; ++k) {
+      if (parent[k] < 0) {
+        subtrees.push_back(k);
+        total += cost[k];
+      }
+    }
+    std::vector<std::vector<int>> child_lists(nodes);
+    for (int k = 0; k < nodes; ++k) {
+      if (parent[k] >= 0) child_lists[parent[k]].push_back(k);
+    }
+    while (true) {
+      const auto largest = std::max_element(
+          subtrees.begin(), subtrees.end(),
+          [&](int a, int b) { return cost[a] < cost[b]; });
+      if (largest == subtrees.end() ||
+          cost[*largest] <= total / (2.0 * threads) ||
+          child_lists[*largest].empty()) {
+        break;
+      }
+      const int k = *largest;
+      subtrees.erase(largest);
+      top[k] = 1;
+      for (const int c : child_lists[k]) subtrees.push_back(c);
+    }
+  }
+  if (subtrees.size() < 2) {
+    Buffers b = new_buffers();
+    for (int k = nodes - 1; k >= 0; --k) node(k, &b);
+    return;
+  }
+  {
+    Buffers b = new_buffers();
+    for (int k = nodes - 1; k >= 0; --k) {
+      if (top[k]) node(k, &b);
+    }
+  }
+  VLOG(3) << "selected inverse: " << subtrees.size() << " subtrees on "
+          << threads << " threads";
+  // The largest first, so that the dynamic hand-out balances.
+  std::sort(subtrees.begin(), subtrees.end(),
+            [&](int a, int b) { return cost[a] > cost[b]; });
+  std::vector<Buffers> buffers;
+  for (int t = 0; t < threads; ++t) buffers.push_back(new_buffers());
+  mcb::ParallelFor(0, static_cast<int>(subtrees.size()), threads,
+                   [&](int thread, int i) {
+                     const int root = subtrees[i];
+                     for (int k = root; k >= lowest[root]; --k) {
+                       node(k, &buffers[thread]);
+                     }
+                   });
 }
 
 template <typename Traits>
@@ -681,22 +776,42 @@ RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
 template <typename Traits>
 Eigen::MatrixXd RelativePoseCovariance<Traits>::JointCovariance(
     const std::vector<std::pair<int, int>>& pairs) const {
+  std::vector<Eigen::MatrixXd> joints;
+  JointCovariances({pairs}, 1, &joints);
+  return joints[0];
+}
+
+template <typename Traits>
+void RelativePoseCovariance<Traits>::JointCovariances(
+    const std::vector<std::vector<std::pair<int, int>>>& groups,
+    int num_threads, std::vector<Eigen::MatrixXd>* joints) const {
   CHECK(factor_ != nullptr);
   static_assert(kMaxJointPairs == Factor::kBatch);
-  CHECK_LE(pairs.size(), static_cast<size_t>(kMaxJointPairs));
   Factor& f = *factor_;
-  if (f.workspaces.empty()) f.workspaces.push_back(f.NewWorkspace());
-  typename Factor::Workspace& w = f.workspaces[0];
-  // A simplicial factor's workspace has no wide y (Batch() is 1).
-  if (w.wide.rows() == 0) {
-    w.wide.setZero(static_cast<int>(f.node_of.size()),
-                   Factor::kBatch * Traits::kTangentSize);
+  const int num_groups = static_cast<int>(groups.size());
+  joints->assign(num_groups, Eigen::MatrixXd());
+  if (num_groups == 0) return;
+  const int threads = std::max(
+      1, std::min(mcb::ResolveNumThreads(num_threads), num_groups));
+  while (static_cast<int>(f.workspaces.size()) < threads) {
+    f.workspaces.push_back(f.NewWorkspace());
   }
-  Matrix covariances[Factor::kBatch];
-  Eigen::MatrixXd joint;
-  f.template Solve<Factor::kBatch>(pairs.data(), static_cast<int>(pairs.size()),
-                                   &w, covariances, &joint);
-  return joint;
+  for (int t = 0; t < threads; ++t) {
+    // A simplicial factor's workspace has no wide y (Batch() is 1).
+    if (f.workspaces[t].wide.rows() == 0) {
+      f.workspaces[t].wide.setZero(static_cast<int>(f.node_of.size()),
+                                   Factor::kBatch * Traits::kTangentSize);
+    }
+  }
+  mcb::ParallelFor(0, num_groups, threads, [&](int thread, int g) {
+    const auto& pairs = groups[g];
+    CHECK_LE(pairs.size(), static_cast<size_t>(kMaxJointPairs));
+    Matrix covariances[Factor::kBatch];
+    f.template Solve<Factor::kBatch>(pairs.data(),
+                                     static_cast<int>(pairs.size()),
+                                     &f.workspaces[thread], covariances,
+                                     &(*joints)[g]);
+  });
 }
 
 template <typename Traits>
@@ -750,7 +865,7 @@ void RelativePoseCovariance<Traits>::Covariances(
       }
     }
     if (solve_cost > f.SelectedInverseCost()) {
-      if (f.z.empty()) f.SelectedInverse();
+      if (f.z.empty()) f.SelectedInverse(num_threads);
       for (size_t i = 0; i < pairs.size(); ++i) {
         solved[i] = in_pattern[i] && f.CovarianceFromSelectedInverse(
                                          pairs[i].first, pairs[i].second,

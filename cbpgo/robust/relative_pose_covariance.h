@@ -70,6 +70,11 @@ class RelativePoseCovariance {
   static constexpr int kMaxJointPairs = 8;
   Eigen::MatrixXd JointCovariance(
       const std::vector<std::pair<int, int>>& pairs) const;
+  // JointCovariance() of each group, on `num_threads` threads (0: the
+  // hardware's); not safe to call concurrently with the other queries.
+  void JointCovariances(
+      const std::vector<std::vector<std::pair<int, int>>>& groups,
+      int num_threads, std::vector<Eigen::MatrixXd>* joints) const;
 
  private:
   struct Factor;

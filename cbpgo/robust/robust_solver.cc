@@ -11,6 +11,7 @@
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/chi_square.h"
 #include "cbpgo/chordal_initialization.h"
+#include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/robust/innovation.h"
 #include "cbpgo/robust/odometry_cycles.h"
@@ -252,6 +253,23 @@ class RobustPipeline {
   // `threshold` and predicts k more sharply than k's odometry cycle.
   bool Corroborated(int k, const std::vector<char>& in_play,
                     double threshold);
+  // Corroborated() of each of the distinct loop closures `ks`, on the
+  // threads (each search writes only its own loop closure's cache).
+  std::vector<char> CorroboratedAll(const std::vector<int>& ks,
+                                    const std::vector<char>& in_play,
+                                    double threshold);
+  // Appends (key[k], k) for each of `ks` that CorroboratedAll() finds
+  // corroborated.
+  void AppendCorroborated(const std::vector<int>& ks,
+                          const std::vector<char>& in_play, double threshold,
+                          const std::vector<double>& key,
+                          std::vector<std::pair<double, int>>* out) {
+    const std::vector<char> corroborated =
+        CorroboratedAll(ks, in_play, threshold);
+    for (size_t i = 0; i < ks.size(); ++i) {
+      if (corroborated[i]) out->emplace_back(key[ks[i]], ks[i]);
+    }
+  }
   // Accepts the first *count of `candidates` (sorted, sharpest first) as of
   // `round` and solves the kept graph from *poses with solve(poses). Loop
   // closures that each passed alone may still contradict the graph
@@ -487,7 +505,9 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
     by_ends.push_back({std::minmax(c.id_begin, c.id_end), static_cast<int>(k)});
   }
   std::sort(by_ends.begin(), by_ends.end());
+  // The groups to test, each once (members sorted).
   std::set<std::vector<int>> tested;
+  std::vector<std::vector<int>> groups;
   std::vector<char> leaving(constraints_.size(), 0);
   for (size_t i = 0; i < by_ends.size(); ++i) {
     // Not a structured binding: the lambda below captures it (C++17).
@@ -522,24 +542,35 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
       members.push_back(siblings[j].second);
     }
     std::sort(members.begin(), members.end());
-    if (!tested.insert(members).second) continue;
-    std::vector<std::pair<int, int>> pairs;
+    if (tested.insert(members).second) groups.push_back(std::move(members));
+  }
+  // Their joint covariances at once, on the threads (independent solves).
+  std::vector<std::vector<std::pair<int, int>>> group_pairs;
+  for (const auto& members : groups) {
+    group_pairs.emplace_back();
+    for (const int m : members) {
+      group_pairs.back().emplace_back(constraints_[m].id_begin,
+                                      constraints_[m].id_end);
+    }
+  }
+  std::vector<Eigen::MatrixXd> joints;
+  posterior.JointCovariances(group_pairs, options_.num_threads, &joints);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const std::vector<int>& members = groups[g];
     std::vector<MeasurementError<Group, Matrix>> errors;
     for (const int m : members) {
       const auto& c = constraints_[m];
-      pairs.emplace_back(c.id_begin, c.id_end);
       errors.emplace_back(Traits::Measurement(c), covariances_[m],
                           Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
                               Traits::ToGroup(poses.at(c.id_end)));
     }
-    const double chi2 =
-        GroupLeaveOneOutChiSquare(errors, posterior.JointCovariance(pairs));
+    const double chi2 = GroupLeaveOneOutChiSquare(errors, joints[g]);
     const int others = static_cast<int>(members.size()) - 1;
     const double reach =
         band +
         ChiSquareQuantile(options_.robust.confidence, kDof * others) * scale_;
-    VLOG(2) << "robust group of " << members.size() << " at loop closure " << k
-            << ": chi2 " << chi2 << ", reach " << reach;
+    VLOG(2) << "robust group of " << members.size() << " from loop closure "
+            << members.front() << ": chi2 " << chi2 << ", reach " << reach;
     if (!(chi2 <= reach)) {
       for (const int m : members) leaving[m] = 1;
     }
@@ -655,6 +686,20 @@ bool RobustPipeline<Traits>::Corroborated(int k,
     }
   }
   return false;
+}
+
+template <typename Traits>
+std::vector<char> RobustPipeline<Traits>::CorroboratedAll(
+    const std::vector<int>& ks, const std::vector<char>& in_play,
+    double threshold) {
+  std::vector<char> corroborated(ks.size(), 0);
+  mcb::ParallelFor(
+      0, static_cast<int>(ks.size()), options_.num_threads,
+      [&](int, int i) {
+        corroborated[i] = Corroborated(ks[i], in_play, threshold);
+      },
+      /*min_per_thread=*/4);
+  return corroborated;
 }
 
 template <typename Traits>
@@ -798,13 +843,16 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
       in_play[k] = kept_[k] || chi2[k] <= threshold * scale_;
     }
     std::vector<std::pair<double, int>> passing;
+    std::vector<int> to_corroborate;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k] && in_play[k] &&
-          (chi2[k] <= corroboration * scale_ ||
-           Corroborated(k, in_play, threshold))) {
+      if (kept_[k] || !in_play[k]) continue;
+      if (chi2[k] <= corroboration * scale_) {
         passing.emplace_back(spread[k], k);
+      } else {
+        to_corroborate.push_back(k);
       }
     }
+    AppendCorroborated(to_corroborate, in_play, threshold, spread, &passing);
     if (passing.empty()) break;
     std::sort(passing.begin(), passing.end());
     // Round r of the schedule takes the passing loop closures of spread up
@@ -963,11 +1011,17 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // Decided before any leaves, so that the order does not matter.
     const double q = threshold * scale_;
     std::vector<char> leave(accepted_edges.size(), 0);
+    std::vector<int> beyond_q, at;  // within the band, beyond q
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
-      leave[i] = !(loo[i] <= band) ||
-                 (loo[i] > q &&
-                  !Corroborated(accepted_edges[i], kept_, threshold));
+      leave[i] = !(loo[i] <= band);
+      if (!leave[i] && loo[i] > q) {
+        beyond_q.push_back(accepted_edges[i]);
+        at.push_back(static_cast<int>(i));
+      }
     }
+    const std::vector<char> stays =
+        CorroboratedAll(beyond_q, kept_, threshold);
+    for (size_t i = 0; i < at.size(); ++i) leave[at[i]] = !stays[i];
     for (size_t i = 0; i < accepted_edges.size(); ++i) {
       if (leave[i]) {
         drop(accepted_edges[i]);
@@ -986,15 +1040,20 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // q none is asked for (asking from the corroboration threshold on, as
     // the rounds do, drops two of manhattan's true ones: 1.003x f*).
     std::vector<std::pair<double, int>> joining;
+    std::vector<int> candidates;  // never dropped, within the band beyond q
     for (int k = 0; k < num_edges; ++k) {
       if (kept_[k] || dropped_in[k] == again) continue;
-      if (dropped_in[k] >= 0 ? chi2[k] <= q
-                             : chi2[k] <= band &&
-                                   (chi2[k] <= q ||
-                                    Corroborated(k, kept_, threshold))) {
-        joining.emplace_back(chi2[k], k);
+      if (dropped_in[k] >= 0) {
+        if (chi2[k] <= q) joining.emplace_back(chi2[k], k);
+      } else if (chi2[k] <= band) {
+        if (chi2[k] <= q) {
+          joining.emplace_back(chi2[k], k);
+        } else {
+          candidates.push_back(k);
+        }
       }
     }
+    AppendCorroborated(candidates, kept_, threshold, chi2, &joining);
     std::sort(joining.begin(), joining.end());
     stages_.emplace_back("posterior_tests", SecondsSince(stage_start));
     if (dropped > 0) bent = true;

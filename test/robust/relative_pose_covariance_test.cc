@@ -145,6 +145,16 @@ void ExpectDense(const std::vector<std::pair<int, int>>& edges,
   for (size_t i = 0; i < pairs.size(); ++i) {
     EXPECT_EQ(three_threads[i], one_thread[i]) << "pair " << i;
   }
+  // A fresh factorization whose first queries run on three threads: the
+  // selected inverse itself then runs on them, on disjoint subtrees (4-8 of
+  // them on the larger graphs below, simplicial and supernodal).
+  RelativePoseCovariance<Traits> fresh;
+  ASSERT_TRUE(fresh.Compute(graph, poses, 0, &error)) << error;
+  Batch fresh_threads;
+  fresh.Covariances(pairs, 3, &fresh_threads);
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(fresh_threads[i], one_thread[i]) << "pair " << i;
+  }
 }
 
 const std::vector<std::pair<int, int>> kPairs = {
