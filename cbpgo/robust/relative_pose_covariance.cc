@@ -192,6 +192,19 @@ struct RelativePoseCovariance<Traits>::Factor {
     return w;
   }
   int Batch() const { return l != nullptr && l->is_super ? kBatch : 1; }
+  // At least `threads` workspaces; with `wide`, each with a wide y (a
+  // simplicial factor's have none: Batch() is 1).
+  void EnsureWorkspaces(int threads, bool wide = false) const {
+    while (static_cast<int>(workspaces.size()) < threads) {
+      workspaces.push_back(NewWorkspace());
+    }
+    for (int t = 0; wide && t < threads; ++t) {
+      if (workspaces[t].wide.rows() == 0) {
+        workspaces[t].wide.setZero(static_cast<int>(node_of.size()),
+                                   kBatch * kDim);
+      }
+    }
+  }
   // Covariance() of pairs[0, count), count <= kCount (1 or kBatch: w's
   // narrow or wide y), into covariances; with `joint`, also their joint
   // covariance (JointCovariance()).
@@ -766,9 +779,7 @@ RelativePoseCovariance<Traits>::Covariance(int id_a, int id_b) const {
   CHECK(factor_ != nullptr);
   const std::pair<int, int> pair(id_a, id_b);
   Matrix covariance;
-  if (factor_->workspaces.empty()) {
-    factor_->workspaces.push_back(factor_->NewWorkspace());
-  }
+  factor_->EnsureWorkspaces(1);
   factor_->template Solve<1>(&pair, 1, &factor_->workspaces[0], &covariance);
   return covariance;
 }
@@ -793,16 +804,7 @@ void RelativePoseCovariance<Traits>::JointCovariances(
   if (num_groups == 0) return;
   const int threads = std::max(
       1, std::min(mcb::ResolveNumThreads(num_threads), num_groups));
-  while (static_cast<int>(f.workspaces.size()) < threads) {
-    f.workspaces.push_back(f.NewWorkspace());
-  }
-  for (int t = 0; t < threads; ++t) {
-    // A simplicial factor's workspace has no wide y (Batch() is 1).
-    if (f.workspaces[t].wide.rows() == 0) {
-      f.workspaces[t].wide.setZero(static_cast<int>(f.node_of.size()),
-                                   Factor::kBatch * Traits::kTangentSize);
-    }
-  }
+  f.EnsureWorkspaces(threads, /*wide=*/true);
   mcb::ParallelFor(0, num_groups, threads, [&](int thread, int g) {
     const auto& pairs = groups[g];
     CHECK_LE(pairs.size(), static_cast<size_t>(kMaxJointPairs));
@@ -882,9 +884,7 @@ void RelativePoseCovariance<Traits>::Covariances(
       static_cast<int>((keyed.size() + batch_size - 1) / batch_size);
   const int threads = std::max(
       1, std::min(mcb::ResolveNumThreads(num_threads), num_batches));
-  while (static_cast<int>(f.workspaces.size()) < threads) {
-    f.workspaces.push_back(f.NewWorkspace());
-  }
+  f.EnsureWorkspaces(threads);
   mcb::ParallelFor(0, num_batches, threads, [&](int thread, int batch) {
     const int begin = batch * batch_size;
     const int count =

@@ -147,6 +147,12 @@ class RobustPipeline {
     }
     return kept;
   }
+  // T_a^-1 T_b of loop closure k's ends at `poses`.
+  typename Traits::Group Relative(const Poses& poses, int k) const {
+    const auto& c = constraints_[k];
+    return Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
+           Traits::ToGroup(poses.at(c.id_end));
+  }
   // s = r^T Omega r of edge k at `poses`.
   double EdgeCost(const Poses& poses, int k) const {
     const auto& c = constraints_[k];
@@ -419,9 +425,7 @@ void RobustPipeline<Traits>::Retest(
   for (size_t k = 0; k < constraints_.size(); ++k) {
     if (kept_[k]) continue;
     const auto& c = constraints_[k];
-    const typename Traits::Group x =
-        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
-        Traits::ToGroup(poses.at(c.id_end));
+    const typename Traits::Group x = Relative(poses, static_cast<int>(k));
     const double bound = InnovationChiSquare(
         Traits::Measurement(c), covariances_[k], x, odometry_predictions_[k]);
     if (bound > hopeless_) {
@@ -485,9 +489,7 @@ void RobustPipeline<Traits>::AcceptedLeaveOneOut(
     const auto& c = constraints_[k];
     loo->push_back(LeaveOneOutChiSquare(
         Traits::Measurement(c), covariances_[k],
-        Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
-            Traits::ToGroup(poses.at(c.id_end)),
-        predictions[i]));
+        Relative(poses, k), predictions[i]));
   }
 }
 
@@ -561,8 +563,7 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
     for (const int m : members) {
       const auto& c = constraints_[m];
       errors.emplace_back(Traits::Measurement(c), covariances_[m],
-                          Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
-                              Traits::ToGroup(poses.at(c.id_end)));
+                          Relative(poses, m));
     }
     const double chi2 = GroupLeaveOneOutChiSquare(errors, joints[g]);
     const int others = static_cast<int>(members.size()) - 1;
