@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -18,7 +19,6 @@
 #include "cbpgo/cycle_space_system.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/mcb/parallel_for.h"
-#include "cbpgo/objective.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -131,7 +131,7 @@ class CycleBasedSolver {
   // One SQP run (and its polishing) from given relative poses.
   struct Run {
     RelativePoses relative;
-    Poses poses;  // composed along tree_
+    RelativePoses world;  // the poses, by tree slot (ComposeWorld)
     Eigen::VectorXd beta;
     double initial_cost = 0.0;
     double initial_robust_cost = 0.0;
@@ -172,15 +172,27 @@ class CycleBasedSolver {
   // q_k = J_k^-1 r_k at `relative`; *edge_cost = sum_k rho(||r_k||^2).
   // *beta holds the cycle residuals at `relative` on entry (the SQP loop
   // has them from its line search); relinearized cycles rewrite theirs.
+  // With `residuals_known`, *r holds the r_k at `relative` on entry (the
+  // merit evaluated them) and edges keeping their Jacobian take them.
   // False if anything is not finite.
-  bool Linearize(const RelativePoses& relative, Eigen::VectorXd* r,
-                 Blocks* jacobians, Eigen::VectorXd* q, Eigen::VectorXd* beta,
-                 double* edge_cost);
+  bool Linearize(const RelativePoses& relative, bool residuals_known,
+                 Eigen::VectorXd* r, Blocks* jacobians, Eigen::VectorXd* q,
+                 Eigen::VectorXd* beta, double* edge_cost);
   // beta_i = Log(C_i), stacked.
   Eigen::VectorXd CycleResiduals(const RelativePoses& relative) const;
+  // The edge residuals r_k = S_k Log(Z_k^-1 T_k) at `relative`, stacked into
+  // *residuals, and their costs.
+  struct EdgeCosts {
+    Eigen::VectorXd residuals;
+    double cost = 0.0;         // f = sum_k ||r_k||^2
+    double robust_cost = 0.0;  // F_rho = sum_k rho(||r_k||^2)
+  };
+  // False (costs +inf) if anything is not finite.
+  bool EvaluateEdges(const RelativePoses& relative, EdgeCosts* edges) const;
   // The merit function F_rho + mu sum_i ||beta_i||; +inf if not finite.
+  // *edges receives the edge terms at `relative`.
   double Merit(const RelativePoses& relative, double mu,
-               Eigen::VectorXd* beta) const;
+               Eigen::VectorXd* beta, EdgeCosts* edges) const;
   // T_k * Exp(alpha xi_k) for every edge.
   static RelativePoses Retract(const RelativePoses& relative,
                                const Eigen::VectorXd& xi, double alpha);
@@ -195,24 +207,29 @@ class CycleBasedSolver {
     return std::max(kRefinementFloor,
                     kRefinementFraction * MaxBlockNorm(beta));
   }
-  // Poses composed along the tree from the anchor, their objective f (the
-  // result) and their robust cost F_rho.
-  double Recover(const RelativePoses& relative, Poses* poses,
-                 double* robust_cost) const;
-  // T_i^-1 T_j of every edge for the poses Recover() would compose: its f
-  // without building the map of poses (a third of CB's time on kitti_00).
-  RelativePoses ImpliedRelativePoses(const RelativePoses& relative) const;
-  // The cost of an iterate for the log: Recover()'s f, or without
-  // recover_each_iteration_ the edge-space cost of `relative` itself.
-  double IterateCost(const RelativePoses& relative,
-                     double* robust_cost) const {
-    const RelativePoses implied = recover_each_iteration_
-                                      ? ImpliedRelativePoses(relative)
-                                      : RelativePoses();
-    const RelativePoses& t = recover_each_iteration_ ? implied : relative;
-    *robust_cost = RobustRelativePoseObjective(constraints_, t, loss_);
-    return loss_ == nullptr ? *robust_cost
-                            : RelativePoseObjective(constraints_, t);
+  // The poses composed along the tree from the anchor, by tree slot: slot 0
+  // is the root, slot e + 1 the child of tree edge e (tree edges only grow,
+  // so a persistent solver's slots stay valid).
+  RelativePoses ComposeWorld(const RelativePoses& relative) const;
+  // T_i^-1 T_j of every edge for the poses `world`: their f without a map
+  // of poses (building and searching one was a third of CB's time on
+  // kitti_00, a tenth of an incremental update).
+  RelativePoses ImpliedRelativePoses(const RelativePoses& world) const;
+  // The pose of every slot of `world` into *poses.
+  void WritePoses(const RelativePoses& world, Poses* poses) const;
+  // The cost of an iterate for the log: f of the poses composed from it,
+  // or without recover_each_iteration_ the edge-space cost of `relative`
+  // itself (*edges then holds its residuals; otherwise *edges is unchanged).
+  double IterateCost(const RelativePoses& relative, double* robust_cost,
+                     EdgeCosts* edges) const {
+    EdgeCosts implied;
+    EdgeCosts* target = recover_each_iteration_ ? &implied : edges;
+    EvaluateEdges(recover_each_iteration_
+                      ? ImpliedRelativePoses(ComposeWorld(relative))
+                      : relative,
+                  target);
+    *robust_cost = target->robust_cost;
+    return target->cost;
   }
   void Record(int iteration, double cost, double robust_cost,
               const Eigen::VectorXd& beta, double step_norm, double step_size);
@@ -293,10 +310,11 @@ class CycleBasedSolver {
   std::vector<char> cycle_current_;     // per cycle: its G_ih valid
 
   Pose anchor_pose_;
-  // Positions in tree_.vertex_ids of each tree edge's (parent, child) and of
-  // each constraint's (begin, end), for ImpliedRelativePoses (Setup).
-  std::vector<std::pair<int, int>> tree_edge_vertices_;
-  std::vector<std::pair<int, int>> constraint_vertices_;
+  // Tree slots (ComposeWorld) of each tree edge's parent and of each
+  // constraint's (begin, end); grown by Setup as the graph grows.
+  std::unordered_map<int, int> slot_of_id_;
+  std::vector<int> tree_edge_parent_slots_;
+  std::vector<std::pair<int, int>> constraint_slots_;
   std::vector<double> weights_;
   std::vector<std::unique_ptr<EdgeLinearization<Traits>>> edges_;
   std::vector<mcb::Cycle> cycles_;  // the computed basis
@@ -323,17 +341,17 @@ bool CycleBasedSolver<Traits>::Setup() {
       return false;
     }
   }
-  if (recover_each_iteration_) {
-    tree_edge_vertices_.clear();
-    for (const SpanningTree::TreeEdge& edge : tree_.edges) {
-      tree_edge_vertices_.emplace_back(tree_.IndexOf(edge.parent_id),
-                                       tree_.IndexOf(edge.child_id));
-    }
-    constraint_vertices_.clear();
-    for (const auto& c : constraints_) {
-      constraint_vertices_.emplace_back(tree_.IndexOf(c.id_begin),
-                                        tree_.IndexOf(c.id_end));
-    }
+  if (slot_of_id_.empty()) slot_of_id_.emplace(tree_.root_id, 0);
+  for (size_t e = tree_edge_parent_slots_.size(); e < tree_.edges.size();
+       ++e) {
+    const SpanningTree::TreeEdge& edge = tree_.edges[e];
+    slot_of_id_.emplace(edge.child_id, static_cast<int>(e) + 1);
+    tree_edge_parent_slots_.push_back(slot_of_id_.at(edge.parent_id));
+  }
+  for (int k = static_cast<int>(constraint_slots_.size()); k < num_edges;
+       ++k) {
+    constraint_slots_.emplace_back(slot_of_id_.at(constraints_[k].id_begin),
+                                   slot_of_id_.at(constraints_[k].id_end));
   }
   if (given_basis_ != nullptr) {
     basis_ = given_basis_;
@@ -597,12 +615,14 @@ bool CycleBasedSolver<Traits>::Rehabilitate(Run* best) {
 
 template <typename Traits>
 bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
+                                         bool residuals_known,
                                          Eigen::VectorXd* r, Blocks* jacobians,
                                          Eigen::VectorXd* q,
                                          Eigen::VectorXd* beta,
                                          double* edge_cost) {
   const int num_edges = static_cast<int>(relative.size());
   const int num_cycles = static_cast<int>(basis_->size());
+  CHECK(!residuals_known || r->size() == kDim * num_edges);
   r->resize(kDim * num_edges);
   q->resize(kDim * num_edges);
   jacobians->resize(num_edges);
@@ -627,8 +647,9 @@ bool CycleBasedSolver<Traits>::Linearize(const RelativePoses& relative,
         (linearization_point_[k].Inverse() * relative[k]).Log().norm() <=
             relinearization_threshold_;
     if (reuse) {
-      if (!edges_[k]->Residual(relative[k], &residual) ||
-          !residual.allFinite()) {
+      if (residuals_known) {
+        residual = r->template segment<kDim>(kDim * k);
+      } else if (!edges_[k]->Residual(relative[k], &residual)) {
         return;
       }
     } else {
@@ -713,13 +734,43 @@ Eigen::VectorXd CycleBasedSolver<Traits>::CycleResiduals(
 }
 
 template <typename Traits>
+bool CycleBasedSolver<Traits>::EvaluateEdges(const RelativePoses& relative,
+                                             EdgeCosts* edges) const {
+  const int num_edges = static_cast<int>(relative.size());
+  edges->residuals.resize(kDim * num_edges);
+  std::vector<double> costs(num_edges), robust_costs(num_edges);
+  std::vector<char> ok(num_edges, 0);
+  mcb::ParallelFor(0, num_edges, num_threads_, [&](int, int k) {
+    Tangent residual;
+    if (!edges_[k]->Residual(relative[k], &residual)) return;
+    edges->residuals.template segment<kDim>(kDim * k) = residual;
+    costs[k] = residual.squaredNorm();
+    robust_costs[k] = EvaluateLoss(loss_, costs[k], nullptr);
+    ok[k] = 1;
+  }, kEdgesPerThread);
+  // Summed in edge order: the same for any number of threads.
+  edges->cost = edges->robust_cost = 0.0;
+  for (int k = 0; k < num_edges; ++k) {
+    edges->cost += costs[k];
+    edges->robust_cost += robust_costs[k];
+  }
+  const bool finite = std::all_of(ok.begin(), ok.end(),
+                                  [](char o) { return o != 0; }) &&
+                      std::isfinite(edges->robust_cost) &&
+                      std::isfinite(edges->cost);
+  if (!finite) {
+    edges->cost = edges->robust_cost = std::numeric_limits<double>::infinity();
+  }
+  return finite;
+}
+
+template <typename Traits>
 double CycleBasedSolver<Traits>::Merit(const RelativePoses& relative,
-                                       double mu,
-                                       Eigen::VectorXd* beta) const {
+                                       double mu, Eigen::VectorXd* beta,
+                                       EdgeCosts* edges) const {
   *beta = CycleResiduals(relative);
-  const double merit =
-      RobustRelativePoseObjective(constraints_, relative, loss_) +
-      mu * SumBlockNorms(*beta);
+  EvaluateEdges(relative, edges);
+  const double merit = edges->robust_cost + mu * SumBlockNorms(*beta);
   return std::isfinite(merit) ? merit
                               : std::numeric_limits<double>::infinity();
 }
@@ -770,41 +821,39 @@ Eigen::VectorXd CycleBasedSolver<Traits>::RefineStep(
 }
 
 template <typename Traits>
-double CycleBasedSolver<Traits>::Recover(const RelativePoses& relative,
-                                         Poses* poses,
-                                         double* robust_cost) const {
-  std::vector<Pose> relative_poses(relative.size());
-  for (size_t k = 0; k < relative.size(); ++k) {
-    relative_poses[k] = Traits::ToPose(relative[k]);
+typename CycleBasedSolver<Traits>::RelativePoses
+CycleBasedSolver<Traits>::ComposeWorld(const RelativePoses& relative) const {
+  // Tree edges in BFS order: parents first (spanning_tree.h).
+  RelativePoses world(tree_.edges.size() + 1);
+  world[0] = Traits::ToGroup(anchor_pose_);
+  for (size_t e = 0; e < tree_.edges.size(); ++e) {
+    const SpanningTree::TreeEdge& edge = tree_.edges[e];
+    world[e + 1] = world[tree_edge_parent_slots_[e]] *
+                   Oriented(relative[edge.constraint], edge.forward ? 1 : -1);
   }
-  ComposeAlongTree(tree_, relative_poses, anchor_pose_, poses);
-  const double cost = Objective(*poses, constraints_);
-  *robust_cost = loss_ == nullptr
-                     ? cost
-                     : RobustObjective(*poses, constraints_, loss_);
-  return cost;
+  return world;
 }
 
 template <typename Traits>
 typename CycleBasedSolver<Traits>::RelativePoses
 CycleBasedSolver<Traits>::ImpliedRelativePoses(
-    const RelativePoses& relative) const {
-  // The composition of ComposeAlongTree (BFS order: parents first), on the
-  // groups; the root (the smallest id) is position 0.
-  std::vector<Group> world(tree_.vertex_ids.size());
-  world[0] = Traits::ToGroup(anchor_pose_);
-  for (size_t e = 0; e < tree_.edges.size(); ++e) {
-    const SpanningTree::TreeEdge& edge = tree_.edges[e];
-    const auto [parent, child] = tree_edge_vertices_[e];
-    world[child] = world[parent] *
-                   Oriented(relative[edge.constraint], edge.forward ? 1 : -1);
-  }
+    const RelativePoses& world) const {
   RelativePoses implied(constraints_.size());
   for (size_t k = 0; k < constraints_.size(); ++k) {
-    const auto [begin, end] = constraint_vertices_[k];
+    const auto [begin, end] = constraint_slots_[k];
     implied[k] = world[begin].Inverse() * world[end];
   }
   return implied;
+}
+
+template <typename Traits>
+void CycleBasedSolver<Traits>::WritePoses(const RelativePoses& world,
+                                          Poses* poses) const {
+  if (world.empty()) return;
+  (*poses)[tree_.root_id] = Traits::ToPose(world[0]);
+  for (size_t e = 0; e < tree_.edges.size(); ++e) {
+    (*poses)[tree_.edges[e].child_id] = Traits::ToPose(world[e + 1]);
+  }
 }
 
 template <typename Traits>
@@ -913,7 +962,7 @@ bool CycleBasedSolver<Traits>::SolveFrom(RelativePoses relative,
     return false;
   }
 
-  for (const auto& [id, pose] : best.poses) (*poses)[id] = pose;
+  WritePoses(best.world, poses);
   if (relative_poses != nullptr) {
     relative_poses->resize(num_edges);
     for (int k = 0; k < num_edges; ++k) {
@@ -943,7 +992,12 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   summary_->iterations_log.clear();
   auto stage = Clock::now();
   double robust_cost = 0.0;
-  double cost = IterateCost(relative, &robust_cost);
+  // The edge terms at `relative`, when an evaluation there left them (the
+  // edge-space cost, the accepted trial point of the line search): the
+  // next linearization takes their residuals instead of evaluating again.
+  EdgeCosts current;
+  bool residuals_known = !recover_each_iteration_;
+  double cost = IterateCost(relative, &robust_cost, &current);
   Eigen::VectorXd beta = CycleResiduals(relative);
   summary_->AddStageTime("recovery", SecondsSince(stage));
   run->initial_cost = cost;
@@ -958,7 +1012,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   }
   double mu = 0.0;
   bool factorized = false;
-  Eigen::VectorXd r, q;
+  Eigen::VectorXd& r = current.residuals;
+  Eigen::VectorXd q;
   Blocks jacobians;
   for (int iteration = 1; termination == TerminationType::NO_CONVERGENCE &&
                           iteration <= options_.max_num_iterations;
@@ -966,7 +1021,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     stage = Clock::now();
     double edge_cost = 0.0;
     const bool finite =
-        Linearize(relative, &r, &jacobians, &q, &beta, &edge_cost);
+        Linearize(relative, residuals_known, &r, &jacobians, &q, &beta,
+                  &edge_cost);
     summary_->AddStageTime("linearization", SecondsSince(stage));
     if (!finite) {
       termination = TerminationType::FAILURE;
@@ -1019,6 +1075,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     bool line_search_failed = false;
     RelativePoses next;
     Eigen::VectorXd next_beta;
+    EdgeCosts next_edges;  // filled by the merit of the accepted point
+    bool next_evaluated = false;
     if (!options_.globalization) {
       next = Retract(relative, xi, 1.0);
       next_beta = CycleResiduals(next);
@@ -1044,7 +1102,9 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       for (int trial = 0; trial <= kMaxBacktracks && !accepted; ++trial) {
         RelativePoses candidate = Retract(relative, xi, alpha);
         Eigen::VectorXd candidate_beta;
-        const double candidate_merit = Merit(candidate, mu, &candidate_beta);
+        EdgeCosts candidate_edges;
+        const double candidate_merit =
+            Merit(candidate, mu, &candidate_beta, &candidate_edges);
         if (slope >= 0.0 ||
             candidate_merit <= merit + kArmijo * alpha * slope) {
           accepted = true;
@@ -1054,16 +1114,20 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
           RelativePoses corrected =
               Retract(candidate, Projection(candidate_beta), 1.0);
           Eigen::VectorXd corrected_beta;
-          if (Merit(corrected, mu, &corrected_beta) <=
+          EdgeCosts corrected_edges;
+          if (Merit(corrected, mu, &corrected_beta, &corrected_edges) <=
               merit + kArmijo * slope) {
             candidate.swap(corrected);
             candidate_beta.swap(corrected_beta);
+            std::swap(candidate_edges, corrected_edges);
             accepted = true;
           }
         }
         if (accepted || trial == kMaxBacktracks) {
           next.swap(candidate);
           next_beta.swap(candidate_beta);
+          std::swap(next_edges, candidate_edges);
+          next_evaluated = true;
           step_size = alpha;
         }
         alpha *= kBacktrack;
@@ -1079,8 +1143,12 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     }
 
     stage = Clock::now();
-    double next_robust_cost = 0.0;
-    const double next_cost = IterateCost(next, &next_robust_cost);
+    double next_robust_cost = next_edges.robust_cost;
+    // In the edge space the merit already has the iterate's cost.
+    const double next_cost =
+        next_evaluated && !recover_each_iteration_
+            ? next_edges.cost
+            : IterateCost(next, &next_robust_cost, &next_edges);
     summary_->AddStageTime("recovery", SecondsSince(stage));
     if (!std::isfinite(next_cost)) {
       termination = TerminationType::FAILURE;
@@ -1089,6 +1157,8 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     }
     relative.swap(next);
     beta.swap(next_beta);
+    r.swap(next_edges.residuals);  // r stays current.residuals
+    residuals_known = next_evaluated || !recover_each_iteration_;
     cost = next_cost;
     robust_cost = next_robust_cost;
     run->iterations = iteration;
@@ -1130,11 +1200,14 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
   }
   // The poses of the result, composed once; their f is the result's.
   stage = Clock::now();
-  Poses current;
-  cost = Recover(relative, &current, &robust_cost);
+  RelativePoses world = ComposeWorld(relative);
+  EdgeCosts composed;
+  EvaluateEdges(ImpliedRelativePoses(world), &composed);
+  cost = composed.cost;
+  robust_cost = composed.robust_cost;
   summary_->AddStageTime("recovery", SecondsSince(stage));
 
-  run->poses.swap(current);
+  run->world.swap(world);
   run->beta.swap(beta);
   run->cost = cost;
   run->robust_cost = robust_cost;

@@ -66,12 +66,17 @@ std::unique_ptr<EdgeLinearization<Traits>> EdgeLinearization<Traits>::Create(
     return nullptr;
   }
   return std::unique_ptr<EdgeLinearization>(new EdgeLinearization(
-      CeresSide<Traits>::EdgeTerm::Create(measurement, sqrt_information)));
+      CeresSide<Traits>::EdgeTerm::Create(measurement, sqrt_information),
+      measurement, sqrt_information));
 }
 
 template <typename Traits>
-EdgeLinearization<Traits>::EdgeLinearization(ceres::CostFunction* cost)
-    : cost_(cost) {}
+EdgeLinearization<Traits>::EdgeLinearization(ceres::CostFunction* cost,
+                                             const Group& measurement,
+                                             const Jacobian& sqrt_information)
+    : cost_(cost),
+      measurement_inverse_(measurement.Inverse()),
+      sqrt_information_(sqrt_information) {}
 
 template <typename Traits>
 EdgeLinearization<Traits>::~EdgeLinearization() = default;
@@ -86,11 +91,8 @@ bool EdgeLinearization<Traits>::Linearize(const Group& relative_pose,
 template <typename Traits>
 bool EdgeLinearization<Traits>::Residual(const Group& relative_pose,
                                          Tangent* residual) const {
-  using Manifold = typename CeresSide<Traits>::Manifold;
-  double ambient[Manifold::kAmbientSize];
-  Manifold::FromGroup(relative_pose, ambient);
-  const double* parameters[1] = {ambient};
-  return cost_->Evaluate(parameters, residual->data(), nullptr);
+  *residual = sqrt_information_ * (measurement_inverse_ * relative_pose).Log();
+  return residual->allFinite();
 }
 
 template <typename Traits>

@@ -117,14 +117,19 @@ class EdgeLinearization {
   // xi = 0. False if Ceres reports a failed evaluation.
   bool Linearize(const Group& relative_pose, Tangent* residual,
                  Jacobian* jacobian) const;
-  // r alone, without the Jacobian (the cost function's plain double
-  // evaluation): for edges whose Jacobian is reused (fluid relinearization
-  // in the cycle-based solver). False as Linearize.
+  // r alone, without the Jacobian: every merit evaluation and every edge
+  // whose Jacobian is reused (fluid relinearization) needs it. The same
+  // function as the cost function's, on the group directly (no round trip
+  // through the manifold's ambient vector, whose rotation the group would
+  // rebuild with trigonometric or normalization work). False if not finite.
   bool Residual(const Group& relative_pose, Tangent* residual) const;
 
  private:
-  explicit EdgeLinearization(ceres::CostFunction* cost);
+  EdgeLinearization(ceres::CostFunction* cost, const Group& measurement,
+                    const Jacobian& sqrt_information);
   std::unique_ptr<ceres::CostFunction> cost_;
+  Group measurement_inverse_;  // Z^-1
+  Jacobian sqrt_information_;  // S
 };
 
 // beta = Log(C) of `cycle` and, for every entry h, blocks[h] = d Log(C) /

@@ -15,7 +15,10 @@
 //    Exp(x + dx) ~= Exp(J_l(x) dx) Exp(x),
 //    J_l(x) = J_r(-x) = Ad(Exp(x)) J_r(x).
 //
-// Storage: the angle, always wrapped to (-pi, pi], and the translation.
+// Storage: the angle, always wrapped to (-pi, pi], its cosine and sine, and
+// the translation. Products and inverses compose the cosine and sine instead
+// of calling cos/sin again (those calls were a third of a 2D incremental
+// replay's samples); only the (theta, t) constructor and Exp evaluate them.
 
 #ifndef CBPGO_GEOMETRY_SE2_H_
 #define CBPGO_GEOMETRY_SE2_H_
@@ -120,9 +123,15 @@ class SE2 {
   using Jacobian = Eigen::Matrix<T, 3, 3>;
 
   // The identity.
-  SE2() : theta_(T(0.0)), t_(Vector2<T>::Zero()) {}
+  SE2()
+      : theta_(T(0.0)), cos_(T(1.0)), sin_(T(0.0)), t_(Vector2<T>::Zero()) {}
   // Rotation by theta (wrapped to (-pi, pi]), then translation by t.
-  SE2(const T& theta, const Vector2<T>& t) : theta_(WrapAngle(theta)), t_(t) {}
+  SE2(const T& theta, const Vector2<T>& t) : theta_(WrapAngle(theta)), t_(t) {
+    using std::cos;
+    using std::sin;
+    cos_ = cos(theta_);
+    sin_ = sin(theta_);
+  }
 
   // Exp([rho; theta]) = (theta, V(theta) rho).
   static SE2 Exp(const Tangent& xi) {
@@ -130,22 +139,32 @@ class SE2 {
     geometry_internal::SE2Coefficients(xi(2), &s, &c, &d);
     const T tc = xi(2) * c;
     const Vector2<T> t(s * xi(0) - tc * xi(1), tc * xi(0) + s * xi(1));
-    return SE2(xi(2), t);
+    // cos = 1 - theta^2 c and sin = theta s: no second cos/sin call.
+    return SE2(WrapAngle(xi(2)), T(1.0) - xi(2) * tc, xi(2) * s, t);
   }
 
   // Log(T) = [V(theta)^-1 t; theta], theta in (-pi, pi].
   Tangent Log() const {
-    const T a = geometry_internal::HalfAngleCot(theta_);
+    const T a = HalfAngleCot();
     const T b = theta_ / T(2.0);
     Tangent xi;
     xi << a * t_(0) + b * t_(1), -b * t_(0) + a * t_(1), theta_;
     return xi;
   }
 
-  SE2 Inverse() const { return SE2(-theta_, -(RotationMatrix(-theta_) * t_)); }
+  // (-theta, -R^T t).
+  SE2 Inverse() const {
+    return SE2(WrapAngle(-theta_), cos_, -sin_,
+               Vector2<T>(-cos_ * t_(0) - sin_ * t_(1),
+                          sin_ * t_(0) - cos_ * t_(1)));
+  }
 
+  // The angles add, their cosines and sines by the sum formulas.
   SE2 operator*(const SE2& other) const {
-    return SE2(theta_ + other.theta_, t_ + rotation_matrix() * other.t_);
+    return SE2(WrapAngle(theta_ + other.theta_),
+               cos_ * other.cos_ - sin_ * other.sin_,
+               sin_ * other.cos_ + cos_ * other.sin_,
+               t_ + rotation_matrix() * other.t_);
   }
 
   // The action on a point: R p + t.
@@ -163,7 +182,11 @@ class SE2 {
   }
 
   const T& theta() const { return theta_; }
-  Matrix2<T> rotation_matrix() const { return RotationMatrix(theta_); }
+  Matrix2<T> rotation_matrix() const {
+    Matrix2<T> r;
+    r << cos_, -sin_, sin_, cos_;
+    return r;
+  }
   const Vector2<T>& translation() const { return t_; }
 
   template <typename U>
@@ -184,7 +207,29 @@ class SE2 {
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
+  // theta already wrapped, c = cos(theta), s = sin(theta).
+  SE2(const T& theta, const T& c, const T& s, const Vector2<T>& t)
+      : theta_(theta), cos_(c), sin_(s), t_(t) {}
+
+  // (theta/2) cot(theta/2) of Log: the series below |theta| = 1e-2, else
+  // cot(theta/2) = (1 + cos)/sin, or sin/(1 - cos) past pi/2 where both
+  // vanish at pi.
+  T HalfAngleCot() const {
+    constexpr double kHalfPi = 1.57079632679489661923;
+    const T theta_sq = theta_ * theta_;
+    if (theta_sq < T(1e-4)) {
+      return geometry_internal::HalfAngleCot(theta_);
+    }
+    const T half = theta_ / T(2.0);
+    if (theta_ < T(kHalfPi) && theta_ > T(-kHalfPi)) {
+      return half * (T(1.0) + cos_) / sin_;
+    }
+    return half * sin_ / (T(1.0) - cos_);
+  }
+
   T theta_;
+  T cos_;
+  T sin_;
   Vector2<T> t_;
 };
 

@@ -223,6 +223,10 @@ void CheckEdge(const Constraint& constraint,
   Tangent r;
   Jacobian j;
   ASSERT_TRUE(edge->Linearize(relative_pose, &r, &j));
+  // Residual() is the cost function's r without Ceres.
+  Tangent plain;
+  ASSERT_TRUE(edge->Residual(relative_pose, &plain));
+  EXPECT_LT((plain - r).norm(), 1e-12 * (1 + r.norm()));
   // ||r||^2 is the edge's term of Eq. (4), with the full information matrix.
   const Tangent eta = Closed<Traits>::Residual(relative_pose, constraint);
   EXPECT_NEAR(r.squaredNorm(), eta.dot(constraint.information * eta),
