@@ -1048,9 +1048,11 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
       linearized_error = RefineStep(beta, &xi, kMaxStaleRefinements);
       have_step = xi.allFinite() &&
                   MaxBlockNorm(linearized_error) <= RefinementTarget(beta);
+      summary_->num_preconditioned_steps += have_step ? 1 : 0;
     }
     if (!have_step) {
       std::string error;
+      ++summary_->num_factorizations;
       factorized = system_->Factorize(&error);
       if (!factorized) {
         summary_->AddStageTime("factorization", SecondsSince(stage));

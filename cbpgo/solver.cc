@@ -460,6 +460,7 @@ std::string SolverSummary::FullReport() const {
     row("Reduced graph |V'| / |E'|", std::to_string(reduced_vertices) + " / " +
                                          std::to_string(reduced_edges));
     row("Cycle basis total length", std::to_string(cycle_basis_total_weight));
+    row("Factorizations of N", std::to_string(num_factorizations));
   }
   row("Threads", std::to_string(num_threads));
   out << "\n";

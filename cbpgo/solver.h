@@ -253,6 +253,11 @@ struct SolverSummary {
   // freedom of the kept graph; robust/robust_solver.cc).
   double robust_variance_factor = 1.0;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
+  // CB: numeric factorizations of N = G W G^T, and the SQP steps computed
+  // with an earlier factor instead (warm-started solves on a given basis,
+  // cycle_based_solver.h).
+  int num_factorizations = 0;
+  int num_preconditioned_steps = 0;
   std::vector<IterationSummary> iterations_log;
 
   // Wall time per stage, in execution order, e.g. {"initialization", ...},

@@ -37,6 +37,8 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
   json.Key("robust_start").Int(summary.robust_start);
   json.Key("robust_restarts").Int(summary.num_robust_restarts);
   json.Key("rehabilitated").Int(summary.num_rehabilitated);
+  json.Key("factorizations").Int(summary.num_factorizations);
+  json.Key("preconditioned_steps").Int(summary.num_preconditioned_steps);
   json.Key("rejected_edges").BeginArray();
   for (const int k : summary.rejected_edges) json.Int(k);
   json.EndArray();

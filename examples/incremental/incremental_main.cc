@@ -242,6 +242,10 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
     for (const auto& [stage, seconds] : summary.sqp_summary.stage_seconds) {
       result->stages.AddStageTime(stage, seconds);
     }
+    result->stages.num_factorizations +=
+        summary.sqp_summary.num_factorizations;
+    result->stages.num_preconditioned_steps +=
+        summary.sqp_summary.num_preconditioned_steps;
     result->stages.AddStageTime("basis_rebuild", summary.basis_seconds);
     if (summary.num_loop_closures > 0) {
       result->closure_latencies.push_back(latency);
@@ -373,6 +377,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
       for (const auto& [stage, seconds] : batch.stage_seconds) {
         result->stages.AddStageTime(stage, seconds);
       }
+      result->stages.num_factorizations += batch.num_factorizations;
       if (!batch.converged()) ++result->num_not_converged;
     }
     const double latency = SecondsSince(update_start);
@@ -429,7 +434,9 @@ int Replay(const Graph& graph) {
   for (const auto& [stage, seconds] : result.stages.stage_seconds) {
     std::printf(" %s %.3f", stage.c_str(), seconds);
   }
-  std::printf("\n");
+  std::printf("\nFactorizations of N %d; steps with an earlier factor %d\n",
+              result.stages.num_factorizations,
+              result.stages.num_preconditioned_steps);
   double worst_cost_ratio = 0.0;
   double worst_weight_ratio = 0.0;
   for (const Checkpoint& check : result.checkpoints) {
@@ -476,6 +483,9 @@ int Replay(const Graph& graph) {
       json.Key(stage).Double(seconds);
     }
     json.EndObject();
+    json.Key("factorizations").Int(result.stages.num_factorizations);
+    json.Key("preconditioned_steps")
+        .Int(result.stages.num_preconditioned_steps);
     json.Key("cycle_basis").BeginObject();
     json.Key("weight").Int(result.basis_weight);
     json.Key("rebuilds").Int(result.num_rebuilds);

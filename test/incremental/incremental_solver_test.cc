@@ -108,6 +108,11 @@ void ReplayAgainstBatch(const Constraints& constraints,
     SCOPED_TRACE("arrival " + std::to_string(a));
     ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
     loop_closures += summary.num_loop_closures;
+    // Every SQP iteration computes its step either with a new factorization
+    // of N or with the last one (SolverSummary's counts).
+    EXPECT_EQ(summary.sqp_summary.num_factorizations +
+                  summary.sqp_summary.num_preconditioned_steps,
+              summary.sqp_summary.iterations);
     EXPECT_EQ(solver.newest_id(), arrivals[a].id);
     ExpectValidBasis(solver);
     // The f it reports is the f of its poses.
