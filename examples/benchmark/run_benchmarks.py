@@ -98,6 +98,17 @@ def source_commit():
                           text=True).stdout.strip() or "unknown"
 
 
+def machine_header(threads):
+    cpu = "unknown"
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    return (f"Machine: {cpu}, {os.cpu_count()} cores, threads: "
+            f"{threads}; {platform.system()} {platform.release()}")
+
+
 def write_atomically(path, text):
     with open(path + ".tmp", "w") as f:
         f.write(text)
@@ -173,14 +184,7 @@ class Bench:
             self.sim_files[name] = path
 
     def header(self):
-        cpu = "unknown"
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-        return (f"Machine: {cpu}, {os.cpu_count()} cores, threads: "
-                f"{self.threads}; {platform.system()} {platform.release()}")
+        return machine_header(self.threads)
 
     def objective(self, g2o, poses):
         _, out = run([self.tool("objective", "cbpgo_objective"),

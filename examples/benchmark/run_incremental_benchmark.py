@@ -29,8 +29,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_benchmarks import (fmt, log, parser, run, source_commit,  # noqa
-                            table, write_atomically)
+from run_benchmarks import (fmt, log, machine_header, parser, run,  # noqa
+                            source_commit, table, write_atomically)
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__))))
@@ -59,6 +59,7 @@ def main():
     peer = os.path.join(REPO, "examples", "benchmark", "gtsam_isam2_peer.py")
     reference = load(os.path.join(args.data, "reference.json"))["datasets"]
 
+    load_before = os.getloadavg()
     results = {}
     for graph in args.graphs.split(","):
         path = os.path.join(args.data, graph + ".g2o")
@@ -110,6 +111,10 @@ def main():
             isam = [f"failed at update {i['failed_at_step']}", "–", "–", "–"]
         else:
             isam = ["–"] * 4
+        if "total_seconds" in i:
+            isam.append(f"{c['total_seconds'] / i['total_seconds']:.2f}")
+        else:
+            isam.append("–")
         b = e.get("batch")
         batch = ([fmt(b["total_seconds"]),
                   f"{b['total_seconds'] / c['total_seconds']:.1f}x"]
@@ -126,13 +131,19 @@ def main():
               "median s", "p99 s", "max s", "f/f*",
               f"max prefix gap ({args.check_steps} checks)",
               "max basis/MCB weight", "iSAM2 total s", "iSAM2 median s",
-              "iSAM2 p99 s", "iSAM2 f/f*", "batch per closure s",
+              "iSAM2 p99 s", "iSAM2 f/f*", "cbpgo / iSAM2 time",
+              "batch per closure s",
               "batch / cbpgo"]
     commit = source_commit()
     md = (f"# Incremental replay benchmark\n\n"
           f"{datetime.date.today()}, commit {commit}, "
-          f"`{' '.join(sys.argv[1:])}`. One run per cell; wall times.\n\n"
-          + table(header, rows))
+          f"`{' '.join(sys.argv[1:])}`. One run per cell; wall times; "
+          f"cbpgo_incremental on one thread (its default; the threads "
+          f"below are its), iSAM2 from GTSAM's Python wheel; per graph "
+          f"cbpgo, the batch per closure, then iSAM2, back to back. "
+          f"1-minute load average "
+          f"{load_before[0]:.2f} before the run, {os.getloadavg()[0]:.2f} "
+          f"after.\n\n{machine_header(1)}\n\n" + table(header, rows))
     write_atomically(os.path.join(args.out, "incremental.md"), md)
     # Without the per-update latencies (they are in raw/ and the figure).
     summary = {g: {k: ({f: v for f, v in r.items() if f != "step_latencies"}
