@@ -78,9 +78,12 @@ struct IncrementalSolverOptions {
   // The cycle basis (mcb/incremental_cycle_basis.h): repair old cycles
   // through each new loop closure; and an exact minimum cycle basis
   // (Algorithm 1) every `rebuild_basis_every` loop closures (0: only on
-  // RebuildCycleBasis()).
+  // RebuildCycleBasis()). Repairs alone let the weight drift: 1.106 x the
+  // exact MCB's on city10000, 1.072 on manhattan (20 checkpoints); every
+  // 200 closures: 1.025 and 1.028, and the shorter basis made city10000's
+  // replay faster, not slower (349 s against 418 s; docs/incremental.md).
   bool repair_cycle_basis = true;
-  int rebuild_basis_every = 0;
+  int rebuild_basis_every = 200;
 
   // Called after every SQP iteration of every update. Must not throw.
   std::function<void(const IterationSummary&)> iteration_callback;

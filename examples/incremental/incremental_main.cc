@@ -49,7 +49,7 @@ DEFINE_double(relinearization_ratio, 0.1,
               "Fluid relinearization: recompute an edge's Jacobian once its "
               "relative pose moved more than this times --step_tolerance "
               "(0: every iteration).");
-DEFINE_int32(rebuild_basis_every, 0,
+DEFINE_int32(rebuild_basis_every, 200,
              "Exact minimum cycle basis every this many loop closures (0: "
              "never; the basis grows and is repaired locally).");
 DEFINE_bool(repair_basis, true,
