@@ -27,9 +27,12 @@ struct CycleSpaceSystem<kDim>::Factorization {
   bool factorized = false;
   // The factor covers the first `factored_cycles` cycles; the cycles after
   // them (the border, ExtendFactor) are eliminated densely:
-  // X = N11^-1 N12 (kDim columns per border cycle, kept as computed) and the
-  // Cholesky factor of the Schur complement S = N22 - N12^T X.
+  // X = N11^-1 N12 (kDim columns per border cycle, kept as computed; the
+  // first x_columns columns of `x`, allocated once for the largest border
+  // so that a joining cycle copies nothing) and the Cholesky factor of the
+  // Schur complement S = N22 - N12^T X.
   int factored_cycles = 0;
+  int x_columns = 0;
   Eigen::MatrixXd x;
   Eigen::MatrixXd schur;
   Eigen::LLT<Eigen::MatrixXd> schur_factor;
@@ -219,7 +222,8 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
   }
   factorization_->factorized = true;
   factorization_->factored_cycles = num_cycles();
-  factorization_->x.resize(kDim * num_cycles(), 0);
+  factorization_->x.resize(0, 0);
+  factorization_->x_columns = 0;
   factorization_->schur.resize(0, 0);
   return true;
 }
@@ -233,7 +237,7 @@ bool CycleSpaceSystem<kDim>::ExtendFactor(int max_border_cycles) {
   if (border == 0) return f.factorized;
   const int n1 = kDim * factored;
   const int nb = kDim * border;
-  const int known = static_cast<int>(f.x.cols()) / kDim;  // border cycles
+  const int known = f.x_columns / kDim;  // border cycles
   // The blocks N_ij of the new border cycles j with every cycle i, from the
   // current G and W (as Factorize() assembles a column).
   Eigen::MatrixXd n12 = Eigen::MatrixXd::Zero(n1, nb - kDim * known);
@@ -254,22 +258,31 @@ bool CycleSpaceSystem<kDim>::ExtendFactor(int max_border_cycles) {
       }
     }
   }
-  Eigen::MatrixXd x_new = f.cholmod.solve(n12);
+  const Eigen::MatrixXd x_new = f.cholmod.solve(n12);
   if (f.cholmod.info() != Eigen::Success || !x_new.allFinite()) return false;
   // S = N22 - N12^T N11^-1 N12: the new columns from the current values,
   // the old ones as they were computed (the whole is a preconditioner).
   Eigen::MatrixXd schur(nb, nb);
   const int old = kDim * known;
   schur.topLeftCorner(old, old) = f.schur;
-  Eigen::MatrixXd x(n1, nb);
-  x << f.x, x_new;
-  const Eigen::MatrixXd new_columns = n22 - x.transpose() * n12;
+  Eigen::MatrixXd new_columns = n22;
+  new_columns.topRows(old).noalias() -= f.x.leftCols(old).transpose() * n12;
+  new_columns.bottomRows(nb - old).noalias() -= x_new.transpose() * n12;
   schur.rightCols(nb - old) = new_columns;
   schur.bottomLeftCorner(nb - old, old) =
       new_columns.topRows(old).transpose();
   f.schur_factor.compute(schur);
   if (f.schur_factor.info() != Eigen::Success) return false;
-  f.x.swap(x);
+  if (f.x.cols() < nb) {
+    // Once per factorization, for the largest border: joining cycles then
+    // write their columns in place (a copy of X per cycle was the largest
+    // allocation of a 3D replay).
+    Eigen::MatrixXd x(n1, kDim * max_border_cycles);
+    x.leftCols(old) = f.x.leftCols(old);
+    f.x.swap(x);
+  }
+  f.x.middleCols(old, nb - old) = x_new;
+  f.x_columns = nb;
   f.schur.swap(schur);
   f.factorized = true;
   return true;
@@ -295,11 +308,13 @@ Eigen::VectorXd CycleSpaceSystem<kDim>::Solve(
   // Block elimination of the border: x2 = S^-1 (r2 - X^T r1),
   // x1 = N11^-1 r1 - X x2 (N12^T N11^-1 r1 = X^T r1).
   const int nb = static_cast<int>(rhs.size()) - n1;
+  CHECK_EQ(nb, f.x_columns) << "ExtendFactor() first";
   Eigen::VectorXd out(rhs.size());
-  out.tail(nb) = f.schur_factor.solve(rhs.tail(nb) - f.x.transpose() *
+  const auto x = f.x.leftCols(nb);
+  out.tail(nb) = f.schur_factor.solve(rhs.tail(nb) - x.transpose() *
                                                          rhs.head(n1));
   out.head(n1) = f.cholmod.solve(Eigen::VectorXd(rhs.head(n1))) -
-                 f.x * out.tail(nb);
+                 x * out.tail(nb);
   return out;
 }
 
