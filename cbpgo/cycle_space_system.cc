@@ -222,7 +222,8 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
   }
   factorization_->factorized = true;
   factorization_->factored_cycles = num_cycles();
-  factorization_->x.resize(0, 0);
+  // n1 rows and no border columns yet (ExtendFactor allocates them).
+  factorization_->x.resize(kDim * num_cycles(), 0);
   factorization_->x_columns = 0;
   factorization_->schur.resize(0, 0);
   return true;
