@@ -28,12 +28,26 @@ struct CycleSpaceSystem<kDim>::Factorization {
   // The factor covers the first `factored_cycles` cycles; the cycles after
   // them (the border, ExtendFactor) are eliminated densely:
   // X = N11^-1 N12 (kDim columns per border cycle, kept as computed; the
-  // first x_columns columns of `x`, allocated once for the largest border
-  // so that a joining cycle copies nothing) and the Cholesky factor of the
-  // Schur complement S = N22 - N12^T X.
+  // first x_columns columns of X(), room for the largest border so that a
+  // joining cycle copies nothing) and the Cholesky factor of the Schur
+  // complement S = N22 - N12^T X.
   int factored_cycles = 0;
   int x_columns = 0;
-  Eigen::MatrixXd x;
+  // X's storage, only ever grown: a replay refactorizes hundreds of times,
+  // and X (11 MB at the end of sphere2500) allocated anew each time kept
+  // glibc's mmap threshold at its size, so the factors and solves of the
+  // same size range came from the heap and stayed resident when freed.
+  std::vector<double> x_storage;
+  int x_rows = 0;
+  int x_capacity_columns = 0;
+  Eigen::Map<Eigen::MatrixXd> X() {
+    return Eigen::Map<Eigen::MatrixXd>(x_storage.data(), x_rows,
+                                       x_capacity_columns);
+  }
+  Eigen::Map<const Eigen::MatrixXd> X() const {
+    return Eigen::Map<const Eigen::MatrixXd>(x_storage.data(), x_rows,
+                                             x_capacity_columns);
+  }
   Eigen::MatrixXd schur;
   Eigen::LLT<Eigen::MatrixXd> schur_factor;
 };
@@ -222,8 +236,9 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
   }
   factorization_->factorized = true;
   factorization_->factored_cycles = num_cycles();
-  // n1 rows and no border columns yet (ExtendFactor allocates them).
-  factorization_->x.resize(kDim * num_cycles(), 0);
+  // n1 rows and no border columns yet (ExtendFactor makes room for them).
+  factorization_->x_rows = kDim * num_cycles();
+  factorization_->x_capacity_columns = 0;
   factorization_->x_columns = 0;
   factorization_->schur.resize(0, 0);
   return true;
@@ -267,22 +282,31 @@ bool CycleSpaceSystem<kDim>::ExtendFactor(int max_border_cycles) {
   const int old = kDim * known;
   schur.topLeftCorner(old, old) = f.schur;
   Eigen::MatrixXd new_columns = n22;
-  new_columns.topRows(old).noalias() -= f.x.leftCols(old).transpose() * n12;
+  new_columns.topRows(old).noalias() -= f.X().leftCols(old).transpose() * n12;
   new_columns.bottomRows(nb - old).noalias() -= x_new.transpose() * n12;
   schur.rightCols(nb - old) = new_columns;
   schur.bottomLeftCorner(nb - old, old) =
       new_columns.topRows(old).transpose();
   f.schur_factor.compute(schur);
   if (f.schur_factor.info() != Eigen::Success) return false;
-  if (f.x.cols() < nb) {
+  if (f.x_capacity_columns < nb) {
     // Once per factorization, for the largest border: joining cycles then
     // write their columns in place (a copy of X per cycle was the largest
-    // allocation of a 3D replay).
-    Eigen::MatrixXd x(n1, kDim * max_border_cycles);
-    x.leftCols(old) = f.x.leftCols(old);
-    f.x.swap(x);
+    // allocation of a 3D replay). The first columns stay where they are
+    // (the rows do not change until the next Factorize()).
+    const int columns = std::max(nb, kDim * max_border_cycles);
+    const size_t needed = static_cast<size_t>(n1) * columns;
+    if (f.x_storage.size() < needed) {
+      // A quarter ahead: n1 grows with every factorization.
+      std::vector<double> grown(needed + needed / 4);
+      std::copy(f.x_storage.begin(),
+                f.x_storage.begin() + static_cast<size_t>(n1) * old,
+                grown.begin());
+      f.x_storage.swap(grown);
+    }
+    f.x_capacity_columns = columns;
   }
-  f.x.middleCols(old, nb - old) = x_new;
+  f.X().middleCols(old, nb - old) = x_new;
   f.x_columns = nb;
   f.schur.swap(schur);
   f.factorized = true;
@@ -311,7 +335,7 @@ Eigen::VectorXd CycleSpaceSystem<kDim>::Solve(
   const int nb = static_cast<int>(rhs.size()) - n1;
   CHECK_EQ(nb, f.x_columns) << "ExtendFactor() first";
   Eigen::VectorXd out(rhs.size());
-  const auto x = f.x.leftCols(nb);
+  const auto x = f.X().leftCols(nb);
   out.tail(nb) = f.schur_factor.solve(rhs.tail(nb) - x.transpose() *
                                                          rhs.head(n1));
   out.head(n1) = f.cholmod.solve(Eigen::VectorXd(rhs.head(n1))) -
