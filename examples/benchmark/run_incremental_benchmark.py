@@ -10,7 +10,10 @@ Per graph (one run each):
                updates (untimed) |f - f_batch| / f_batch against Solve() on
                the graph so far and the basis weight / exact MCB weight;
   iSAM2        gtsam_isam2_peer.py with --gtsam_python (skipped without);
-  batch        cbpgo_incremental --baseline=batch, on --baseline_graphs.
+  batch        cbpgo_incremental --baseline=batch, on --baseline_graphs;
+  memory       (--memory=1) peak RSS of a replay without the checks (their
+               batch solves would add to it) and of cbpgo_pose_graph_{2,3}d
+               on the final graph, from the kernel's rusage of each process.
 
 Writes OUT/incremental.md, OUT/incremental.json and (with matplotlib)
 OUT/incremental_latency.png: latency of every update over the replay. The
@@ -27,6 +30,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_benchmarks import (fmt, log, machine_header, parser, run,  # noqa
@@ -41,6 +45,29 @@ def load(path):
         return json.load(f)
 
 
+def peak_rss_mb(cmd, timeout):
+    """Runs cmd; its peak resident set size in MB (ru_maxrss of this one
+    child, not the maximum over all children that RUSAGE_CHILDREN gives)."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    deadline = time.monotonic() + timeout
+    while True:
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid != 0:
+            break
+        if time.monotonic() > deadline:
+            proc.kill()
+            os.wait4(proc.pid, 0)
+            raise subprocess.TimeoutExpired(cmd, timeout)
+        time.sleep(0.05)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    stderr = proc.stderr.read().decode(errors="replace")
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}:\n"
+                           f"{stderr[-2000:]}")
+    return usage.ru_maxrss / 1024.0  # KB on Linux
+
+
 def main():
     p = parser(__doc__, REPO)
     p.add_argument("--graphs", default="MIT,intel,kitti_00,manhattan")
@@ -48,6 +75,7 @@ def main():
     p.add_argument("--gtsam_python", default="")
     p.add_argument("--check_steps", type=int, default=20)
     p.add_argument("--timeout", type=int, default=3600)
+    p.add_argument("--memory", type=int, default=1)
     p.add_argument("--out", default=os.path.join(
         REPO, "examples", "benchmark", "results"))
     args = p.parse_args()
@@ -71,6 +99,18 @@ def main():
              f"--check_steps={args.check_steps}", "--output_dir=" + raw,
              "--summary_json=" + out], timeout=args.timeout)
         entry["cbpgo"] = load(out)
+        if args.memory:
+            log(f"{graph}: peak memory, replay and batch solve")
+            batch_tool = os.path.join(
+                args.build, "examples", "pose_graph",
+                f"cbpgo_pose_graph_{entry['cbpgo']['dimension']}d")
+            entry["peak_rss_mb"] = {
+                "cbpgo": peak_rss_mb(
+                    [tool, "--input=" + path, "--progress=false",
+                     "--output_dir=" + raw], args.timeout),
+                "batch": peak_rss_mb(
+                    [batch_tool, "--input=" + path, "--output_dir=" + raw],
+                    args.timeout)}
         if graph in args.baseline_graphs.split(","):
             out = os.path.join(raw, graph + "_batch.json")
             log(f"{graph}: batch CB-MCB per loop closure")
@@ -119,6 +159,9 @@ def main():
         batch = ([fmt(b["total_seconds"]),
                   f"{b['total_seconds'] / c['total_seconds']:.1f}x"]
                  if b else ["–", "–"])
+        m = e.get("peak_rss_mb")
+        memory = ([f"{m['cbpgo']:.1f} / {m['batch']:.1f} "
+                   f"({m['cbpgo'] / m['batch']:.2f}x)"] if m else ["–"])
         rows.append([graph, c["num_vertices"], c["num_edges"],
                      c["loop_closures"], fmt(c["total_seconds"]),
                      fmt(c["latency_seconds"]["median"]),
@@ -126,14 +169,14 @@ def main():
                      fmt(c["latency_seconds"]["max"]),
                      f"{c['final_cost'] / e['f_star']:.6f}",
                      fmt(cost_gap), f"{weight_ratio:.4f}"
-                     if weight_ratio else "–"] + isam + batch)
+                     if weight_ratio else "–"] + isam + batch + memory)
     header = ["graph", "V", "E", "loop closures", "cbpgo total s",
               "median s", "p99 s", "max s", "f/f*",
               f"max prefix gap ({args.check_steps} checks)",
               "max basis/MCB weight", "iSAM2 total s", "iSAM2 median s",
               "iSAM2 p99 s", "iSAM2 f/f*", "cbpgo / iSAM2 time",
               "batch per closure s",
-              "batch / cbpgo"]
+              "batch / cbpgo", "peak RSS MB cbpgo / batch solve"]
     commit = source_commit()
     md = (f"# Incremental replay benchmark\n\n"
           f"{datetime.date.today()}, commit {commit}, "

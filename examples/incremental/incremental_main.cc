@@ -21,6 +21,9 @@
 #include <iostream>
 #include <string>
 #include <vector>
+#if defined(__GLIBC__)  // defined by the headers above
+#include <malloc.h>
+#endif
 
 #include "cbpgo/incremental/arrival_order.h"
 #include "cbpgo/incremental/incremental_solver.h"
@@ -553,6 +556,16 @@ int Run() {
 }  // namespace cbpgo
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // A replay frees and allocates factors of N (and their solves) hundreds of
+  // times as they grow. glibc raises its mmap threshold to the size of each
+  // mapping freed, up to 32 MB, so the later ones come from the heap, and
+  // what they leave there when freed stays resident. A fixed threshold of
+  // 1 MB maps the large ones and unmaps them on free: peak RSS of sphere2500's
+  // first 1000 poses 37.9 -> 33.8 MB for about the same page faults (256 KB:
+  // 31.4 MB, 4x the faults); docs/incremental.md, section 7.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   gflags::SetUsageMessage(
