@@ -36,6 +36,13 @@
 // a pose added by AddPose joins when a constraint reaches it, and its guess
 // is then replaced by the composed pose (CB starts from the measurements,
 // Sec. IX). Not supported: robust losses, priors and FIX.
+//
+// Memory in a long-running process: the factor of N is replaced as the graph
+// grows, and glibc's default (dynamic) mmap threshold can leave the freed
+// factors' pages resident in the heap (sphere2500's replay: peak RSS 1.97x a
+// batch solve). cbpgo_incremental fixes the threshold with
+// mallopt(M_MMAP_THRESHOLD, 1 << 20); a host process can do the same, or set
+// MALLOC_MMAP_THRESHOLD_=1048576 (docs/incremental.md, section 7).
 
 #ifndef CBPGO_INCREMENTAL_INCREMENTAL_SOLVER_H_
 #define CBPGO_INCREMENTAL_INCREMENTAL_SOLVER_H_
