@@ -38,15 +38,13 @@ struct CycleSpaceSystem<kDim>::Factorization {
   // glibc's mmap threshold at its size, so the factors and solves of the
   // same size range came from the heap and stayed resident when freed.
   std::vector<double> x_storage;
-  int x_rows = 0;
-  int x_capacity_columns = 0;
   Eigen::Map<Eigen::MatrixXd> X() {
-    return Eigen::Map<Eigen::MatrixXd>(x_storage.data(), x_rows,
-                                       x_capacity_columns);
+    return Eigen::Map<Eigen::MatrixXd>(x_storage.data(),
+                                       kDim * factored_cycles, x_columns);
   }
   Eigen::Map<const Eigen::MatrixXd> X() const {
-    return Eigen::Map<const Eigen::MatrixXd>(x_storage.data(), x_rows,
-                                             x_capacity_columns);
+    return Eigen::Map<const Eigen::MatrixXd>(
+        x_storage.data(), kDim * factored_cycles, x_columns);
   }
   Eigen::MatrixXd schur;
   Eigen::LLT<Eigen::MatrixXd> schur_factor;
@@ -237,8 +235,6 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
   factorization_->factorized = true;
   factorization_->factored_cycles = num_cycles();
   // n1 rows and no border columns yet (ExtendFactor makes room for them).
-  factorization_->x_rows = kDim * num_cycles();
-  factorization_->x_capacity_columns = 0;
   factorization_->x_columns = 0;
   factorization_->schur.resize(0, 0);
   return true;
@@ -289,25 +285,21 @@ bool CycleSpaceSystem<kDim>::ExtendFactor(int max_border_cycles) {
       new_columns.topRows(old).transpose();
   f.schur_factor.compute(schur);
   if (f.schur_factor.info() != Eigen::Success) return false;
-  if (f.x_capacity_columns < nb) {
-    // Once per factorization, for the largest border: joining cycles then
-    // write their columns in place (a copy of X per cycle was the largest
-    // allocation of a 3D replay). The first columns stay where they are
-    // (the rows do not change until the next Factorize()).
-    const int columns = std::max(nb, kDim * max_border_cycles);
-    const size_t needed = static_cast<size_t>(n1) * columns;
-    if (f.x_storage.size() < needed) {
-      // A quarter ahead: n1 grows with every factorization.
-      std::vector<double> grown(needed + needed / 4);
-      std::copy(f.x_storage.begin(),
-                f.x_storage.begin() + static_cast<size_t>(n1) * old,
-                grown.begin());
-      f.x_storage.swap(grown);
-    }
-    f.x_capacity_columns = columns;
+  // Room for the largest border (nb <= kDim max_border_cycles): joining
+  // cycles write their columns in place (a copy of X per cycle was the
+  // largest allocation of a 3D replay), the first ones stay where they are
+  // (the rows do not change until the next Factorize()).
+  const size_t needed = static_cast<size_t>(n1) * kDim * max_border_cycles;
+  if (f.x_storage.size() < needed) {
+    // A quarter ahead: n1 grows with every factorization.
+    std::vector<double> grown(needed + needed / 4);
+    std::copy(f.x_storage.begin(),
+              f.x_storage.begin() + static_cast<size_t>(n1) * old,
+              grown.begin());
+    f.x_storage.swap(grown);
   }
-  f.X().middleCols(old, nb - old) = x_new;
   f.x_columns = nb;
+  f.X().middleCols(old, nb - old) = x_new;
   f.schur.swap(schur);
   f.factorized = true;
   return true;

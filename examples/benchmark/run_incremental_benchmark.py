@@ -30,6 +30,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -48,8 +49,10 @@ def load(path):
 def peak_rss_mb(cmd, timeout):
     """Runs cmd; its peak resident set size in MB (ru_maxrss of this one
     child, not the maximum over all children that RUSAGE_CHILDREN gives)."""
+    # stderr to a file: an undrained pipe would stall a talkative child.
+    stderr_file = tempfile.TemporaryFile()
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+                            stderr=stderr_file)
     deadline = time.monotonic() + timeout
     while True:
         pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
@@ -61,7 +64,9 @@ def peak_rss_mb(cmd, timeout):
             raise subprocess.TimeoutExpired(cmd, timeout)
         time.sleep(0.05)
     proc.returncode = os.waitstatus_to_exitcode(status)
-    stderr = proc.stderr.read().decode(errors="replace")
+    stderr_file.seek(0)
+    stderr = stderr_file.read().decode(errors="replace")
+    stderr_file.close()
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}:\n"
                            f"{stderr[-2000:]}")
