@@ -19,6 +19,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The basis repairs (mcb/incremental_cycle_basis.h) wait for this many loop
+// closures: a repair rewrites old cycles, and rewritten cycles rebuild the
+// SQP's cycle-space system (a new symbolic analysis, every cycle
+// relinearized, a factorization), which a border of this many new cycles
+// costs anyway (kMaxBorderCycles of cycle_based_solver.cc). Repaired at once,
+// 1493 of city10000's 10688 loop closures rewrote the system.
+constexpr int kRepairEvery = 16;
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -107,7 +115,7 @@ struct IncrementalSolver<kDimension>::Impl {
   explicit Impl(const IncrementalSolverOptions& o)
       : options(o),
         sqp_options(ToSolverOptions(o)),
-        basis(o.repair_cycle_basis) {}
+        basis(o.repair_cycle_basis, /*defer_repairs=*/true) {}
 
   // False if the constraint cannot enter a solve (the reason in *error).
   static bool Validate(const Constraint& c, std::string* error);
@@ -143,6 +151,7 @@ struct IncrementalSolver<kDimension>::Impl {
 
   bool needs_solve = false;
   int closures_since_rebuild = 0;
+  int closures_since_repair = 0;  // kRepairEvery
   int repairs_at_last_update = 0;  // basis.num_repairs() then
   double cost = 0.0;
   // Counts of the update in progress.
@@ -182,6 +191,7 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
     needs_solve = true;
     ++new_closures;
     ++closures_since_rebuild;
+    ++closures_since_repair;
     const Pose& a = poses.at(c.id_begin);
     const Pose& b = poses.at(c.id_end);
     const auto r = EdgeResidual(a, b, c);
@@ -248,6 +258,7 @@ bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
   mcb_options.max_memory_bytes = options.max_memory_bytes;
   if (!basis.Rebuild(mcb_options, error)) return false;
   closures_since_rebuild = 0;
+  closures_since_repair = 0;
   cycles_rewritten = true;
   return true;
 }
@@ -331,6 +342,10 @@ bool IncrementalSolver<kDimension>::Optimize(
     }
     summary->basis_rebuilt = true;
     summary->basis_seconds = SecondsSince(basis_start);
+  }
+  if (s.closures_since_repair >= kRepairEvery) {
+    s.basis.RepairPending();
+    s.closures_since_repair = 0;
   }
   summary->initial_cost = s.cost;
   if (s.needs_solve) {

@@ -24,9 +24,9 @@
 // loop closure) adds one cycle (mcb/incremental_cycle_basis.h); the SQP of
 // cycle_based_solver.h then runs on the grown basis, warm-started at the
 // last optimum with the new edge at its measurement — every old cycle is
-// closed there, only the new one is violated — until the batch stopping rule
-// holds (step and cycle residuals below the tolerances, then polishing), so
-// the estimate is the batch optimum of the graph so far.
+// closed there (to the constraint tolerance), only the new one is violated —
+// until the batch stopping rule holds (step and cycle residuals below the
+// tolerances), so the estimate is the batch optimum of the graph so far.
 //
 // The anchor (gauge) is the first pose added (AddPose), or id_begin of the
 // first constraint at the identity when AddConstraint comes first; it keeps
@@ -65,7 +65,13 @@ struct IncrementalSolverOptions {
   double step_tolerance = 1e-3;
   double constraint_tolerance = 1e-3;
   bool globalization = true;
-  bool polish_constraints = true;
+  // Off here (on in SolverOptions): the poses are composed along the tree
+  // and f is theirs, so closing every cycle to 1e-10 after each update does
+  // not change them (intel, smallGrid3D and city10000's first 4000 poses:
+  // the same SQP iterations and f to 10 digits without it), yet it was a
+  // quarter of the solves with the factor. relative_poses() then close the
+  // cycles to constraint_tolerance.
+  bool polish_constraints = false;
   // Threads of the SQP's linearization and assembly. 1 by default: one
   // update is a small problem, where starting threads costs more than it
   // saves. 0 = all cores.
@@ -83,7 +89,8 @@ struct IncrementalSolverOptions {
   double relinearization_ratio = 0.1;
 
   // The cycle basis (mcb/incremental_cycle_basis.h): repair old cycles
-  // through each new loop closure; and an exact minimum cycle basis
+  // through the new loop closures (deferred: once per 16 of them, each
+  // repair rewrites the SQP's system); and an exact minimum cycle basis
   // (Algorithm 1) every `rebuild_basis_every` loop closures (0: only on
   // RebuildCycleBasis()). Repairs alone let the weight drift: 1.106 x the
   // exact MCB's on city10000, 1.072 on manhattan (20 checkpoints); every

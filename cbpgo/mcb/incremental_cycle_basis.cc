@@ -56,7 +56,11 @@ int IncrementalCycleBasis::AddEdge(int u, int v, int64_t weight,
   cycles_.push_back(std::move(cycle));
   const int index = static_cast<int>(cycles_.size()) - 1;
   IndexCycle(index, +1);
-  if (repair_) Repair(index);
+  if (repair_ && defer_repairs_) {
+    pending_repairs_.push_back(index);
+  } else if (repair_) {
+    Repair(index);
+  }
   return e;
 }
 
@@ -177,6 +181,13 @@ void IncrementalCycleBasis::Repair(int new_cycle) {
   }
 }
 
+int IncrementalCycleBasis::RepairPending() {
+  const int before = num_repairs_;
+  for (const int c : pending_repairs_) Repair(c);
+  pending_repairs_.clear();
+  return num_repairs_ - before;
+}
+
 bool IncrementalCycleBasis::Rebuild(const MinimumCycleBasisOptions& options,
                                     std::string* error) {
   MinimumCycleBasisSummary summary;
@@ -189,6 +200,7 @@ bool IncrementalCycleBasis::Rebuild(const MinimumCycleBasisOptions& options,
   for (std::vector<int>& through : edge_cycles_) through.clear();
   for (int i = 0; i < static_cast<int>(cycles_.size()); ++i) IndexCycle(i, +1);
   total_weight_ = summary.total_weight;
+  pending_repairs_.clear();
   return true;
 }
 

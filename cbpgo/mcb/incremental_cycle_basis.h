@@ -21,6 +21,13 @@
 // computed on request; the incremental solver measures the weight ratio
 // against it (test/mcb/incremental_cycle_basis_test.cc, the benchmark).
 //
+// Deferred repair (`defer_repairs`): AddEdge queues the new cycle and
+// RepairPending() repairs through the queued ones, in the order they were
+// added. Still a basis at every step (a queued cycle N stays in the set, so
+// each exchange C -> C + N keeps it one), only heavier until the call: the
+// incremental solver repairs once per several loop closures, since every
+// repair rewrites old cycles and so the whole cycle-space system.
+//
 // Vertices are dense indices 0..NumVertices()-1, edges are numbered in
 // insertion order (the graph() of mcb::Graph); cycles refer to those edges.
 
@@ -40,8 +47,11 @@ namespace mcb {
 class IncrementalCycleBasis {
  public:
   // `repair`: replace old cycles by lighter ones through each new edge (see
-  // above); false keeps every cycle as it was added.
-  explicit IncrementalCycleBasis(bool repair = true) : repair_(repair) {}
+  // above); false keeps every cycle as it was added. `defer_repairs`: only
+  // when RepairPending() is called (see above).
+  explicit IncrementalCycleBasis(bool repair = true,
+                                 bool defer_repairs = false)
+      : repair_(repair), defer_repairs_(defer_repairs) {}
 
   // Returns the index of the new vertex.
   int AddVertex();
@@ -51,7 +61,15 @@ class IncrementalCycleBasis {
   // true then.
   int AddEdge(int u, int v, int64_t weight, bool* new_cycle);
 
-  // Replaces the basis by an exact minimum cycle basis of graph(). False,
+  // With defer_repairs: repairs through every cycle added since the last
+  // call (or Rebuild()), oldest first; returns the cycles it replaced.
+  int RepairPending();
+  int num_pending_repairs() const {
+    return static_cast<int>(pending_repairs_.size());
+  }
+
+  // Replaces the basis by an exact minimum cycle basis of graph() (and drops
+  // the pending repairs). False,
   // with *error, if MinimumCycleBasis fails (its memory cap); the basis is
   // then unchanged.
   bool Rebuild(const MinimumCycleBasisOptions& options, std::string* error);
@@ -75,6 +93,8 @@ class IncrementalCycleBasis {
   void Repair(int new_cycle);
 
   const bool repair_;
+  const bool defer_repairs_;
+  std::vector<int> pending_repairs_;  // cycles, oldest first
   Graph graph_;
   std::vector<int> component_;  // union-find parent, per vertex
   std::vector<Cycle> cycles_;

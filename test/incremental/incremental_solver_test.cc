@@ -33,9 +33,11 @@ struct Types<3> {
 
 // Checks that the solver's basis is a cycle basis of its graph (closed
 // walks, GF(2)-independent, |E| - |V| + 1 of them) and that its relative
-// poses compose to the identity around every cycle.
+// poses compose to the identity around every cycle, to the SQP's
+// constraint tolerance `closure` (the updates do not polish).
 template <int kDimension>
-void ExpectValidBasis(const IncrementalSolver<kDimension>& solver) {
+void ExpectValidBasis(const IncrementalSolver<kDimension>& solver,
+                      double closure) {
   using Traits = typename Types<kDimension>::Traits;
   const mcb::IncrementalCycleBasis& basis = solver.cycle_basis();
   EXPECT_EQ(basis.graph().NumEdges(),
@@ -51,7 +53,7 @@ void ExpectValidBasis(const IncrementalSolver<kDimension>& solver) {
     relative.push_back(Traits::ToGroup(t));
   }
   for (const mcb::Cycle& cycle : basis.cycles()) {
-    EXPECT_LT(CycleProduct(cycle, relative).Log().norm(), 1e-8);
+    EXPECT_LT(CycleProduct(cycle, relative).Log().norm(), closure);
   }
 }
 
@@ -114,7 +116,7 @@ void ReplayAgainstBatch(const Constraints& constraints,
                   summary.sqp_summary.num_preconditioned_steps,
               summary.sqp_summary.iterations);
     EXPECT_EQ(solver.newest_id(), arrivals[a].id);
-    ExpectValidBasis(solver);
+    ExpectValidBasis(solver, replay.tolerance);
     // The f it reports is the f of its poses.
     EXPECT_NEAR(solver.cost(), Objective(solver.poses(), solver.constraints()),
                 1e-9 * (1.0 + solver.cost()));
@@ -264,7 +266,7 @@ TEST(IncrementalSolver, PendingConstraintsJoinWhenReached) {
   ASSERT_TRUE(summary.converged()) << summary.FullReport();
   EXPECT_EQ(solver.num_pending_constraints(), 0);
   EXPECT_EQ(solver.constraints().size(), constraints.size());
-  ExpectValidBasis(solver);
+  ExpectValidBasis(solver, options.constraint_tolerance);
   SolverOptions batch_options;
   batch_options.step_tolerance = batch_options.constraint_tolerance = 1e-7;
   MapOfPoses2d optimum;
@@ -356,7 +358,7 @@ void ReplayDataset(const Graph& graph, double f_star, int checkpoints) {
           << "arrival " << a;
     }
   }
-  ExpectValidBasis(solver);
+  ExpectValidBasis(solver, IncrementalSolverOptions().constraint_tolerance);
   EXPECT_EQ(repairs, solver.cycle_basis().num_repairs());
   EXPECT_LE(solver.cost(), f_star * (1.0 + 1e-4));
   EXPECT_GE(solver.cost(), f_star * (1.0 - 1e-4));

@@ -30,11 +30,13 @@ int64_t ExactWeight(const Graph& graph) {
 // order), checking after every edge that the basis is a cycle basis of the
 // graph so far, that total_weight() is its weight, that no cycle appears for
 // an edge joining two components, and that it is never lighter than a
-// minimum cycle basis.
-void ReplayAndCheck(const Graph& graph, bool repair) {
-  IncrementalCycleBasis basis(repair);
+// minimum cycle basis. With repair_every > 0 the repairs are deferred and
+// applied after every repair_every-th edge.
+void ReplayAndCheck(const Graph& graph, bool repair, int repair_every = 0) {
+  IncrementalCycleBasis basis(repair, /*defer_repairs=*/repair_every > 0);
   for (int x = 0; x < graph.NumVertices(); ++x) basis.AddVertex();
   for (int e = 0; e < graph.NumEdges(); ++e) {
+    if (repair_every > 0 && e % repair_every == 0) basis.RepairPending();
     const int nu_before = basis.graph().CycleSpaceDimension();
     bool new_cycle = false;
     EXPECT_EQ(basis.AddEdge(graph.edge(e).u, graph.edge(e).v,
@@ -104,6 +106,23 @@ TEST(IncrementalCycleBasis, RepairReplacesTheLoopHalvedByAChord) {
   }
 }
 
+// Deferred repairs: a basis at every step, no repair until RepairPending(),
+// which then replaces the halved loop as the immediate repair does.
+TEST(IncrementalCycleBasis, DeferredRepairWaitsForRepairPending) {
+  IncrementalCycleBasis basis(/*repair=*/true, /*defer_repairs=*/true);
+  for (int i = 0; i < 10; ++i) basis.AddVertex();
+  for (int i = 0; i < 10; ++i) basis.AddEdge(i, (i + 1) % 10, 1, nullptr);
+  basis.AddEdge(0, 5, 1, nullptr);  // a chord halves the 10-loop
+  EXPECT_EQ(basis.num_pending_repairs(), 2);
+  EXPECT_EQ(basis.total_weight(), 16);
+  EXPECT_EQ(basis.num_repairs(), 0);
+  ExpectCycleBasis(basis.graph(), basis.cycles());
+  EXPECT_EQ(basis.RepairPending(), 1);
+  EXPECT_EQ(basis.num_pending_repairs(), 0);
+  EXPECT_EQ(basis.total_weight(), 12);
+  EXPECT_EQ(ExpectCycleBasis(basis.graph(), basis.cycles()), 12);
+}
+
 TEST(IncrementalCycleBasis, RandomMultigraphsStayValidBases) {
   std::mt19937 rng(7);
   testing::RandomGraphOptions options;
@@ -115,6 +134,7 @@ TEST(IncrementalCycleBasis, RandomMultigraphsStayValidBases) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     ReplayAndCheck(graph, /*repair=*/true);
     ReplayAndCheck(graph, /*repair=*/false);
+    ReplayAndCheck(graph, /*repair=*/true, /*repair_every=*/3);
   }
 }
 
