@@ -151,7 +151,6 @@ struct IncrementalSolver<kDimension>::Impl {
 
   bool needs_solve = false;
   int closures_since_rebuild = 0;
-  int closures_since_repair = 0;  // kRepairEvery
   int repairs_at_last_update = 0;  // basis.num_repairs() then
   double cost = 0.0;
   // Counts of the update in progress.
@@ -191,7 +190,6 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
     needs_solve = true;
     ++new_closures;
     ++closures_since_rebuild;
-    ++closures_since_repair;
     const Pose& a = poses.at(c.id_begin);
     const Pose& b = poses.at(c.id_end);
     const auto r = EdgeResidual(a, b, c);
@@ -258,7 +256,6 @@ bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
   mcb_options.max_memory_bytes = options.max_memory_bytes;
   if (!basis.Rebuild(mcb_options, error)) return false;
   closures_since_rebuild = 0;
-  closures_since_repair = 0;
   cycles_rewritten = true;
   return true;
 }
@@ -343,10 +340,8 @@ bool IncrementalSolver<kDimension>::Optimize(
     summary->basis_rebuilt = true;
     summary->basis_seconds = SecondsSince(basis_start);
   }
-  if (s.closures_since_repair >= kRepairEvery) {
-    s.basis.RepairPending();
-    s.closures_since_repair = 0;
-  }
+  // One pending repair per loop closure since the last (a rebuild drops them).
+  if (s.basis.num_pending_repairs() >= kRepairEvery) s.basis.RepairPending();
   summary->initial_cost = s.cost;
   if (s.needs_solve) {
     const auto sqp_start = Clock::now();

@@ -31,7 +31,7 @@ int64_t ExactWeight(const Graph& graph) {
 // graph so far, that total_weight() is its weight, that no cycle appears for
 // an edge joining two components, and that it is never lighter than a
 // minimum cycle basis. With repair_every > 0 the repairs are deferred and
-// applied after every repair_every-th edge.
+// applied before every repair_every-th edge.
 void ReplayAndCheck(const Graph& graph, bool repair, int repair_every = 0) {
   IncrementalCycleBasis basis(repair, /*defer_repairs=*/repair_every > 0);
   for (int x = 0; x < graph.NumVertices(); ++x) basis.AddVertex();
