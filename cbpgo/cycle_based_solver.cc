@@ -1166,10 +1166,15 @@ void CycleBasedSolver<Traits>::RunSqp(Run* run) {
     run->iterations = iteration;
     Record(iteration, cost, robust_cost, beta, step_size * xi_norm, step_size);
 
-    if (xi_norm < options_.step_tolerance &&
-        MaxBlockNorm(beta) < options_.constraint_tolerance) {
+    const bool closed = MaxBlockNorm(beta) < options_.constraint_tolerance;
+    if (xi_norm < options_.step_tolerance && closed) {
       termination = TerminationType::CONVERGENCE;
       message = "step and constraint residual below their tolerances";
+    } else if (options_.predicted_convergence && closed && step_size == 1.0 &&
+               xi_norm * xi_norm < options_.step_tolerance) {
+      termination = TerminationType::CONVERGENCE;
+      message = "full step below sqrt(step_tolerance) and constraint "
+                "residual below its tolerance (predicted convergence)";
     } else if (line_search_failed) {
       // The shortest step was taken; more iterations would repeat it.
       message = "the line search could not decrease the merit function at "

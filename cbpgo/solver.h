@@ -143,6 +143,15 @@ struct SolverOptions {
   // the constraint manifold with the last factorization, so the returned
   // cycles close to ~1e-9 rather than to constraint_tolerance.
   bool polish_constraints = true;
+  // CB: also stop after a full step (no backtracking) shorter than
+  // sqrt(step_tolerance) that leaves the cycles closed, without the next
+  // step that the test above waits for: near the optimum the steps shrink
+  // fast, so the estimate is about that next step's size from the optimum,
+  // but it is not certified (at step_tolerance 1e-7 the poses stopped up to
+  // 7e-6 away). For warm starts that are already close, the incremental
+  // solver's updates, where the next update continues from the estimate;
+  // off for one-off solves.
+  bool predicted_convergence = false;
 
   // Robust loss rho on every edge term (ceres_adapter/robust_loss.h): the
   // methods minimize F_rho = sum_k rho(s_k), s_k = r_k^T Omega_k r_k (no

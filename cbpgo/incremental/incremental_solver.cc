@@ -40,6 +40,7 @@ SolverOptions ToSolverOptions(const IncrementalSolverOptions& options) {
   sqp.constraint_tolerance = options.constraint_tolerance;
   sqp.globalization = options.globalization;
   sqp.polish_constraints = options.polish_constraints;
+  sqp.predicted_convergence = options.predicted_convergence;
   sqp.num_threads = options.num_threads;
   sqp.max_memory_bytes = options.max_memory_bytes;
   sqp.iteration_callback = options.iteration_callback;

@@ -72,6 +72,14 @@ struct IncrementalSolverOptions {
   // quarter of the solves with the factor. relative_poses() then close the
   // cycles to constraint_tolerance.
   bool polish_constraints = false;
+  // SolverOptions::predicted_convergence: an update stops after a full step
+  // shorter than sqrt(step_tolerance) with the cycles closed, instead of
+  // taking one more step to certify it (the next update starts from there).
+  // Measured (docs/incremental.md section 9): 23-45% fewer SQP iterations,
+  // 0.64-0.83x the replay time on five graphs; in the benchmark's nine
+  // replays prefix gaps <= 1.7e-4 (the issue allows 1e-3; <= 6e-8 before)
+  // and final f within 1e-5 of f*.
+  bool predicted_convergence = true;
   // Threads of the SQP's linearization and assembly. 1 by default: one
   // update is a small problem, where starting threads costs more than it
   // saves. 0 = all cores.

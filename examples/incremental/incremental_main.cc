@@ -55,6 +55,10 @@ DEFINE_double(relinearization_ratio, 0.1,
 DEFINE_int32(rebuild_basis_every, 200,
              "Exact minimum cycle basis every this many loop closures (0: "
              "never; the basis grows and is repaired locally).");
+DEFINE_bool(predicted_convergence, true,
+            "Stop an update after a full step shorter than "
+            "sqrt(--step_tolerance) with the cycles closed, without the "
+            "step that certifies it.");
 DEFINE_bool(repair_basis, true,
             "Replace basis cycles made non-minimal by a new loop closure.");
 DEFINE_int32(check_steps, 0,
@@ -176,9 +180,14 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   options.rebuild_basis_every = FLAGS_rebuild_basis_every;
   options.relinearization_ratio = FLAGS_relinearization_ratio;
   options.repair_cycle_basis = FLAGS_repair_basis;
+  options.predicted_convergence = FLAGS_predicted_convergence;
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);
-  const SolverOptions batch_options = BatchOptions();
+  // The checks' reference is the prefix's optimum, whatever the updates'
+  // iteration limit.
+  SolverOptions batch_options = BatchOptions();
+  batch_options.max_num_iterations = std::max(
+      batch_options.max_num_iterations, SolverOptions().max_num_iterations);
 
   const std::vector<Arrival> arrivals =
       ArrivalOrder(EdgeEndpoints(graph.constraints));

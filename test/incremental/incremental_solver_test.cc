@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
@@ -67,6 +68,11 @@ struct ReplayOptions {
   // IncrementalSolverOptions::relinearization_ratio; 0: every Jacobian
   // recomputed in every iteration (the batch's iterates).
   double relinearization_ratio = 0.0;
+  // IncrementalSolverOptions::predicted_convergence stops an update before
+  // the step that certifies it: the estimate is then within the last step's
+  // size of the optimum, not within these tests' 1e-9 (PredictedConvergence
+  // below tests it at the tolerance).
+  bool predicted_convergence = false;
 };
 
 // Replays `constraints` as a robot would (arrival_order.h) and compares the
@@ -82,6 +88,7 @@ void ReplayAgainstBatch(const Constraints& constraints,
   options.repair_cycle_basis = replay.repair;
   options.rebuild_basis_every = replay.rebuild_every;
   options.relinearization_ratio = replay.relinearization_ratio;
+  options.predicted_convergence = replay.predicted_convergence;
   IncrementalSolver<kDimension> solver(options);
   SolverOptions batch_options;
   batch_options.step_tolerance = batch_options.constraint_tolerance =
@@ -165,22 +172,31 @@ TEST(IncrementalSolver, EqualsBatchAtEveryStep3d) {
   }
 }
 
-// The 2D and the 3D random graph of every seed in [first, last], replayed
-// with `replay` against batch.
-void ReplayBothDimensions(unsigned first, unsigned last,
-                          const ReplayOptions& replay) {
+// replay(constraints, Poses()) on the 2D and the 3D random graph of every
+// seed in [first, last].
+template <typename ReplayFn>
+void ForRandomGraphs(unsigned first, unsigned last, ReplayFn replay) {
   for (unsigned seed = first; seed <= last; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     MapOfPoses2d truth2;
     VectorOfConstraints2d constraints2;
     testing::RandomPoseGraph(NoisyGraph(seed), &truth2, &constraints2);
-    ReplayAgainstBatch<VectorOfConstraints2d, MapOfPoses2d>(constraints2,
-                                                            replay);
+    replay(constraints2, MapOfPoses2d());
     MapOfPoses truth3;
     VectorOfConstraints constraints3;
     testing::RandomPoseGraph(NoisyGraph(seed), &truth3, &constraints3);
-    ReplayAgainstBatch<VectorOfConstraints, MapOfPoses>(constraints3, replay);
+    replay(constraints3, MapOfPoses());
   }
+}
+
+// The 2D and the 3D random graph of every seed in [first, last], replayed
+// with `replay` against batch.
+void ReplayBothDimensions(unsigned first, unsigned last,
+                          const ReplayOptions& replay) {
+  ForRandomGraphs(first, last, [&](const auto& constraints, auto poses) {
+    ReplayAgainstBatch<std::decay_t<decltype(constraints)>, decltype(poses)>(
+        constraints, replay);
+  });
 }
 
 // Fluid relinearization: Jacobians of edges that moved less than 10x the
@@ -203,6 +219,59 @@ TEST(IncrementalSolver, EqualsBatchWithBatchesAndRebuilds) {
   replay.repair = false;
   replay.rebuild_every = 3;
   ReplayBothDimensions(5, 6, replay);
+}
+
+// With the default tolerances, an update that stops after a full step
+// shorter than sqrt(step_tolerance) (predicted_convergence, the default)
+// saves SQP iterations and stays within 1e-3 of the batch optimum of the
+// graph so far at every step, as does one that certifies every step.
+template <typename Constraints, typename Poses>
+void ReplayWithPredictedConvergence(const Constraints& constraints) {
+  constexpr int kDimension = std::is_same_v<Poses, MapOfPoses2d> ? 2 : 3;
+  IncrementalSolverOptions predicted;
+  IncrementalSolverOptions certified;
+  certified.predicted_convergence = false;
+  ASSERT_TRUE(predicted.predicted_convergence);
+  IncrementalSolver<kDimension> fast(predicted), exact(certified);
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(constraints));
+  std::string error;
+  for (auto* solver : {&fast, &exact}) {
+    ASSERT_TRUE(solver->AddPose(arrivals.front().id,
+                                typename Poses::mapped_type(), &error));
+  }
+  SolverOptions batch_options;
+  batch_options.num_threads = 1;
+  Constraints prefix;
+  int fast_iterations = 0, exact_iterations = 0;
+  for (size_t a = 0; a < arrivals.size(); ++a) {
+    SCOPED_TRACE("arrival " + std::to_string(a));
+    Constraints arriving;
+    for (const int k : arrivals[a].constraints) {
+      arriving.push_back(constraints[k]);
+      prefix.push_back(constraints[k]);
+    }
+    IncrementalSolverSummary fast_summary, exact_summary;
+    ASSERT_TRUE(fast.Update(arriving, Poses(), &fast_summary));
+    ASSERT_TRUE(exact.Update(arriving, Poses(), &exact_summary));
+    ASSERT_TRUE(fast_summary.converged()) << fast_summary.FullReport();
+    fast_iterations += fast_summary.iterations;
+    exact_iterations += exact_summary.iterations;
+    if (prefix.empty()) continue;
+    Poses optimum;
+    SolverSummary batch;
+    ASSERT_TRUE(Solve(batch_options, prefix, &optimum, &batch));
+    EXPECT_NEAR(fast.cost(), batch.final_cost, 1e-3 * batch.final_cost);
+    EXPECT_NEAR(exact.cost(), batch.final_cost, 1e-3 * batch.final_cost);
+  }
+  EXPECT_LT(fast_iterations, exact_iterations);
+}
+
+TEST(IncrementalSolver, PredictedConvergence) {
+  ForRandomGraphs(1, 3, [](const auto& constraints, auto poses) {
+    ReplayWithPredictedConvergence<std::decay_t<decltype(constraints)>,
+                                   decltype(poses)>(constraints);
+  });
 }
 
 // A new pose with its odometry edge: composed in O(1), no SQP.
