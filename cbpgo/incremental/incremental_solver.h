@@ -76,7 +76,8 @@ struct IncrementalSolverOptions {
   // shorter than sqrt(step_tolerance) with the cycles closed, instead of
   // taking one more step to certify it (the next update starts from there).
   // Measured (docs/incremental.md section 9): 23-45% fewer SQP iterations,
-  // 0.64-0.83x the replay time on five graphs; in the benchmark's nine
+  // 0.64-0.83x the replay time on five graphs (one of city10000's runs
+  // 1.03x, the other 0.69x); in the benchmark's nine
   // replays prefix gaps <= 1.7e-4 (the issue allows 1e-3; <= 6e-8 before)
   // and final f within 1e-5 of f*.
   bool predicted_convergence = true;
