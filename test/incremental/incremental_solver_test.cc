@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -70,17 +71,23 @@ struct ReplayOptions {
   double relinearization_ratio = 0.0;
   // IncrementalSolverOptions::predicted_convergence stops an update before
   // the step that certifies it: the estimate is then within the last step's
-  // size of the optimum, not within these tests' 1e-9 (PredictedConvergence
-  // below tests it at the tolerance).
+  // size of the optimum, not within 1e-9 (PredictedConvergence below tests
+  // it at the tolerance).
   bool predicted_convergence = false;
+  // Relative to 1 + f, and of the poses: how far from the batch optimum an
+  // update may end.
+  double cost_tolerance = 1e-9;
+  double pose_tolerance = 1e-6;
 };
 
 // Replays `constraints` as a robot would (arrival_order.h) and compares the
 // estimate after every update with the batch CB-MCB optimum of the graph so
-// far: the same f (relative 1e-9) and the same poses (1e-6).
+// far: the same f and the same poses (ReplayOptions' tolerances). With
+// `iterations`, the SQP iterations of all updates.
 template <typename Constraints, typename Poses>
 void ReplayAgainstBatch(const Constraints& constraints,
-                        const ReplayOptions& replay) {
+                        const ReplayOptions& replay,
+                        int* iterations = nullptr) {
   constexpr int kDimension =
       std::is_same_v<Poses, MapOfPoses2d> ? 2 : 3;
   IncrementalSolverOptions options;
@@ -115,8 +122,9 @@ void ReplayAgainstBatch(const Constraints& constraints,
     ASSERT_TRUE(solver.Update(batch, Poses(), &summary)) << summary.message;
     batch.clear();
     SCOPED_TRACE("arrival " + std::to_string(a));
-    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+    ASSERT_TRUE(summary.converged()) << summary.FullReport();
     loop_closures += summary.num_loop_closures;
+    if (iterations != nullptr) *iterations += summary.iterations;
     // Every SQP iteration computes its step either with a new factorization
     // of N or with the last one (SolverSummary's counts).
     EXPECT_EQ(summary.sqp_summary.num_factorizations +
@@ -134,10 +142,12 @@ void ReplayAgainstBatch(const Constraints& constraints,
         << batch_summary.message;
     ASSERT_TRUE(batch_summary.converged()) << batch_summary.FullReport();
     EXPECT_NEAR(solver.cost(), batch_summary.final_cost,
-                1e-9 * (1.0 + batch_summary.final_cost));
+                replay.cost_tolerance * (1.0 + batch_summary.final_cost));
     ASSERT_EQ(solver.poses().size(), optimum.size());
-    EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-6);
-    EXPECT_LT(testing::MaxRotationError(solver.poses(), optimum), 1e-6);
+    EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum),
+              replay.pose_tolerance);
+    EXPECT_LT(testing::MaxRotationError(solver.poses(), optimum),
+              replay.pose_tolerance);
   }
   EXPECT_GT(loop_closures, 0);
 }
@@ -221,56 +231,28 @@ TEST(IncrementalSolver, EqualsBatchWithBatchesAndRebuilds) {
   ReplayBothDimensions(5, 6, replay);
 }
 
-// With the default tolerances, an update that stops after a full step
-// shorter than sqrt(step_tolerance) (predicted_convergence, the default)
-// saves SQP iterations and stays within 1e-3 of the batch optimum of the
-// graph so far at every step, as does one that certifies every step.
-template <typename Constraints, typename Poses>
-void ReplayWithPredictedConvergence(const Constraints& constraints) {
-  constexpr int kDimension = std::is_same_v<Poses, MapOfPoses2d> ? 2 : 3;
-  IncrementalSolverOptions predicted;
-  IncrementalSolverOptions certified;
-  certified.predicted_convergence = false;
-  ASSERT_TRUE(predicted.predicted_convergence);
-  IncrementalSolver<kDimension> fast(predicted), exact(certified);
-  const std::vector<Arrival> arrivals =
-      ArrivalOrder(EdgeEndpoints(constraints));
-  std::string error;
-  for (auto* solver : {&fast, &exact}) {
-    ASSERT_TRUE(solver->AddPose(arrivals.front().id,
-                                typename Poses::mapped_type(), &error));
-  }
-  SolverOptions batch_options;
-  batch_options.num_threads = 1;
-  Constraints prefix;
-  int fast_iterations = 0, exact_iterations = 0;
-  for (size_t a = 0; a < arrivals.size(); ++a) {
-    SCOPED_TRACE("arrival " + std::to_string(a));
-    Constraints arriving;
-    for (const int k : arrivals[a].constraints) {
-      arriving.push_back(constraints[k]);
-      prefix.push_back(constraints[k]);
-    }
-    IncrementalSolverSummary fast_summary, exact_summary;
-    ASSERT_TRUE(fast.Update(arriving, Poses(), &fast_summary));
-    ASSERT_TRUE(exact.Update(arriving, Poses(), &exact_summary));
-    ASSERT_TRUE(fast_summary.converged()) << fast_summary.FullReport();
-    fast_iterations += fast_summary.iterations;
-    exact_iterations += exact_summary.iterations;
-    if (prefix.empty()) continue;
-    Poses optimum;
-    SolverSummary batch;
-    ASSERT_TRUE(Solve(batch_options, prefix, &optimum, &batch));
-    EXPECT_NEAR(fast.cost(), batch.final_cost, 1e-3 * batch.final_cost);
-    EXPECT_NEAR(exact.cost(), batch.final_cost, 1e-3 * batch.final_cost);
-  }
-  EXPECT_LT(fast_iterations, exact_iterations);
-}
-
+// At the default tolerances, an update that stops after a full step shorter
+// than sqrt(step_tolerance) (predicted_convergence, the default) saves SQP
+// iterations and stays within 1e-3 of the batch optimum of the graph so far
+// at every step, as does one that certifies every step.
 TEST(IncrementalSolver, PredictedConvergence) {
+  ASSERT_TRUE(IncrementalSolverOptions().predicted_convergence);
   ForRandomGraphs(1, 3, [](const auto& constraints, auto poses) {
-    ReplayWithPredictedConvergence<std::decay_t<decltype(constraints)>,
-                                   decltype(poses)>(constraints);
+    using Constraints = std::decay_t<decltype(constraints)>;
+    ReplayOptions replay;
+    replay.tolerance = IncrementalSolverOptions().step_tolerance;
+    replay.relinearization_ratio =
+        IncrementalSolverOptions().relinearization_ratio;
+    replay.cost_tolerance = 1e-3;
+    replay.pose_tolerance = std::numeric_limits<double>::infinity();
+    int predicted = 0, certified = 0;
+    replay.predicted_convergence = true;
+    ReplayAgainstBatch<Constraints, decltype(poses)>(constraints, replay,
+                                                     &predicted);
+    replay.predicted_convergence = false;
+    ReplayAgainstBatch<Constraints, decltype(poses)>(constraints, replay,
+                                                     &certified);
+    EXPECT_LT(predicted, certified);
   });
 }
 
