@@ -48,6 +48,21 @@ constexpr double kBend = 0.1;
 // for a round to give up (GaussNewton): the model was within 5% of the
 // converged f in sphere2500's rounds.
 constexpr double kModelMargin = 1.25;
+// In 2D a batch of this many loop closures or more is judged by its model
+// only from the second iterate on. Closing that many long loops at once
+// leaves the start far from the batch's optimum, and the first model can be
+// far off even for true ones: city10000 clean, round 7, 9425 at once, first
+// model 3256 against a guard of ~1400, the second 514, converged in three
+// iterations (it was halved). Culprits picked at the start, where the true
+// ones' s is the largest, miss the wrong ones (city10000 + 1000 random: 33
+// wrong ones in a batch of 9458 held 3.5% of its s; five of six attempts
+// failed, at 0.13-0.3 s each); after one step they stand out. A small
+// batch keeps its first model: a wrong batch's iterates diverge (MIT's
+// rounds of 5-45), and batches of 50-120 with grouped wrong ones (sim2d +
+// 100x10 groups) ended with true ones rejected when judged later. Not in
+// 3D, where the first model predicts well (above) and ChordalStart moves a
+// far start (sphere2500 + 100x10 groups: 36 true ones rejected).
+constexpr size_t kLateModelBatch = 200;
 // How far beyond the test's threshold a loop closure's chi2 against the
 // odometry's prediction must be for Retest() to skip its query. That chi2
 // bounds the posterior's from below only to first order (its covariance is
@@ -168,12 +183,14 @@ class RobustPipeline {
   // model's minimum is beyond kModelMargin times it, or f is beyond it and
   // an iteration after the second lowers f by less than a tenth (or raises
   // it). A wrong batch's tail is slow (sphere2500 + 100 random: 10
-  // iterations at 0.2 s each). It starts with ChordalStart().
+  // iterations at 0.2 s each). `batch_size`: the loop closures the guarded
+  // round adds (kLateModelBatch). It starts with ChordalStart().
   bool GaussNewton(int anchor_id, Poses* poses,
                    RelativePoseCovariance<Traits>* posterior,
                    std::string* error,
                    double guard_factor =
-                       std::numeric_limits<double>::infinity());
+                       std::numeric_limits<double>::infinity(),
+                   size_t batch_size = 0);
   // In 3D, moves *poses to the chordal initialization
   // (chordal_initialization.h) of the accepted graph `kept` if the estimate
   // fits it more than kChordalStart times worse than its noise (kDof per
@@ -353,7 +370,7 @@ void RobustPipeline<Traits>::ChordalStart(const Constraints& kept, int loops,
 template <typename Traits>
 bool RobustPipeline<Traits>::GaussNewton(
     int anchor_id, Poses* poses, RelativePoseCovariance<Traits>* posterior,
-    std::string* error, double guard_factor) {
+    std::string* error, double guard_factor, size_t batch_size) {
   const Constraints kept = Kept();
   const int loops = Loops(kept.size(), poses->size());
   ChordalStart(kept, loops, anchor_id, poses);
@@ -396,7 +413,9 @@ bool RobustPipeline<Traits>::GaussNewton(
     // (city10000 clean: f 2994 -> 4371 at model 7.0, where the next round's
     // batch went 2898 -> 1451 -> 6.97; stalled at the second iterate, rounds
     // 4 and 5 halved three times each, 3.3 -> 2.8 s).
-    if (costs.model_cost > kModelMargin * guard_cost ||
+    const bool model_judged =
+        kDof == 6 || batch_size < kLateModelBatch || i >= 1;
+    if ((model_judged && costs.model_cost > kModelMargin * guard_cost) ||
         (i >= 2 && cost > guard_cost && previous_cost - cost < 0.1 * cost)) {
       VLOG(1) << "robust Gauss-Newton: given up at f " << cost << ", model "
               << costs.model_cost;
@@ -885,7 +904,8 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
               tree.root_id, p, &posterior, &error,
               count >= 2 && std::isfinite(factor_before)
                   ? robust.max_factor_jump * factor_before
-                  : std::numeric_limits<double>::infinity());
+                  : std::numeric_limits<double>::infinity(),
+              count);
           gauss_newton_seconds += SecondsSince(stage_start);
           return solved;
         },

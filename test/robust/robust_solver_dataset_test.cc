@@ -147,7 +147,14 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{kSimulated, Mode::kLocal, 1000, 0},
                       // Met since a batch that fails the guard loses its
                       // culprits before it is halved (before: 1.093).
-                      Case{kSimulated, Mode::kGroup, 1000, 0}),
+                      Case{kSimulated, Mode::kGroup, 1000, 0},
+                      // Rounds of thousands of loop closures, judged by
+                      // their Gauss-Newton model from the second iterate
+                      // (kLateModelBatch in robust_solver.cc): clean, every
+                      // one kept; with 1000 random false ones, those
+                      // rejected and no true one.
+                      Case{"city10000.g2o", Mode::kRandom, 0, 0},
+                      Case{"city10000.g2o", Mode::kRandom, 1000, 0}),
     Name);
 
 // The 3D grids, clean: nothing rejected, f*. On tinyGrid3D (3 loop
