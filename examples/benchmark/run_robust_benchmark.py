@@ -67,6 +67,13 @@ COLORS = {"cb-mcb": "tab:red", "vb": "tab:blue", "gnc": "black"}
 # Overlapping lines stay visible: big hollow, medium, small filled markers.
 MARKERS = {"cb-mcb": ("o", 9), "vb": ("s", 6), "gnc": ("^", 4)}
 SUCCESS_RATIO = 1.01
+# Issue #11's time points: robust CB-MCB within TIME_FACTOR x the plain
+# CB-MCB solve of the clean graph + TIME_SLACK s, and GNC_FACTOR x faster
+# than GNC; the plain solve is a median of at least PLAIN_REPETITIONS runs.
+TIME_FACTOR = 3.0
+TIME_SLACK = 0.5
+GNC_FACTOR = 10.0
+PLAIN_REPETITIONS = 3
 
 
 def parse_set(spec):
@@ -161,13 +168,20 @@ class RobustBench(Bench):
             info["edges"] = sum(1 for line in f if line.startswith("EDGE"))
         work = os.path.join(self.work, "clean", name)
         os.makedirs(work, exist_ok=True)
-        wall, _ = run([self.cli(path), f"--input={path}", "--method=cb-mcb",
-                       f"--threads={self.args.threads}",
-                       f"--output_dir={work}", "--progress=false"],
-                      ok_codes=(0, 2), timeout=self.args.timeout)
+        # The time bound's denominator for every case of the graph: a median
+        # of at least PLAIN_REPETITIONS runs, not one.
+        walls = []
+        for _ in range(max(PLAIN_REPETITIONS, self.args.repetitions)):
+            wall, _ = run([self.cli(path), f"--input={path}",
+                           "--method=cb-mcb", f"--threads={self.args.threads}",
+                           f"--output_dir={work}", "--progress=false"],
+                          ok_codes=(0, 2), timeout=self.args.timeout)
+            walls.append(wall)
+        wall = median(walls)
         info["f_star_clean"] = self.objective(
             path, os.path.join(work, "poses_optimized.txt"))
         info["f_star_seconds"] = wall
+        info["f_star_walls"] = walls
         shutil.rmtree(work, ignore_errors=True)
         info["f_star_reference"] = self.reference.get(
             name + ".g2o", {}).get("f_star")
@@ -308,6 +322,53 @@ class RobustBench(Bench):
         return table(["false loop closures"] + [LABELS[m] for m in methods],
                      lines)
 
+    def time_bounds(self):
+        """Issue #11's two time points over the robust CB-MCB cases."""
+        cases, over, gnc, gnc_short, gnc_open = 0, [], 0, [], []
+        for r in self.rows:
+            if r["method"] != "cb-mcb" or r["status"] != "ok":
+                continue
+            g = self.graphs[r["graph"]]
+            name = (f"{r['graph']} "
+                    ("clean" if r["mode"] == "clean" else
+                     set_name(r["mode"], r["outliers"], r["group_size"])) +
+                    (f" seed {r['seed']}" if len(self.args.seeds) > 1 else ""))
+            cases += 1
+            bound = TIME_FACTOR * g["f_star_seconds"] + TIME_SLACK
+            if r["wall_seconds"] > bound:
+                over.append(f"{name} ({fmt(r['wall_seconds'], 3)} s > "
+                            f"{fmt(bound, 3)} s)")
+            peer = next((p for p in self.rows if p["method"] == "gnc" and
+                         all(p[k] == r[k] for k in
+                             ("graph", "mode", "outliers", "group_size",
+                              "seed"))), None)
+            if peer is None:
+                continue
+            gnc += 1
+            ratio = peer["walls"][-1] / r["wall_seconds"] if peer["walls"] \
+                else float("nan")
+            if ratio >= GNC_FACTOR:  # a timeout's: a lower bound
+                continue
+            (gnc_open if peer["status"] == "timeout" else gnc_short).append(
+                f"{name} ({ratio:.1f}×)")
+        lines = ["## Time bounds (robust CB-MCB)\n",
+                 f"≤ {TIME_FACTOR:g}× the plain solve of the clean graph + "
+                 f"{TIME_SLACK:g} s (the plain solve: the median of its runs "
+                 f"in the Graphs table): {cases - len(over)} of {cases} "
+                 "cases." + (" Over: " + "; ".join(over) + "." if over
+                             else "") + "\n"]
+        if gnc:
+            lines.append(
+                f"≥ {GNC_FACTOR:g}× faster than GNC: "
+                f"{gnc - len(gnc_short) - len(gnc_open)} of {gnc} cases (a "
+                "GNC timeout counts where the timeout alone is that far "
+                "beyond)." +
+                (" Slower than that: " + "; ".join(gnc_short) + "."
+                 if gnc_short else "") +
+                (" Not settled, GNC timed out sooner: " +
+                 "; ".join(gnc_open) + "." if gnc_open else "") + "\n")
+        return "\n".join(lines)
+
     def write(self):
         a = self.args
         methods = self.methods()
@@ -352,6 +413,7 @@ class RobustBench(Bench):
               f"{g['f_star_reference']:.10g}" if g["f_star_reference"]
               else "–", fmt(g["f_star_seconds"], 3)]
              for n, g in self.graphs.items()]))
+        text.append(self.time_bounds())
         clean = [r for r in self.rows if r["mode"] == "clean"]
         if clean:
             rows = []
