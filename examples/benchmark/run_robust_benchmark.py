@@ -329,7 +329,7 @@ class RobustBench(Bench):
             if r["method"] != "cb-mcb" or r["status"] != "ok":
                 continue
             g = self.graphs[r["graph"]]
-            name = (f"{r['graph']} "
+            name = (f"{r['graph']} " +
                     ("clean" if r["mode"] == "clean" else
                      set_name(r["mode"], r["outliers"], r["group_size"])) +
                     (f" seed {r['seed']}" if len(self.args.seeds) > 1 else ""))
