@@ -325,6 +325,9 @@ class RobustBench(Bench):
     def time_bounds(self):
         """Issue #11's two time points over the robust CB-MCB cases."""
         cases, over, gnc, gnc_short, gnc_open = 0, [], 0, [], []
+        case = ("graph", "mode", "outliers", "group_size", "seed")
+        peers = {tuple(p[k] for k in case): p for p in self.rows
+                 if p["method"] == "gnc"}
         for r in self.rows:
             if r["method"] != "cb-mcb" or r["status"] != "ok":
                 continue
@@ -338,10 +341,7 @@ class RobustBench(Bench):
             if r["wall_seconds"] > bound:
                 over.append(f"{name} ({fmt(r['wall_seconds'], 3)} s > "
                             f"{fmt(bound, 3)} s)")
-            peer = next((p for p in self.rows if p["method"] == "gnc" and
-                         all(p[k] == r[k] for k in
-                             ("graph", "mode", "outliers", "group_size",
-                              "seed"))), None)
+            peer = peers.get(tuple(r[k] for k in case))
             if peer is None:
                 continue
             gnc += 1
