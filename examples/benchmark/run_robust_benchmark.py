@@ -202,7 +202,16 @@ class RobustBench(Bench):
         return false
 
     # ---- one method on one graph --------------------------------------------
-    def solve(self, method, g2o, original, work):
+    def gnc_timeout(self, cb_seconds):
+        """GNC's timeout in a case where robust CB-MCB took cb_seconds: at
+        least --gnc_timeout, and far enough beyond GNC_FACTOR x cb_seconds
+        (--gnc_timeout_factor) that a timeout settles the time point."""
+        if cb_seconds is None:
+            return self.args.gnc_timeout
+        return max(self.args.gnc_timeout,
+                   self.args.gnc_timeout_factor * cb_seconds)
+
+    def solve(self, method, g2o, original, work, gnc_timeout=None):
         """Returns a row fragment: status, f on the original graph, rejected
         edges, wall times."""
         os.makedirs(work, exist_ok=True)
@@ -213,7 +222,7 @@ class RobustBench(Bench):
                    os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                 "gtsam_gnc_peer.py"),
                    f"--input={g2o}", f"--poses={poses}", f"--json={summary}"]
-            repetitions, timeout = 1, self.args.gnc_timeout
+            repetitions, timeout = 1, gnc_timeout
         else:
             cmd = [self.cli(g2o), f"--input={g2o}", *self.args.robust_flags,
                    f"--method={method}", f"--threads={self.args.threads}",
@@ -261,9 +270,13 @@ class RobustBench(Bench):
             except RuntimeError as e:
                 log(f"  {case}: corruption FAILED: {str(e)[-300:]}")
                 return
+        cb_seconds = None  # robust CB-MCB's median wall in this case
         for method in self.methods():
             r = self.solve(method, g2o, info["path"],
-                           os.path.join(work, method))
+                           os.path.join(work, method),
+                           gnc_timeout=self.gnc_timeout(cb_seconds))
+            if method == "cb-mcb" and r["status"] == "ok":
+                cb_seconds = median(r["walls"])
             row = {"graph": name, "dimension": info["dimension"],
                    "mode": mode, "outliers": n, "group_size": group_size,
                    "seed": seed, "method": method, "status": r["status"],
@@ -382,7 +395,9 @@ class RobustBench(Bench):
             self.header() + "\n",
             f"cbpgo robust flags: `{robust}`; cbpgo times: median of "
             f"{a.repetitions} run(s), GTSAM GNC one run (timeout "
-            f"{a.gnc_timeout:g} s). Seeds: {', '.join(map(str, a.seeds))}.\n",
+            f"{a.gnc_timeout:g} s, or {a.gnc_timeout_factor:g}× the "
+            "case's robust CB-MCB time where longer). Seeds: "
+            f"{', '.join(map(str, a.seeds))}.\n",
             "Protocol (Sünderhauf & Protzel): N false loop closures are "
             "added to the graph (`cbpgo_simulate --corrupt`; random: "
             "endpoints uniform; local: v2 within 20 of v1; group: G "
@@ -543,7 +558,13 @@ def main():
                    help="Python with gtsam for the GNC peer")
     p.add_argument("--timeout", type=float, default=600,
                    help="seconds per cbpgo run")
-    p.add_argument("--gnc_timeout", type=float, default=600)
+    p.add_argument("--gnc_timeout", type=float, default=600,
+                   help="seconds per GNC run, at least")
+    p.add_argument("--gnc_timeout_factor", type=float,
+                   default=1.05 * GNC_FACTOR,
+                   help="GNC's timeout in a case is at least this times the "
+                   "case's robust CB-MCB time, so that a GNC timeout "
+                   "settles the >= 10x point (0: --gnc_timeout only)")
     p.add_argument("--threads", type=int, default=0, help="0 = all cores")
     p.add_argument("--keep", action="store_true",
                    help="keep corrupted graphs and outputs in --work")
@@ -572,6 +593,8 @@ def main():
     for m in a.methods:
         if m not in METHODS:
             sys.exit(f"ERROR: unknown method {m}; known: {', '.join(METHODS)}")
+    # CB-MCB first: its time sets GNC's timeout in the case.
+    a.methods.sort(key=METHODS.index)
     for g in a.graphs:
         if g not in SIMULATED and not os.path.exists(
                 os.path.join(a.data, g + ".g2o")):
