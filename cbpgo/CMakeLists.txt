@@ -13,7 +13,7 @@ target_include_directories(cbpgo PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cbpgo
   PUBLIC cbpgo::mcb Ceres::ceres Eigen3::Eigen
-  PRIVATE SuiteSparse::CHOLMOD Threads::Threads)
+  PRIVATE SuiteSparse::CHOLMOD Threads::Threads ${CMAKE_DL_LIBS})
 
 # Core (no Ceres). Owner per block; add new files to your own block.
 target_sources(cbpgo PRIVATE
@@ -37,6 +37,7 @@ target_sources(cbpgo PRIVATE
   chordal_initialization.cc
   cycle_based_solver.cc
   cycle_space_system.cc
+  internal/openmp_team_limit.cc
 )
 
 # Hardening (H6): cycle-consistency report.

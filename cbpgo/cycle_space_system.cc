@@ -4,6 +4,7 @@
 
 #include "Eigen/CholmodSupport"
 #include "Eigen/Cholesky"
+#include "cbpgo/internal/openmp_team_limit.h"
 #include "cbpgo/mcb/parallel_for.h"
 #include "glog/logging.h"
 
@@ -225,7 +226,10 @@ bool CycleSpaceSystem<kDim>::Factorize(std::string* error) {
       }
     }
   }, kColumnsPerThread);
-  factorization_->cholmod.factorize(matrix_);
+  {
+    const internal::OpenMpTeamLimit limit(num_threads_);
+    factorization_->cholmod.factorize(matrix_);
+  }
   if (factorization_->cholmod.info() != Eigen::Success) {
     *error =
         "the cycle-space matrix G W G^T is not numerically positive definite "

@@ -71,3 +71,6 @@ if(CBPGO_INSTALL)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# It factorizes with CHOLMOD directly, as the library does inside the limit.
+target_link_libraries(internal_openmp_team_limit_test PRIVATE SuiteSparse::CHOLMOD)

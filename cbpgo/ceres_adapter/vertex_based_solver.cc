@@ -11,6 +11,7 @@
 
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/ceres_adapter/vertex_based_problem.h"
+#include "cbpgo/internal/openmp_team_limit.h"
 #include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/objective.h"
 #include "ceres/iteration_callback.h"
@@ -159,7 +160,11 @@ bool SolveVertexBasedImpl(
   summary->initial_robust_cost =
       RobustObjective(*poses, constraints, priors, loss);
   ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &problem, &ceres_summary);
+  {
+    // CHOLMOD's factorizations inside (openmp_team_limit.h).
+    const internal::OpenMpTeamLimit limit(solver_options.num_threads);
+    ceres::Solve(solver_options, &problem, &ceres_summary);
+  }
 
   vb->GetPoses(poses);
   summary->final_cost = Objective(*poses, constraints, priors);

@@ -7,6 +7,7 @@
 
 #include "Eigen/Core"
 #include "cholmod.h"
+#include "cbpgo/internal/openmp_team_limit.h"
 #include "cbpgo/mcb/parallel_for.h"
 #include "cbpgo/robust/innovation.h"
 #include "glog/logging.h"
@@ -92,6 +93,7 @@ struct RelativePoseCovariance<Traits>::Factor {
   std::vector<Group> poses;            // by index
   std::vector<int> block;              // by index: first column, -1: anchor
   cholmod_common common;
+  int num_threads = 1;  // of CHOLMOD's factorization (openmp_team_limit.h)
   // P H P^T = L L^T; its symbolic analysis is kept while H's pattern is
   // the same (the same poses, anchor and edges: Gauss-Newton iterations on
   // one accepted graph).
@@ -262,7 +264,12 @@ bool RelativePoseCovariance<Traits>::Factor::Factorize(
     outer = std::move(h_outer);
     inner = std::move(h_inner);
   }
-  if (!cholmod_factorize(&h, l, &common) || common.status != CHOLMOD_OK ||
+  bool factorized;
+  {
+    const internal::OpenMpTeamLimit limit(num_threads);
+    factorized = cholmod_factorize(&h, l, &common);
+  }
+  if (!factorized || common.status != CHOLMOD_OK ||
       (!l->is_super && !(l->is_ll && l->is_monotonic))) {
     // Refactorized from a fresh analysis next time.
     cholmod_free_factor(&l, &common);
@@ -330,7 +337,8 @@ void RelativePoseCovariance<Traits>::Factor::BuildNodes() {
 }
 
 template <typename Traits>
-RelativePoseCovariance<Traits>::RelativePoseCovariance() = default;
+RelativePoseCovariance<Traits>::RelativePoseCovariance(int num_threads)
+    : num_threads_(num_threads) {}
 template <typename Traits>
 RelativePoseCovariance<Traits>::~RelativePoseCovariance() = default;
 
@@ -342,6 +350,7 @@ bool RelativePoseCovariance<Traits>::Compute(
   constexpr int kDim = Traits::kTangentSize;
   if (factor_ == nullptr) factor_ = std::make_unique<Factor>();
   Factor& f = *factor_;
+  f.num_threads = num_threads_;
   f.index.clear();
   f.poses.clear();
   f.block.clear();

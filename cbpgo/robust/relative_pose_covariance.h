@@ -31,7 +31,9 @@ class RelativePoseCovariance {
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
 
-  RelativePoseCovariance();
+  // `num_threads`: at most that many threads (0: the hardware's) in
+  // CHOLMOD's factorization of H.
+  explicit RelativePoseCovariance(int num_threads = 1);
   ~RelativePoseCovariance();
 
   // Builds and factorizes H at `poses` (every endpoint present) with
@@ -78,6 +80,7 @@ class RelativePoseCovariance {
 
  private:
   struct Factor;
+  int num_threads_;
   std::unique_ptr<Factor> factor_;
 };
 

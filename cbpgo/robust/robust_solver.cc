@@ -150,7 +150,10 @@ class RobustPipeline {
 
   RobustPipeline(const SolverOptions& options, const Constraints& constraints,
                  SolverSummary* summary)
-      : options_(options), constraints_(constraints), summary_(summary) {}
+      : options_(options),
+        constraints_(constraints),
+        summary_(summary),
+        posterior_(options.num_threads) {}
 
   bool Run(Poses* poses, Poses* initial_poses);
 
