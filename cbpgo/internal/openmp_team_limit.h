@@ -3,14 +3,15 @@
 // its supernodal factorization with a team of CHOLMOD_OMP_NUM_THREADS = 4,
 // fixed when it was compiled, whatever the machine or the caller asks: on 2
 // cores four threads, spinning between regions, for loops that clear and
-// scatter memory (the flops are BLAS calls). Capped at the solver's threads,
-// solves took 0.80-0.88x the time (torus3D, sphere2500, city10000, robust
-// sphere2500 + 100 random, the incremental replay of smallGrid3D).
+// scatter memory (the flops are BLAS calls). With this limit, solves took
+// 0.70-0.94x the time (plain and --robust on sphere2500, torus3D and
+// city10000, the smallGrid3D replay; docs/performance.md).
 //
 // It sets this thread's dyn-var and nthreads-var, data-environment ICVs of
 // OpenMP (other threads keep theirs), and restores them: with dynamic
 // adjustment on, a region gets at most min(nthreads-var, the cores less
-// their load) threads, whatever its num_threads clause asks. The runtime is
+// their 15-minute load) threads (libgomp), whatever its num_threads clause
+// asks. The runtime is
 // the one already in the process (CHOLMOD's, found by name): cbpgo links
 // none, and without one this does nothing.
 //

@@ -222,7 +222,9 @@ class RobustBench(Bench):
                    os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                 "gtsam_gnc_peer.py"),
                    f"--input={g2o}", f"--poses={poses}", f"--json={summary}"]
-            repetitions, timeout = 1, gnc_timeout
+            repetitions = 1
+            timeout = (self.args.gnc_timeout if gnc_timeout is None
+                       else gnc_timeout)
         else:
             cmd = [self.cli(g2o), f"--input={g2o}", *self.args.robust_flags,
                    f"--method={method}", f"--threads={self.args.threads}",
