@@ -4,11 +4,12 @@
 #include <cmath>
 #include <vector>
 
+#include "Eigen/CholmodSupport"
 #include "Eigen/Core"
 #include "Eigen/SVD"
-#include "Eigen/SparseCholesky"
 #include "Eigen/SparseCore"
 #include "cbpgo/geometry/conversions.h"
+#include "cbpgo/internal/openmp_team_limit.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -107,9 +108,27 @@ struct Chordal2d {
   }
 };
 
+// The sparse Cholesky of both steps' normal equations. Their patterns are
+// one (a D x D block per vertex pair an edge joins), so the symbolic
+// analysis is done once. CHOLMOD, not Eigen's simplicial LDL^T: dense 3D
+// graphs get supernodes (--init=chordal's initialization, medians of five:
+// sphere2500 78 -> 44 ms, torus3D 167 -> 108 ms; city10000 78 -> 85 ms),
+// and the robust pipeline's chordal starts factor such accepted graphs
+// (torus3D clean, --robust: 0.88x the time).
+struct NormalCholesky {
+  explicit NormalCholesky(int num_threads) : num_threads(num_threads) {
+    cholmod.cholmod().print = 0;
+  }
+  const int num_threads;
+  bool analyzed = false;
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower>
+      cholmod;
+};
+
 // Weighted linear least squares over one D x M block unknown X_v per vertex,
 // sum_k ||P_k X_j - Q_k X_i - D_k||^2_{W_k}, with the anchor's X known. The
-// normal equations are assembled blockwise and solved by one sparse LDL^T.
+// normal equations are assembled blockwise and solved by one sparse
+// Cholesky factorization.
 template <int D, int M>
 class BlockLeastSquares {
  public:
@@ -147,18 +166,27 @@ class BlockLeastSquares {
   }
 
   // On success, (*solution)[v] = X_v for every vertex, the anchor included.
-  bool Solve(std::vector<Unknown>* solution, std::string* error) {
+  // With chol's analysis, if it has one (the pattern is the same).
+  bool Solve(NormalCholesky* chol, std::vector<Unknown>* solution,
+             std::string* error) {
     const int n = D * (num_vertices_ - 1);
     Eigen::SparseMatrix<double> normal(n, n);
     normal.setFromTriplets(triplets_.begin(), triplets_.end());
     triplets_.clear();
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(normal);
-    if (ldlt.info() != Eigen::Success) {
+    if (!chol->analyzed) {
+      chol->cholmod.analyzePattern(normal);
+      chol->analyzed = chol->cholmod.info() == Eigen::Success;
+    }
+    if (chol->analyzed) {
+      const internal::OpenMpTeamLimit limit(chol->num_threads);
+      chol->cholmod.factorize(normal);
+    }
+    if (!chol->analyzed || chol->cholmod.info() != Eigen::Success) {
       *error = "the normal equations are singular (is the graph connected?)";
       return false;
     }
-    const Eigen::MatrixXd x = ldlt.solve(rhs_);
-    if (ldlt.info() != Eigen::Success || !x.allFinite()) {
+    const Eigen::MatrixXd x = chol->cholmod.solve(rhs_);
+    if (chol->cholmod.info() != Eigen::Success || !x.allFinite()) {
       *error = "the linear solve produced non-finite values";
       return false;
     }
@@ -192,7 +220,7 @@ class BlockLeastSquares {
 
 template <typename Traits, typename Constraints>
 bool Initialize(const Constraints& constraints, const SpanningTree& tree,
-                const typename Traits::Pose& anchor,
+                const typename Traits::Pose& anchor, int num_threads,
                 typename Traits::Poses* poses, std::string* error) {
   constexpr int D = Traits::kDim;
   constexpr int M = Traits::kRotationColumns;
@@ -208,6 +236,7 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
     return true;
   }
 
+  NormalCholesky chol(num_threads);
   // Step 1: relaxed rotations. Row r of R_j equals row r of R_i R~: in terms
   // of X = R^T, X_j = R~^T X_i, so every edge is one block term.
   const Rotation anchor_rotation = Traits::PoseRotation(anchor);
@@ -221,7 +250,7 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
                       w * Block::Identity());
   }
   std::vector<Eigen::Matrix<double, D, M>> relaxed;
-  if (!rotations.Solve(&relaxed, error)) {
+  if (!rotations.Solve(&chol, &relaxed, error)) {
     *error = "chordal initialization, rotations: " + *error;
     return false;
   }
@@ -262,7 +291,7 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
     translations.AddTerm(i, j, l, l, target, omega_tt);
   }
   std::vector<Translation> translation;
-  if (!translations.Solve(&translation, error)) {
+  if (!translations.Solve(&chol, &translation, error)) {
     *error = "chordal initialization, translations: " + *error;
     return false;
   }
@@ -279,14 +308,18 @@ bool Initialize(const Constraints& constraints, const SpanningTree& tree,
 
 bool ChordalInitialization(const VectorOfConstraints& constraints,
                            const SpanningTree& tree, const Pose3d& anchor_pose,
-                           MapOfPoses* poses, std::string* error) {
-  return Initialize<Chordal3d>(constraints, tree, anchor_pose, poses, error);
+                           MapOfPoses* poses, std::string* error,
+                           int num_threads) {
+  return Initialize<Chordal3d>(constraints, tree, anchor_pose, num_threads,
+                               poses, error);
 }
 
 bool ChordalInitialization(const VectorOfConstraints2d& constraints,
                            const SpanningTree& tree, const Pose2d& anchor_pose,
-                           MapOfPoses2d* poses, std::string* error) {
-  return Initialize<Chordal2d>(constraints, tree, anchor_pose, poses, error);
+                           MapOfPoses2d* poses, std::string* error,
+                           int num_threads) {
+  return Initialize<Chordal2d>(constraints, tree, anchor_pose, num_threads,
+                               poses, error);
 }
 
 }  // namespace cbpgo

@@ -2,7 +2,7 @@
 // Carlone et al., "Initialization techniques for 3D SLAM", ICRA 2015).
 //
 // Two linear least-squares problems, each solved by one sparse Cholesky
-// factorization:
+// factorization (CHOLMOD; one symbolic analysis for both):
 //
 // 1. Rotations, by the chordal relaxation. With the orthogonality of R_i
 //    dropped, minimize over the entries of every rotation
@@ -43,13 +43,16 @@ namespace cbpgo {
 // Writes a pose for every vertex of `tree` into *poses (other entries are
 // left alone). Returns false with *error if a linear system cannot be solved
 // (a disconnected graph, or information matrices that make it singular) or
-// produces non-finite values; *poses is then unchanged.
+// produces non-finite values; *poses is then unchanged. The factorizations
+// run OpenMP teams of at most `num_threads` (0: the hardware's).
 bool ChordalInitialization(const VectorOfConstraints& constraints,
                            const SpanningTree& tree, const Pose3d& anchor_pose,
-                           MapOfPoses* poses, std::string* error);
+                           MapOfPoses* poses, std::string* error,
+                           int num_threads = 1);
 bool ChordalInitialization(const VectorOfConstraints2d& constraints,
                            const SpanningTree& tree, const Pose2d& anchor_pose,
-                           MapOfPoses2d* poses, std::string* error);
+                           MapOfPoses2d* poses, std::string* error,
+                           int num_threads = 1);
 
 }  // namespace cbpgo
 

@@ -248,8 +248,8 @@ bool SolveImpl(const SolverOptions& options, const Constraints& constraints,
       ComposeAlongTree(tree, Measurements(*graph), anchor_pose, &initial);
       break;
     case Initialization::kChordal:
-      if (!ChordalInitialization(*graph, tree, anchor_pose, &initial,
-                                 &error)) {
+      if (!ChordalInitialization(*graph, tree, anchor_pose, &initial, &error,
+                                 options.num_threads)) {
         return reject("chordal initialization failed: " + error);
       }
       break;

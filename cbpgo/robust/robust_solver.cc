@@ -362,7 +362,7 @@ void RobustPipeline<Traits>::ChordalStart(const Constraints& kept, int loops,
   Poses chordal = *poses;
   std::string error;
   if (!ChordalInitialization(kept, *tree_, poses->at(anchor_id), &chordal,
-                             &error)) {
+                             &error, options_.num_threads)) {
     return;  // Gauss-Newton reports a singular graph itself.
   }
   const double chordal_cost = Objective(chordal, kept);
