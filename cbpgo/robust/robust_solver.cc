@@ -702,9 +702,13 @@ bool RobustPipeline<Traits>::Corroborated(int k,
       }
     }
   }
+  // Every one that corroborates k, for later searches among other loop
+  // closures in play: of those in play now none does (above), so only the
+  // others are tested (torus3D + 1000 local: 227k pair tests -> 126k,
+  // sphere2500 + 1000 random 41k -> 38k; the same decisions).
   has_corroborators_[k] = 1;
   for (int j = 0; j < num_edges; ++j) {
-    if (j != k && !trusted_[j] && corroborates(j)) {
+    if (j != k && !trusted_[j] && !in_play[j] && corroborates(j)) {
       corroborators_[k].push_back(j);
     }
   }
