@@ -117,12 +117,28 @@ double RedundancyChiSquare(const Matrix& z_part, const Matrix& joint_part,
   const Matrix q_whitened =
       Matrix::Identity(e.size(), e.size()) -
       0.5 * (joint_whitened + joint_whitened.transpose());
+  const auto e_whitened = z_llt.matrixL().solve(e).eval();
+  // Every redundancy beyond the floor (the usual case: every loop closure
+  // closes a cycle with the odometry) iff Q - floor I is positive definite;
+  // then nothing is left out and a Cholesky factor of Q gives the same
+  // chi2 at a fraction of the eigensolver's cost (group tests of 48 x 48:
+  // the eigensolver was 10% of smallGrid3D + 100 random's time).
+  if (Eigen::LLT<Matrix>(q_whitened - kMinRedundancy *
+                                          Matrix::Identity(e.size(), e.size()))
+          .info() == Eigen::Success) {
+    const Eigen::LLT<Matrix> q_llt(q_whitened);
+    if (q_llt.info() == Eigen::Success) {
+      const double chi2 = q_llt.matrixL().solve(e_whitened).squaredNorm();
+      return std::isfinite(chi2) ? chi2
+                                 : std::numeric_limits<double>::infinity();
+    }
+  }
   const Eigen::SelfAdjointEigenSolver<Matrix> eigen(q_whitened);
   if (eigen.info() != Eigen::Success) {
     return std::numeric_limits<double>::infinity();
   }
   const auto projected =
-      (eigen.eigenvectors().transpose() * z_llt.matrixL().solve(e)).eval();
+      (eigen.eigenvectors().transpose() * e_whitened).eval();
   double chi2 = 0.0;
   for (int i = 0; i < projected.size(); ++i) {
     const double redundancy = eigen.eigenvalues()(i);

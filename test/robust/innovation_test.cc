@@ -136,5 +136,44 @@ TEST(LeaveOneOutChiSquare, IsZeroForAMeasurementAlone) {
   EXPECT_EQ(LeaveOneOutChiSquare(z, s1, z, s1), 0.0);
 }
 
+// e^T Q^+ e over the redundancies above the floor, from a known
+// eigendecomposition of the whitened Q: the Cholesky path (every redundancy
+// above the floor) and the eigensolver's (one below it) give the same sum
+// (the size of a group test, 8 loop closures in 3D).
+TEST(RedundancyChiSquare, SumsTheRedundantDirections) {
+  constexpr int kSize = 48;
+  std::mt19937 random(11);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.01, 1.0);
+  for (const double smallest : {0.3, 1e-9}) {
+    Eigen::MatrixXd a(kSize, kSize), b(kSize, kSize);
+    Eigen::VectorXd e(kSize);
+    for (int i = 0; i < a.size(); ++i) a(i) = normal(random);
+    for (int i = 0; i < b.size(); ++i) b(i) = normal(random);
+    for (int i = 0; i < kSize; ++i) e(i) = normal(random);
+    const Eigen::MatrixXd z_part =
+        a * a.transpose() + 0.1 * Eigen::MatrixXd::Identity(kSize, kSize);
+    const Eigen::MatrixXd v = b.householderQr().householderQ();
+    Eigen::VectorXd redundancy(kSize);
+    for (int i = 0; i < kSize; ++i) redundancy(i) = uniform(random);
+    redundancy(0) = smallest;
+    // Q = L V diag(r) V^T L^T for z_part = L L^T; joint_part = z_part - Q.
+    const Eigen::MatrixXd l = z_part.llt().matrixL();
+    const Eigen::MatrixXd q =
+        l * v * redundancy.asDiagonal() * v.transpose() * l.transpose();
+    const Eigen::VectorXd projected =
+        v.transpose() * l.triangularView<Eigen::Lower>().solve(e);
+    double expected = 0.0;
+    for (int i = 0; i < kSize; ++i) {
+      if (redundancy(i) > 1e-6) {
+        expected += projected(i) * projected(i) / redundancy(i);
+      }
+    }
+    EXPECT_NEAR(RedundancyChiSquare(z_part, Eigen::MatrixXd(z_part - q), e),
+                expected, 1e-8 * expected)
+        << "smallest redundancy " << smallest;
+  }
+}
+
 }  // namespace
 }  // namespace cbpgo
