@@ -123,9 +123,9 @@ double RedundancyChiSquare(const Matrix& z_part, const Matrix& joint_part,
   // then nothing is left out and a Cholesky factor of Q gives the same
   // chi2 at a fraction of the eigensolver's cost (group tests of 48 x 48:
   // the eigensolver was 10% of smallGrid3D + 100 random's time).
-  if (Eigen::LLT<Matrix>(q_whitened - kMinRedundancy *
-                                          Matrix::Identity(e.size(), e.size()))
-          .info() == Eigen::Success) {
+  Matrix q_floored = q_whitened;
+  q_floored.diagonal().array() -= kMinRedundancy;
+  if (Eigen::LLT<Matrix>(q_floored).info() == Eigen::Success) {
     const Eigen::LLT<Matrix> q_llt(q_whitened);
     if (q_llt.info() == Eigen::Success) {
       const double chi2 = q_llt.matrixL().solve(e_whitened).squaredNorm();
