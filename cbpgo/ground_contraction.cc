@@ -39,6 +39,61 @@ SE2<double> Measurement(const Constraint2d& c) { return MeasurementSE2(c); }
 SE3<double> Measurement(const PosePrior3d& p) { return MeasurementSE3(p); }
 SE2<double> Measurement(const PosePrior2d& p) { return MeasurementSE2(p); }
 
+template <typename Constraint, typename Pose>
+Constraint Term(const Constraint& c, const Pose* begin_fixed,
+                const Pose* end_fixed, int ground_id) {
+  const auto z = Measurement(c);
+  if (begin_fixed == nullptr && end_fixed == nullptr) return c;
+  if (begin_fixed != nullptr && end_fixed != nullptr) {
+    return MakeConstraint(
+        ground_id, ground_id,
+        ToGroup(*end_fixed).Inverse() * ToGroup(*begin_fixed) * z,
+        c.information);
+  }
+  if (begin_fixed != nullptr) {
+    return MakeConstraint(ground_id, c.id_end, ToGroup(*begin_fixed) * z,
+                          c.information);
+  }
+  const auto ad_inverse = z.Inverse().Adjoint();  // Ad(Z)^-1
+  const auto information =
+      (ad_inverse.transpose() * c.information * ad_inverse).eval();
+  // Symmetric up to rounding; exactly, for the checks downstream.
+  return MakeConstraint(ground_id, c.id_begin,
+                        ToGroup(*end_fixed) * z.Inverse(),
+                        0.5 * (information + information.transpose()));
+}
+
+template <typename Prior, typename Pose>
+auto PriorTerm(const Prior& p, const Pose* fixed, int ground_id) {
+  const auto z = Measurement(p);
+  if (fixed != nullptr) {
+    return MakeConstraint(ground_id, ground_id, ToGroup(*fixed).Inverse() * z,
+                          p.information);
+  }
+  return MakeConstraint(ground_id, p.id, z, p.information);
+}
+
+}  // namespace
+
+Constraint3d ContractTerm(const Constraint3d& c, const Pose3d* begin_fixed,
+                          const Pose3d* end_fixed, int ground_id) {
+  return Term(c, begin_fixed, end_fixed, ground_id);
+}
+Constraint2d ContractTerm(const Constraint2d& c, const Pose2d* begin_fixed,
+                          const Pose2d* end_fixed, int ground_id) {
+  return Term(c, begin_fixed, end_fixed, ground_id);
+}
+Constraint3d ContractTerm(const PosePrior3d& prior, const Pose3d* fixed,
+                          int ground_id) {
+  return PriorTerm(prior, fixed, ground_id);
+}
+Constraint2d ContractTerm(const PosePrior2d& prior, const Pose2d* fixed,
+                          int ground_id) {
+  return PriorTerm(prior, fixed, ground_id);
+}
+
+namespace {
+
 template <typename Constraints, typename Priors, typename Poses>
 bool Contract(const Constraints& constraints, const Priors& priors,
               const std::vector<int>& fixed_ids, const Poses& poses,
@@ -78,44 +133,24 @@ bool Contract(const Constraints& constraints, const Priors& priors,
   const int g = Graph::kGroundId;
   const auto shifted = [](int id) { return id + Graph::kIdShift; };
   grounded->fixed_ids.assign(fixed.begin(), fixed.end());
-  const auto pose_of = [&](int id) { return ToGroup(poses.at(id)); };
 
   grounded->constraints.reserve(constraints.size() + priors.size());
+  const auto fixed_pose = [&](int id) {
+    const auto it = fixed.count(id) > 0 ? poses.find(id) : poses.end();
+    return it == poses.end() ? nullptr : &it->second;
+  };
   for (const auto& c : constraints) {
-    const bool begin_fixed = fixed.count(c.id_begin) > 0;
-    const bool end_fixed = fixed.count(c.id_end) > 0;
-    const auto z = Measurement(c);
-    if (!begin_fixed && !end_fixed) {
-      grounded->constraints.push_back(c);
-      grounded->constraints.back().id_begin = shifted(c.id_begin);
-      grounded->constraints.back().id_end = shifted(c.id_end);
-    } else if (begin_fixed && end_fixed) {
-      grounded->constraints.push_back(MakeConstraint(
-          g, g, pose_of(c.id_end).Inverse() * pose_of(c.id_begin) * z,
-          c.information));
-    } else if (begin_fixed) {
-      grounded->constraints.push_back(
-          MakeConstraint(g, shifted(c.id_end), pose_of(c.id_begin) * z,
-                         c.information));
-    } else {
-      const auto ad_inverse = z.Inverse().Adjoint();  // Ad(Z)^-1
-      const auto information =
-          (ad_inverse.transpose() * c.information * ad_inverse).eval();
-      // Symmetric up to rounding; exactly, for the checks downstream.
-      grounded->constraints.push_back(
-          MakeConstraint(g, shifted(c.id_begin), pose_of(c.id_end) * z.Inverse(),
-                         0.5 * (information + information.transpose())));
-    }
+    auto term = c;
+    term.id_begin = shifted(c.id_begin);
+    term.id_end = shifted(c.id_end);
+    grounded->constraints.push_back(ContractTerm(
+        term, fixed_pose(c.id_begin), fixed_pose(c.id_end), g));
   }
   for (const auto& p : priors) {
-    const auto z = Measurement(p);
-    if (fixed.count(p.id) > 0) {
-      grounded->constraints.push_back(
-          MakeConstraint(g, g, pose_of(p.id).Inverse() * z, p.information));
-    } else {
-      grounded->constraints.push_back(
-          MakeConstraint(g, shifted(p.id), z, p.information));
-    }
+    auto term = p;
+    term.id = shifted(p.id);
+    grounded->constraints.push_back(
+        ContractTerm(term, fixed_pose(p.id), g));
   }
   return true;
 }

@@ -60,6 +60,20 @@ bool ContractToGround(const VectorOfConstraints2d& constraints,
                       const MapOfPoses2d& poses, GroundedGraph2d* grounded,
                       std::string* error);
 
+// One term of the contraction, as listed above, with the ground at
+// `ground_id`: constraint c with the poses its fixed endpoints are held at
+// (nullptr: a free endpoint, whose id is kept), or a prior on a vertex held
+// at *fixed (nullptr: free, the edge ground -> prior.id). The incremental
+// solver contracts its terms one by one as they arrive.
+Constraint3d ContractTerm(const Constraint3d& c, const Pose3d* begin_fixed,
+                          const Pose3d* end_fixed, int ground_id);
+Constraint2d ContractTerm(const Constraint2d& c, const Pose2d* begin_fixed,
+                          const Pose2d* end_fixed, int ground_id);
+Constraint3d ContractTerm(const PosePrior3d& prior, const Pose3d* fixed,
+                          int ground_id);
+Constraint2d ContractTerm(const PosePrior2d& prior, const Pose2d* fixed,
+                          int ground_id);
+
 // The poses of the grounded graph: those of `poses` without the fixed
 // vertices, ids shifted, and the ground at the identity.
 template <typename Constraints, typename Poses>

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <unordered_map>
@@ -10,6 +11,7 @@
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/ground_contraction.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
@@ -29,6 +31,12 @@ constexpr int kRepairEvery = 16;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// IncrementalSolver::kGroundId given as a pose id.
+std::string ReservedIdError() {
+  return "pose id " + std::to_string(std::numeric_limits<int>::min()) +
+         " is reserved for the ground";
 }
 
 // The batch CB-MCB options the SQP of every update runs with.
@@ -118,8 +126,28 @@ struct IncrementalSolver<kDimension>::Impl {
         sqp_options(ToSolverOptions(o)),
         basis(o.repair_cycle_basis, /*defer_repairs=*/true) {}
 
-  // False if the constraint cannot enter a solve (the reason in *error).
+  static constexpr int kGround = IncrementalSolver::kGroundId;
+
+  // False if the constraint cannot enter a solve (the reason in *error):
+  // a user's (Validate: no ground id) or in its ground form (ValidateTerm).
   static bool Validate(const Constraint& c, std::string* error);
+  static bool ValidateTerm(const Constraint& c, std::string* error);
+  // The first pose of the graph, its root.
+  void AddAnchor(int id, const Pose& pose);
+  // A validated constraint (in its ground form) joins the graph now, if an
+  // endpoint is in it, or waits.
+  void Add(const Constraint& c);
+  // Why `id` cannot be a new pose ("" if it can).
+  std::string NewPoseError(int id) const;
+  // The pose `id` is held at, or nullptr if it is free.
+  const Pose* FixedPose(int id) const;
+  bool grounded() const { return vertex_index.count(kGround) > 0; }
+  // The pose of a vertex of the graph; the ground is at the identity.
+  Pose PoseOf(int id) const { return id == kGround ? Pose() : poses.at(id); }
+  // The ground was composed at `ground` in the anchor's frame: every pose
+  // moves to the world frame (the ground at the identity), the anchor's
+  // with them, and the fixed poses join poses().
+  void ToWorldFrame(const Pose& ground);
   // The constraint joins the graph: an endpoint is in it.
   void Insert(const Constraint& c);
   // Constraints waiting for `id`, now that it is in the graph.
@@ -143,6 +171,9 @@ struct IncrementalSolver<kDimension>::Impl {
   Poses guesses;  // AddPose'd, not yet in the graph
   Pose anchor_pose;
   bool has_anchor = false;
+  // AddFixedPose'd poses; in poses() too once the ground is in the graph,
+  // which never holds the ground itself (PoseOf).
+  Poses fixed;
   typename Poses::const_iterator newest;
   // Constraints with no endpoint in the graph, by endpoint id.
   Constraints pending;
@@ -163,6 +194,16 @@ struct IncrementalSolver<kDimension>::Impl {
 template <int kDimension>
 bool IncrementalSolver<kDimension>::Impl::Validate(const Constraint& c,
                                                    std::string* error) {
+  if (c.id_begin == kGround || c.id_end == kGround) {
+    *error = ReservedIdError();
+    return false;
+  }
+  return ValidateTerm(c, error);
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::Impl::ValidateTerm(const Constraint& c,
+                                                       std::string* error) {
   const Group z = Traits::Measurement(c);
   if (!z.Log().allFinite()) {
     *error = "the measurement is not finite";
@@ -191,9 +232,7 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
     needs_solve = true;
     ++new_closures;
     ++closures_since_rebuild;
-    const Pose& a = poses.at(c.id_begin);
-    const Pose& b = poses.at(c.id_end);
-    const auto r = EdgeResidual(a, b, c);
+    const auto r = EdgeResidual(PoseOf(c.id_begin), PoseOf(c.id_end), c);
     cost += r.dot(c.information * r);
     return;
   }
@@ -213,12 +252,81 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
                          child);
   tree.component_sizes = {static_cast<int>(tree.vertex_ids.size())};
   const Group z = Traits::Measurement(c);
-  const Group pose = Traits::ToGroup(poses.at(parent)) *
+  const Group pose = Traits::ToGroup(PoseOf(parent)) *
                      (forward ? z : z.Inverse());
-  newest = poses.insert_or_assign(child, Traits::ToPose(pose)).first;
-  guesses.erase(child);
-  ++new_poses;
+  if (child == kGround) {
+    ToWorldFrame(Traits::ToPose(pose));
+  } else {
+    newest = poses.insert_or_assign(child, Traits::ToPose(pose)).first;
+    guesses.erase(child);
+    ++new_poses;
+  }
   JoinPending(child);
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::ToWorldFrame(const Pose& ground) {
+  const Group to_world = Traits::ToGroup(ground).Inverse();
+  for (auto& [id, pose] : poses) {
+    if (fixed.count(id) == 0) {
+      pose = Traits::ToPose(to_world * Traits::ToGroup(pose));
+    }
+  }
+  anchor_pose = Traits::ToPose(to_world * Traits::ToGroup(anchor_pose));
+  for (const auto& [id, pose] : fixed) {
+    const auto [it, joined] = poses.emplace(id, pose);
+    if (joined) {
+      newest = it;
+      ++new_poses;
+    }
+  }
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::AddAnchor(int id, const Pose& pose) {
+  has_anchor = true;
+  anchor_pose = pose;
+  vertex_index.emplace(id, basis.AddVertex());
+  tree.root_id = id;
+  tree.vertex_ids = {id};
+  tree.component_sizes = {1};
+  newest = poses.end();
+  if (id != kGround) {
+    newest = poses.emplace(id, pose).first;
+    ++new_poses;
+  }
+}
+
+template <int kDimension>
+std::string IncrementalSolver<kDimension>::Impl::NewPoseError(int id) const {
+  if (id == kGround) return ReservedIdError();
+  if (vertex_index.count(id) > 0 || guesses.count(id) > 0 ||
+      fixed.count(id) > 0) {
+    return "pose " + std::to_string(id) + " was already added";
+  }
+  return "";
+}
+
+template <int kDimension>
+const typename IncrementalSolver<kDimension>::Pose*
+IncrementalSolver<kDimension>::Impl::FixedPose(int id) const {
+  const auto it = fixed.find(id);
+  return it == fixed.end() ? nullptr : &it->second;
+}
+
+template <int kDimension>
+void IncrementalSolver<kDimension>::Impl::Add(const Constraint& c) {
+  if (!has_anchor) AddAnchor(c.id_begin, Pose());
+  if (vertex_index.count(c.id_begin) > 0 || vertex_index.count(c.id_end) > 0) {
+    Insert(c);
+    return;
+  }
+  const int p = static_cast<int>(pending.size());
+  pending.push_back(c);
+  pending_joined.push_back(0);
+  pending_at[c.id_begin].push_back(p);
+  if (c.id_end != c.id_begin) pending_at[c.id_end].push_back(p);
+  ++num_pending;
 }
 
 template <int kDimension>
@@ -276,22 +384,34 @@ template <int kDimension>
 bool IncrementalSolver<kDimension>::AddPose(int id, const Pose& guess,
                                             std::string* error) {
   Impl& s = *impl_;
-  if (s.vertex_index.count(id) > 0 || s.guesses.count(id) > 0) {
-    *error = "pose " + std::to_string(id) + " was already added";
-    return false;
-  }
+  *error = s.NewPoseError(id);
+  if (!error->empty()) return false;
   if (s.has_anchor) {
     s.guesses.emplace(id, guess);
     return true;
   }
-  s.has_anchor = true;
-  s.anchor_pose = guess;
-  s.vertex_index.emplace(id, s.basis.AddVertex());
-  s.tree.root_id = id;
-  s.tree.vertex_ids = {id};
-  s.tree.component_sizes = {1};
-  s.newest = s.poses.emplace(id, guess).first;
-  ++s.new_poses;
+  s.AddAnchor(id, guess);
+  return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::AddFixedPose(int id, const Pose& pose,
+                                                 std::string* error) {
+  Impl& s = *impl_;
+  *error = s.NewPoseError(id);
+  if (!error->empty()) return false;
+  if (s.pending_at.count(id) > 0) {
+    *error = "pose " + std::to_string(id) +
+             " has constraints already: fix it before the first one";
+    return false;
+  }
+  // The first pose is fixed: the ground is the anchor, at the identity.
+  if (!s.has_anchor) s.AddAnchor(kGroundId, Pose());
+  s.fixed.emplace(id, pose);
+  if (s.grounded()) {
+    s.newest = s.poses.emplace(id, pose).first;
+    ++s.new_poses;
+  }
   return true;
 }
 
@@ -305,18 +425,23 @@ bool IncrementalSolver<kDimension>::AddConstraint(const Constraint& c,
              std::to_string(c.id_end) + ": " + why;
     return false;
   }
-  if (!s.has_anchor) CHECK(AddPose(c.id_begin, Pose(), error));
-  if (s.vertex_index.count(c.id_begin) > 0 ||
-      s.vertex_index.count(c.id_end) > 0) {
-    s.Insert(c);
-    return true;
+  s.Add(ContractTerm(c, s.FixedPose(c.id_begin), s.FixedPose(c.id_end),
+                     kGroundId));
+  return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::AddPrior(const Prior& prior,
+                                             std::string* error) {
+  Impl& s = *impl_;
+  const Constraint c = ContractTerm(prior, s.FixedPose(prior.id), kGroundId);
+  std::string why;
+  if (prior.id == kGroundId) why = ReservedIdError();
+  if (!why.empty() || !Impl::ValidateTerm(c, &why)) {
+    *error = "prior on " + std::to_string(prior.id) + ": " + why;
+    return false;
   }
-  const int p = static_cast<int>(s.pending.size());
-  s.pending.push_back(c);
-  s.pending_joined.push_back(0);
-  s.pending_at[c.id_begin].push_back(p);
-  if (c.id_end != c.id_begin) s.pending_at[c.id_end].push_back(p);
-  ++s.num_pending;
+  s.Add(c);
   return true;
 }
 
@@ -360,6 +485,13 @@ bool IncrementalSolver<kDimension>::Optimize(
     s.repairs_at_last_solve = s.basis.num_repairs();
     const bool ok = s.sqp->Solve(rewritten, s.anchor_pose, &s.relative,
                                  &s.poses, &sqp);
+    // The poses are composed from the anchor: back to the world frame.
+    const auto ground = s.poses.find(Impl::kGround);
+    if (ground != s.poses.end()) {
+      const Pose ground_pose = ground->second;
+      s.poses.erase(ground);
+      if (s.tree.root_id != Impl::kGround) s.ToWorldFrame(ground_pose);
+    }
     summary->sqp_seconds = SecondsSince(sqp_start);
     if (!ok) {
       summary->termination_type = TerminationType::INVALID_INPUT;
@@ -399,9 +531,8 @@ bool IncrementalSolver<kDimension>::Update(const Constraints& new_constraints,
     return false;
   };
   for (const auto& [id, guess] : new_guesses) {
-    if (s.vertex_index.count(id) > 0 || s.guesses.count(id) > 0) {
-      return reject("pose " + std::to_string(id) + " was already added");
-    }
+    const std::string why = s.NewPoseError(id);
+    if (!why.empty()) return reject(why);
   }
   for (size_t i = 0; i < new_constraints.size(); ++i) {
     std::string why;
@@ -433,13 +564,15 @@ IncrementalSolver<kDimension>::poses() const {
 template <int kDimension>
 const typename IncrementalSolver<kDimension>::Pose&
 IncrementalSolver<kDimension>::NewestPose() const {
-  CHECK(impl_->has_anchor) << "no pose yet";
+  CHECK(impl_->has_anchor && impl_->newest != impl_->poses.end())
+      << "no pose yet";
   return impl_->newest->second;
 }
 
 template <int kDimension>
 int IncrementalSolver<kDimension>::newest_id() const {
-  CHECK(impl_->has_anchor) << "no pose yet";
+  CHECK(impl_->has_anchor && impl_->newest != impl_->poses.end())
+      << "no pose yet";
   return impl_->newest->first;
 }
 

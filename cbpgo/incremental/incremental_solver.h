@@ -35,7 +35,16 @@
 // neither endpoint in the anchor's component waits (pending) until one is;
 // a pose added by AddPose joins when a constraint reaches it, and its guess
 // is then replaced by the composed pose (CB starts from the measurements,
-// Sec. IX). Not supported: robust losses, priors and FIX.
+// Sec. IX).
+//
+// Fixed poses and priors (FIX and EDGE_SE3_PRIOR / EDGE_SE2_PRIOR lines) are
+// one ground vertex, as in Solve() (ground_contraction.h): the world frame at
+// the identity, into which every fixed pose is contracted; a constraint on a
+// fixed pose becomes a constraint on the ground as it arrives, a prior a
+// constraint ground -> pose. Until the ground is reached the graph keeps the
+// anchor's frame; once it is (the first prior or fixed pose in the graph),
+// the estimate is in the world frame, the batch optimum of the same terms.
+// Not supported: robust losses.
 //
 // Memory in a long-running process: the factor of N is replaced as the graph
 // grows, and glibc's default (dynamic) mmap threshold can leave the freed
@@ -49,6 +58,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -164,6 +174,8 @@ struct IncrementalTypes<2> {
   using Poses = MapOfPoses2d;
   using Constraint = Constraint2d;
   using Constraints = VectorOfConstraints2d;
+  using Prior = PosePrior2d;
+  using Priors = VectorOfPosePriors2d;
 };
 template <>
 struct IncrementalTypes<3> {
@@ -171,6 +183,8 @@ struct IncrementalTypes<3> {
   using Poses = MapOfPoses;
   using Constraint = Constraint3d;
   using Constraints = VectorOfConstraints;
+  using Prior = PosePrior3d;
+  using Priors = VectorOfPosePriors;
 };
 
 template <int kDimension>
@@ -180,6 +194,10 @@ class IncrementalSolver {
   using Poses = typename IncrementalTypes<kDimension>::Poses;
   using Constraint = typename IncrementalTypes<kDimension>::Constraint;
   using Constraints = typename IncrementalTypes<kDimension>::Constraints;
+  using Prior = typename IncrementalTypes<kDimension>::Prior;
+
+  // The ground's id in constraints() and cycle_basis(): no pose may have it.
+  static constexpr int kGroundId = std::numeric_limits<int>::min();
 
   // CHECKs options.IsValid().
   explicit IncrementalSolver(const IncrementalSolverOptions& options);
@@ -190,6 +208,16 @@ class IncrementalSolver {
   // Adds the pose `id` (see the header comment: the first is the anchor).
   // False, with *error, if the id is already known; nothing changes then.
   bool AddPose(int id, const Pose& guess, std::string* error);
+  // Adds the pose `id` held at `pose` (FIX): it keeps that pose in poses()
+  // bit for bit, once the ground is in the graph (at once if it is the
+  // first pose added). It must come before any constraint on it. False,
+  // with *error, if the id is known or a constraint on it was added.
+  bool AddFixedPose(int id, const Pose& pose, std::string* error);
+  // Adds a prior (a measurement of the pose `prior.id` in the world frame),
+  // which joins the graph as the constraint ground -> prior.id (or, on a
+  // fixed pose, a constant term). False, with *error, as AddConstraint. Does
+  // not optimize: call Optimize().
+  bool AddPrior(const Prior& prior, std::string* error);
   // Adds a constraint (joins the graph now or when an endpoint does). False,
   // with *error, if its information matrix is not symmetric positive
   // definite or its measurement not finite; nothing changes then. Does not
@@ -222,7 +250,9 @@ class IncrementalSolver {
   // False if `id` is not in the graph.
   bool GetPose(int id, Pose* pose) const;
   // The constraints of the graph in the order they joined it (the edge
-  // indices of cycle_basis()), and their estimated relative poses T_k.
+  // indices of cycle_basis()), and their estimated relative poses T_k. A
+  // constraint on a fixed pose and a prior are there in their ground form
+  // (kGroundId; ContractTerm of ground_contraction.h): the same terms of f.
   const Constraints& constraints() const;
   const std::vector<Pose>& relative_poses() const;
   const mcb::IncrementalCycleBasis& cycle_basis() const;

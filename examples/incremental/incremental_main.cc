@@ -165,6 +165,24 @@ std::vector<int> CheckSteps(int num_steps) {
   return check_at;
 }
 
+// The file's arrivals (arrival_order.h): its vertices with their FIX, edges
+// and priors.
+template <typename Graph>
+std::vector<Arrival> FileArrivals(const Graph& graph) {
+  std::vector<int> prior_ids;
+  for (const auto& prior : graph.priors) prior_ids.push_back(prior.id);
+  return ArrivalOrder(EdgeEndpoints(graph.constraints), prior_ids,
+                      graph.fixed_ids);
+}
+
+// The pose a FIX holds its vertex at (the reader checks it has one).
+template <typename Graph>
+auto FixedPose(const Graph& graph, int id) {
+  const auto it = graph.poses.find(id);
+  CHECK(it != graph.poses.end()) << "FIX " << id << " without a pose";
+  return it->second;
+}
+
 template <int kDimension, typename Graph>
 int ReplayIncremental(const Graph& graph, ReplayResult* result,
                       typename IncrementalSolver<kDimension>::Poses* poses) {
@@ -189,57 +207,66 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   batch_options.max_num_iterations = std::max(
       batch_options.max_num_iterations, SolverOptions().max_num_iterations);
 
-  const std::vector<Arrival> arrivals =
-      ArrivalOrder(EdgeEndpoints(graph.constraints));
+  const std::vector<Arrival> arrivals = FileArrivals(graph);
+  if (arrivals.empty()) return Fail(FLAGS_input + ": no edges to replay");
   Solver solver(options);
+  // The anchor at its file pose, as in Solve(); a fixed first vertex makes
+  // the ground (the world frame) the anchor instead.
   const int anchor = arrivals.front().id;
   const auto anchor_pose = graph.poses.find(anchor);
-  CHECK(solver.AddPose(anchor,
-                       anchor_pose == graph.poses.end()
-                           ? typename Solver::Pose()
-                           : anchor_pose->second,
-                       &error));
+  if (!arrivals.front().fixed) {
+    CHECK(solver.AddPose(anchor,
+                         anchor_pose == graph.poses.end()
+                             ? typename Solver::Pose()
+                             : anchor_pose->second,
+                         &error));
+  }
 
   const int num_arrivals = static_cast<int>(arrivals.size());
   const int num_steps = (num_arrivals + FLAGS_batch_size - 1) /
                         FLAGS_batch_size;
   result->num_steps = num_steps;
   const std::vector<int> check_at = CheckSteps(num_steps);
-  Constraints arriving;
-  std::vector<int> arriving_index;  // file index of each arriving constraint
-  Constraints prefix;               // only for the checks
+  // Only for the checks: the graph so far.
+  Constraints prefix;
+  typename IncrementalTypes<kDimension>::Priors prefix_priors;
+  SolverOptions prefix_options = batch_options;
+  Poses prefix_fixed;
   const auto replay_start = Clock::now();
   double excluded_seconds = 0.0;  // the checks' batch solves
   for (int step = 0; step < num_steps; ++step) {
-    arriving.clear();
-    arriving_index.clear();
     const int first = step * FLAGS_batch_size;
     const int last = std::min(num_arrivals, first + FLAGS_batch_size);
+    const auto update_start = Clock::now();
+    // One arrival's FIX, edges and priors, in that order (arrival_order.h);
+    // the reader validated them, so a refusal is the solver's own check.
     for (int a = first; a < last; ++a) {
-      for (const int k : arrivals[a].constraints) {
-        arriving.push_back(graph.constraints[k]);
-        arriving_index.push_back(k);
+      const Arrival& arrival = arrivals[a];
+      if (arrival.fixed &&
+          !solver.AddFixedPose(arrival.id, FixedPose(graph, arrival.id),
+                               &error)) {
+        return Fail(FLAGS_input + ": FIX " + std::to_string(arrival.id) +
+                    ": " + error);
+      }
+      for (const int k : arrival.constraints) {
+        if (!solver.AddConstraint(graph.constraints[k], &error)) {
+          return Fail(FLAGS_input + ":" +
+                      std::to_string(graph.constraint_lines[k]) + ": " + error);
+        }
+      }
+      for (const int p : arrival.priors) {
+        if (!solver.AddPrior(graph.priors[p], &error)) {
+          return Fail(FLAGS_input + ":" + std::to_string(graph.prior_lines[p]) +
+                      ": " + error);
+        }
       }
     }
-    const auto update_start = Clock::now();
     IncrementalSolverSummary summary;
-    const bool ok = solver.Update(arriving, Poses(), &summary);
+    const bool ok = solver.Optimize(&summary);
     const typename Solver::Pose newest = solver.NewestPose();
     (void)newest;  // what a robot reads after each update
     const double latency = SecondsSince(update_start);
-    if (!ok) {
-      // Which file line: "new constraint i" of the summary's message.
-      int line = 0;
-      const size_t at = summary.message.find("new constraint ");
-      if (at != std::string::npos) {
-        const int i = std::atoi(summary.message.c_str() + at + 15);
-        if (i >= 0 && i < static_cast<int>(arriving_index.size())) {
-          line = graph.constraint_lines[arriving_index[i]];
-        }
-      }
-      return Fail(FLAGS_input + (line > 0 ? ":" + std::to_string(line) : "") +
-                  ": " + summary.message);
-    }
+    if (!ok) return Fail(FLAGS_input + ": " + summary.message);
     if (!summary.IsSolutionUsable()) {
       std::cerr << "ERROR: " << FLAGS_input << ": update " << step + 1
                 << " failed (" << summary.message << "); no poses written"
@@ -273,7 +300,19 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
       }
     }
     if (!check_at.empty()) {
-      prefix.insert(prefix.end(), arriving.begin(), arriving.end());
+      for (int a = first; a < last; ++a) {
+        const Arrival& arrival = arrivals[a];
+        if (arrival.fixed) {
+          prefix_options.fixed_ids.push_back(arrival.id);
+          prefix_fixed[arrival.id] = FixedPose(graph, arrival.id);
+        }
+        for (const int k : arrival.constraints) {
+          prefix.push_back(graph.constraints[k]);
+        }
+        for (const int p : arrival.priors) {
+          prefix_priors.push_back(graph.priors[p]);
+        }
+      }
     }
     if (std::binary_search(check_at.begin(), check_at.end(), step)) {
       const auto check_start = Clock::now();
@@ -283,9 +322,9 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
       check.cost = summary.final_cost;
       check.basis_weight = solver.cycle_basis().total_weight();
       if (!prefix.empty()) {
-        Poses optimum;
+        Poses optimum = prefix_fixed;
         SolverSummary batch;
-        if (!Solve(batch_options, prefix, &optimum, &batch)) {
+        if (!Solve(prefix_options, prefix, prefix_priors, &optimum, &batch)) {
           return Fail(FLAGS_input + ": batch check: " + batch.message);
         }
         check.batch_cost = batch.final_cost;
@@ -325,8 +364,8 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
   using Constraints = typename IncrementalSolver<kDimension>::Constraints;
   result->baseline = true;
   const SolverOptions batch_options = BatchOptions();
-  const std::vector<Arrival> arrivals =
-      ArrivalOrder(EdgeEndpoints(graph.constraints));
+  const std::vector<Arrival> arrivals = FileArrivals(graph);
+  if (arrivals.empty()) return Fail(FLAGS_input + ": no edges to replay");
   const int anchor = arrivals.front().id;
   const auto anchor_pose = graph.poses.find(anchor);
   const int num_arrivals = static_cast<int>(arrivals.size());
@@ -341,11 +380,16 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
   };
   arrived[0] = 1;
   // Solve() from the measurements, the anchor at its file pose (as the
-  // incremental solver's).
+  // incremental solver's), the fixed poses so far at theirs.
+  SolverOptions prefix_options = batch_options;
+  typename IncrementalTypes<kDimension>::Priors prefix_priors;
   auto reset_poses = [&]() {
     poses->clear();
     if (anchor_pose != graph.poses.end()) {
       (*poses)[anchor] = anchor_pose->second;
+    }
+    for (const int id : prefix_options.fixed_ids) {
+      (*poses)[id] = FixedPose(graph, id);
     }
   };
   Constraints prefix;
@@ -357,6 +401,15 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     const int last = std::min(num_arrivals, first + FLAGS_batch_size);
     int closures = 0;
     for (int a = first; a < last; ++a) {
+      // A FIX or a prior changes the optimum as a loop closure does.
+      if (arrivals[a].fixed) {
+        prefix_options.fixed_ids.push_back(arrivals[a].id);
+        ++closures;
+      }
+      for (const int p : arrivals[a].priors) {
+        prefix_priors.push_back(graph.priors[p]);
+        ++closures;
+      }
       for (const int k : arrivals[a].constraints) {
         const auto& c = graph.constraints[k];
         prefix.push_back(c);
@@ -370,10 +423,10 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
       }
     }
     solved_all = false;
-    if (closures > 0) {
+    if (closures > 0 && !prefix.empty()) {
       reset_poses();
       SolverSummary batch;
-      if (!Solve(batch_options, prefix, poses, &batch)) {
+      if (!Solve(prefix_options, prefix, prefix_priors, poses, &batch)) {
         return Fail(FLAGS_input + ": " + batch.message);
       }
       if (!batch.IsSolutionUsable()) {
@@ -394,7 +447,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     }
     const double latency = SecondsSince(update_start);
     result->latencies.push_back(latency);
-    if (closures > 0) {
+    if (closures > 0 && !prefix.empty()) {
       result->closure_latencies.push_back(latency);
       if (FLAGS_progress) {
         std::printf("step %6d/%d  closures %5d  nu %5d  f %.9e  %8.5f s\n",
@@ -406,7 +459,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
   if (!solved_all) {
     reset_poses();
     SolverSummary batch;
-    if (!Solve(batch_options, prefix, poses, &batch)) {
+    if (!Solve(prefix_options, prefix, prefix_priors, poses, &batch)) {
       return Fail(FLAGS_input + ": " + batch.message);
     }
     result->cost = batch.final_cost;
@@ -548,15 +601,6 @@ int Run() {
   PoseGraphFile file;
   std::string error;
   if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
-  const bool has_fix_or_priors =
-      file.dimension == 2
-          ? !file.graph2d.fixed_ids.empty() || !file.graph2d.priors.empty()
-          : !file.graph3d.fixed_ids.empty() || !file.graph3d.priors.empty();
-  if (has_fix_or_priors) {
-    return Fail(FLAGS_input +
-                ": FIX and priors are not supported by the incremental "
-                "solver yet");
-  }
   return file.dimension == 2 ? Replay<2>(file.graph2d)
                              : Replay<3>(file.graph3d);
 }

@@ -256,6 +256,167 @@ TEST(IncrementalSolver, PredictedConvergence) {
   });
 }
 
+// A prior at `pose` with a stiff information matrix.
+PosePrior2d PriorAt(int id, const Pose2d& pose) {
+  PosePrior2d prior;
+  prior.id = id;
+  prior.x = pose.x;
+  prior.y = pose.y;
+  prior.yaw_radians = pose.yaw_radians;
+  prior.information = 10.0 * Eigen::Matrix3d::Identity();
+  return prior;
+}
+PosePrior3d PriorAt(int id, const Pose3d& pose) {
+  PosePrior3d prior;
+  prior.id = id;
+  prior.t_w = pose;
+  prior.information = 10.0 * Eigen::Matrix<double, 6, 6>::Identity();
+  return prior;
+}
+
+// Fixed poses and priors replayed as a robot would (each with its vertex)
+// against batch Solve() with the same fixed_ids and priors on the graph so
+// far: the same f and the same poses after every update, fixed poses bit
+// for bit. `fixed`: held at their true poses (fixing the first one makes
+// the ground the anchor; fixing 0 and 1 makes their edges, a parallel pair,
+// constant terms); `prior_ids`: priors at the true poses, which the noisy
+// odometry contradicts (a prior on a fixed pose is a constant term too).
+template <typename Constraints, typename Poses>
+void ReplayWithGroundAgainstBatch(const Constraints& constraints,
+                                  const Poses& truth,
+                                  const std::vector<int>& fixed,
+                                  const std::vector<int>& prior_ids) {
+  constexpr int kDimension = std::is_same_v<Poses, MapOfPoses2d> ? 2 : 3;
+  using Solver = IncrementalSolver<kDimension>;
+  using Priors = std::conditional_t<kDimension == 2, VectorOfPosePriors2d,
+                                    VectorOfPosePriors>;
+  constexpr double kTolerance = 1e-7;
+  IncrementalSolverOptions options;
+  options.step_tolerance = options.constraint_tolerance = kTolerance;
+  options.relinearization_ratio = 0.0;
+  options.predicted_convergence = false;
+  Solver solver(options);
+  SolverOptions batch_options;
+  batch_options.step_tolerance = batch_options.constraint_tolerance =
+      kTolerance;
+  batch_options.num_threads = 1;
+
+  const auto has = [](const std::vector<int>& ids, int id) {
+    return std::find(ids.begin(), ids.end(), id) != ids.end();
+  };
+  const std::vector<Arrival> arrivals =
+      ArrivalOrder(EdgeEndpoints(constraints));
+  std::string error;
+  if (!has(fixed, arrivals.front().id)) {
+    ASSERT_TRUE(solver.AddPose(arrivals.front().id,
+                               typename Poses::mapped_type(), &error));
+  }
+  Constraints prefix;
+  Priors priors;
+  Poses held;
+  for (size_t a = 0; a < arrivals.size(); ++a) {
+    SCOPED_TRACE("arrival " + std::to_string(a));
+    const int id = arrivals[a].id;
+    if (has(fixed, id)) {
+      ASSERT_TRUE(solver.AddFixedPose(id, truth.at(id), &error)) << error;
+      held[id] = truth.at(id);
+      batch_options.fixed_ids.push_back(id);
+    }
+    for (const int k : arrivals[a].constraints) {
+      ASSERT_TRUE(solver.AddConstraint(constraints[k], &error)) << error;
+      prefix.push_back(constraints[k]);
+    }
+    if (has(prior_ids, id)) {
+      priors.push_back(PriorAt(id, truth.at(id)));
+      ASSERT_TRUE(solver.AddPrior(priors.back(), &error)) << error;
+    }
+    IncrementalSolverSummary summary;
+    ASSERT_TRUE(solver.Optimize(&summary)) << summary.message;
+    ASSERT_TRUE(summary.converged()) << summary.FullReport();
+    EXPECT_EQ(solver.num_pending_constraints(), 0);
+    EXPECT_EQ(solver.newest_id(), id);
+    if (prefix.empty()) continue;
+    // The f it reports is the f of its poses, priors included.
+    EXPECT_NEAR(solver.cost(),
+                Objective(solver.poses(), prefix, priors),
+                1e-9 * (1.0 + solver.cost()));
+    Poses optimum = held;
+    SolverSummary batch_summary;
+    ASSERT_TRUE(
+        Solve(batch_options, prefix, priors, &optimum, &batch_summary))
+        << batch_summary.message;
+    ASSERT_TRUE(batch_summary.converged()) << batch_summary.FullReport();
+    EXPECT_NEAR(solver.cost(), batch_summary.final_cost,
+                1e-9 * (1.0 + batch_summary.final_cost));
+    ASSERT_EQ(solver.poses().size(), optimum.size());
+    EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-6);
+    EXPECT_LT(testing::MaxRotationError(solver.poses(), optimum), 1e-6);
+    for (const auto& [held_id, pose] : held) {
+      EXPECT_EQ(testing::MaxTranslationError(Poses{{held_id, pose}},
+                                             solver.poses()),
+                0.0);
+    }
+  }
+}
+
+template <typename Constraints, typename Poses>
+void ReplayGroundCases(unsigned seed) {
+  Poses truth;
+  Constraints constraints;
+  testing::RandomPoseGraph(NoisyGraph(seed), &truth, &constraints);
+  {
+    SCOPED_TRACE("the first two poses fixed, one mid-way; priors");
+    ReplayWithGroundAgainstBatch(constraints, truth, {0, 1, 17}, {1, 9, 23});
+  }
+  {
+    SCOPED_TRACE("no fixed pose; the priors reach the graph later");
+    ReplayWithGroundAgainstBatch(constraints, truth, {}, {6, 20, 29});
+  }
+  {
+    SCOPED_TRACE("a fixed pose reached from a free anchor");
+    ReplayWithGroundAgainstBatch(constraints, truth, {12}, {25});
+  }
+}
+
+TEST(IncrementalSolver, FixedPosesAndPriorsEqualBatchAtEveryStep) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ReplayGroundCases<VectorOfConstraints2d, MapOfPoses2d>(seed);
+    ReplayGroundCases<VectorOfConstraints, MapOfPoses>(seed);
+  }
+}
+
+// Ids and order the ground imposes: the reserved id, a pose fixed after a
+// constraint on it, a prior with a bad information matrix.
+TEST(IncrementalSolver, FixedPosesAndPriorsRejectedInputs) {
+  IncrementalSolver2d solver(IncrementalSolverOptions{});
+  std::string error;
+  EXPECT_FALSE(
+      solver.AddPose(IncrementalSolver2d::kGroundId, Pose2d(), &error));
+  EXPECT_NE(error.find("reserved"), std::string::npos) << error;
+  ASSERT_TRUE(solver.AddPose(0, Pose2d(), &error));
+  Constraint2d c;
+  c.id_begin = 0;
+  c.id_end = 1;
+  ASSERT_TRUE(solver.AddConstraint(c, &error));
+  EXPECT_FALSE(solver.AddFixedPose(1, Pose2d(), &error));
+  Constraint2d waiting;
+  waiting.id_begin = 5;
+  waiting.id_end = 6;
+  ASSERT_TRUE(solver.AddConstraint(waiting, &error));
+  EXPECT_FALSE(solver.AddFixedPose(6, Pose2d(), &error));
+  EXPECT_NE(error.find("fix it before"), std::string::npos) << error;
+  PosePrior2d prior = PriorAt(1, Pose2d());
+  prior.information(0, 0) = -1.0;
+  EXPECT_FALSE(solver.AddPrior(prior, &error));
+  EXPECT_NE(error.find("prior on 1"), std::string::npos) << error;
+  c.id_begin = IncrementalSolver2d::kGroundId;
+  EXPECT_FALSE(solver.AddConstraint(c, &error));
+  EXPECT_EQ(solver.constraints().size(), 1u);
+  ASSERT_TRUE(solver.AddFixedPose(7, Pose2d(), &error));
+  EXPECT_FALSE(solver.AddFixedPose(7, Pose2d(), &error));
+}
+
 // A new pose with its odometry edge: composed in O(1), no SQP.
 TEST(IncrementalSolver, NewPoseIsComposedWithoutSolving) {
   IncrementalSolver2d solver(IncrementalSolverOptions{});

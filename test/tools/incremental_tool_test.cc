@@ -93,6 +93,50 @@ TEST_F(IncrementalToolTest, ReplayEndsAtTheBatchOptimum2dAnd3d) {
   }
 }
 
+// A file with FIX and priors (EDGE_SE3_PRIOR): the replay ends at the batch
+// optimum of the same terms, the fixed poses where the file holds them, both
+// as the incremental solver and as the batch baseline; the checks compare
+// with batch prefixes that have their FIX and priors.
+TEST_F(IncrementalToolTest, FixAndPriorsEndAtTheBatchOptimum) {
+  std::string error;
+  MapOfPoses truth;
+  VectorOfConstraints constraints;
+  testing::RandomPoseGraph(Graph(4), &truth, &constraints);
+  VectorOfPosePriors priors;
+  for (const int id : {3, 21, 38}) {
+    PosePrior3d prior;
+    prior.id = id;
+    prior.t_w = truth.at(id);
+    priors.push_back(prior);
+  }
+  const std::vector<int> fixed = {0, 30};
+  ASSERT_TRUE(WriteG2o(Path("grounded.g2o"), truth, constraints, priors,
+                       fixed, &error))
+      << error;
+  SolverOptions options;
+  options.fixed_ids = fixed;
+  MapOfPoses optimum = truth;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, constraints, priors, &optimum, &summary))
+      << summary.message;
+  for (const char* mode : {"--check_steps=4", "--baseline=batch"}) {
+    SCOPED_TRACE(mode);
+    const CommandResult run =
+        Tool("--input='" + Path("grounded.g2o") + "' " + mode);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    MapOfPoses poses;
+    ASSERT_TRUE(ReadPoses(Path("poses_optimized.txt"), &poses, &error))
+        << error;
+    ASSERT_EQ(poses.size(), truth.size());
+    EXPECT_NEAR(Objective(poses, constraints, priors), summary.final_cost,
+                1e-6 * summary.final_cost);
+    EXPECT_LT(testing::MaxTranslationError(poses, optimum), 1e-4);
+    for (const int id : fixed) {
+      EXPECT_LT((poses.at(id).p - truth.at(id).p).norm(), 1e-12);
+    }
+  }
+}
+
 TEST_F(IncrementalToolTest, ChecksCompareWithBatchPrefixes) {
   std::string error;
   MapOfPoses2d truth;
