@@ -117,6 +117,7 @@ class CycleBasedSolver {
 
   bool Solve(bool start_from_measurements, Poses* poses,
              std::vector<Pose>* relative_poses);
+  const CycleSpaceSystem<kDim>* system() const { return system_.get(); }
   // The SQP from `relative` (one T_k per constraint), the anchor at
   // `anchor_pose`; the robust starts only if `robust_starts`.
   bool SolveFrom(RelativePoses relative, const Pose& anchor_pose,
@@ -1333,6 +1334,12 @@ bool PersistentCycleBasedSolver<kDimension>::Solve(
   return impl_->solver.SolveFrom(
       ToGroups<typename Impl::Traits>(*relative_poses), anchor_pose,
       /*robust_starts=*/false, poses, relative_poses);
+}
+
+template <int kDimension>
+const CycleSpaceSystem<kDimension == 2 ? 3 : 6>*
+PersistentCycleBasedSolver<kDimension>::system() const {
+  return impl_->solver.system();
 }
 
 template class PersistentCycleBasedSolver<2>;

@@ -156,6 +156,9 @@ bool SolveCycleBasedOnBasis(const SolverOptions& options,
 // outlive this object; between solves constraints and cycles may only be
 // appended, except that Solve()'s `cycles_rewritten` says old cycles changed
 // (a repair or a rebuild of the basis), which relinearizes every cycle.
+template <int kDim>
+class CycleSpaceSystem;
+
 template <int kDimension>
 class PersistentCycleBasedSolver {
  public:
@@ -176,6 +179,11 @@ class PersistentCycleBasedSolver {
   bool Solve(bool cycles_rewritten, const Pose& anchor_pose,
              std::vector<Pose>* relative_poses, Poses* poses,
              SolverSummary* summary);
+
+  // The cycle-space system of the last Solve() (its G, W and factor; null
+  // before the first): the robust gate conditions a candidate cycle on it
+  // (CycleSpaceSystem::ConditionalCovariance).
+  const CycleSpaceSystem<kDimension == 2 ? 3 : 6>* system() const;
 
  private:
   struct Impl;

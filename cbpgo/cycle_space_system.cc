@@ -323,20 +323,67 @@ Eigen::VectorXd CycleSpaceSystem<kDim>::Solve(
   CHECK(factorization_->factorized) << "Factorize() first";
   CHECK_EQ(rhs.size(), kDim * num_cycles());
   if (num_cycles() == 0) return Eigen::VectorXd();
+  return SolveColumns(rhs);
+}
+
+template <int kDim>
+Eigen::MatrixXd CycleSpaceSystem<kDim>::SolveColumns(
+    const Eigen::MatrixXd& rhs) const {
   const Factorization& f = *factorization_;
   const int n1 = kDim * f.factored_cycles;
-  if (n1 == rhs.size()) return f.cholmod.solve(rhs);
+  if (n1 == rhs.rows()) return f.cholmod.solve(rhs);
   // Block elimination of the border: x2 = S^-1 (r2 - X^T r1),
   // x1 = N11^-1 r1 - X x2 (N12^T N11^-1 r1 = X^T r1).
-  const int nb = static_cast<int>(rhs.size()) - n1;
+  const int nb = static_cast<int>(rhs.rows()) - n1;
   CHECK_EQ(nb, f.x_columns) << "ExtendFactor() first";
-  Eigen::VectorXd out(rhs.size());
+  Eigen::MatrixXd out(rhs.rows(), rhs.cols());
   const auto x = f.X().leftCols(nb);
-  out.tail(nb) = f.schur_factor.solve(rhs.tail(nb) - x.transpose() *
-                                                         rhs.head(n1));
-  out.head(n1) = f.cholmod.solve(Eigen::VectorXd(rhs.head(n1))) -
-                 x * out.tail(nb);
+  out.bottomRows(nb) = f.schur_factor.solve(rhs.bottomRows(nb) -
+                                            x.transpose() * rhs.topRows(n1));
+  out.topRows(n1) = f.cholmod.solve(Eigen::MatrixXd(rhs.topRows(n1))) -
+                    x * out.bottomRows(nb);
   return out;
+}
+
+template <int kDim>
+bool CycleSpaceSystem<kDim>::ConditionalCovariance(
+    const std::vector<int>& edges,
+    const std::vector<Block, Eigen::aligned_allocator<Block>>& g,
+    const Block& own, Block* conditional) const {
+  CHECK_EQ(edges.size(), g.size());
+  const Factorization& f = *factorization_;
+  if (num_cycles() > 0 &&
+      (!f.factorized ||
+       kDim * num_cycles() != kDim * f.factored_cycles + f.x_columns)) {
+    return false;
+  }
+  // The candidate's blocks summed per edge (a repeated edge adds up), as
+  // Factorize() assembles a cycle's.
+  std::vector<int> order(edges.size());
+  for (size_t h = 0; h < order.size(); ++h) order[h] = static_cast<int>(h);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return edges[a] < edges[b]; });
+  Block n_cc = own;
+  Eigen::MatrixXd n_c = Eigen::MatrixXd::Zero(kDim * num_cycles(), kDim);
+  for (size_t a = 0; a < order.size();) {
+    const int edge = edges[order[a]];
+    CHECK(edge >= 0 && edge < num_edges()) << "edge " << edge;
+    Block sum = Block::Zero();
+    for (; a < order.size() && edges[order[a]] == edge; ++a) {
+      sum += g[order[a]];
+    }
+    const Block w_gt = w_[edge] * sum.transpose();
+    n_cc += sum * w_gt;
+    for (const int p : edge_entries_[edge]) {
+      n_c.template middleRows<kDim>(kDim * entry_cycle_[p]) += g_[p] * w_gt;
+    }
+  }
+  *conditional = n_cc;
+  if (num_cycles() == 0) return true;
+  const Eigen::MatrixXd x = SolveColumns(n_c);
+  if (!x.allFinite()) return false;
+  conditional->noalias() -= n_c.transpose() * x;
+  return conditional->allFinite();
 }
 
 template <int kDim>

@@ -97,6 +97,21 @@ class CycleSpaceSystem {
 
   // x = N^-1 rhs (both kDim * num_cycles()), with the last factorization.
   Eigen::VectorXd Solve(const Eigen::VectorXd& rhs) const;
+
+  // The covariance of a candidate cycle's residual given the system's
+  // cycles, for a cycle not in the system (the robust gate of the
+  // incremental solver): with its entries on the system's edges `edges[h]`
+  // with blocks g[h] (an edge may repeat) and `own` the sum of G W G^T over
+  // its entries on edges outside the system, N_cc = sum G W G^T + own and
+  // N_c its blocks with the system's cycles, as a border cycle's in
+  // ExtendFactor(): *conditional = N_cc - N_c^T N^-1 N_c, the Schur
+  // complement, from the current G and W and the last factor. False if
+  // there is no factor of every cycle (after Append(), before the next
+  // Factorize() or ExtendFactor()).
+  bool ConditionalCovariance(
+      const std::vector<int>& edges,
+      const std::vector<Block, Eigen::aligned_allocator<Block>>& g,
+      const Block& own, Block* conditional) const;
   // (G x)_i = sum_h G_(i,h) x_(edge of (i,h)); x has kDim * num_edges().
   Eigen::VectorXd MultiplyG(const Eigen::VectorXd& x) const;
   // (W G^T lambda)_k = W_k sum_{entries e on k} G_e^T lambda_(cycle of e).
@@ -118,6 +133,8 @@ class CycleSpaceSystem {
  private:
   struct Factorization;
 
+  // N^-1 rhs for every column of rhs (Solve()).
+  Eigen::MatrixXd SolveColumns(const Eigen::MatrixXd& rhs) const;
   // The pattern of N (block_* below and matrix_'s structure) from the
   // entries; false after Append() until the next Analyze().
   void BuildPattern();

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "Eigen/Dense"
+#include "Eigen/Eigenvalues"
 #include "gtest/gtest.h"
 
 namespace cbpgo {
@@ -179,6 +180,77 @@ void CheckGrowth(unsigned seed) {
 
 TEST(CycleSpaceSystem, GrowsByBorderingItsFactor3) { CheckGrowth<3>(11); }
 TEST(CycleSpaceSystem, GrowsByBorderingItsFactor6) { CheckGrowth<6>(12); }
+
+// A candidate cycle outside the system (entries on its edges, one repeated,
+// and an own term for edges it does not know): its covariance given the
+// system's cycles is the Schur complement of the dense N grown by it, with a
+// fresh factor and with a bordered one; after Append() there is none.
+template <int kDim>
+void CheckConditionalCovariance(unsigned seed) {
+  using Block = typename CycleSpaceSystem<kDim>::Block;
+  constexpr int kCycles = 15, kEdges = 40;
+  std::mt19937 rng(seed);
+  const std::vector<std::vector<int>> cycles =
+      RandomCycles(kCycles, kEdges, &rng);
+  CycleSpaceSystem<kDim> system(
+      std::vector<std::vector<int>>(cycles.begin(), cycles.end() - 2),
+      kEdges);
+  FillRandom(&system, &rng);
+  std::string error;
+  ASSERT_TRUE(system.Factorize(&error)) << error;
+  const std::vector<int> edges = {3, 17, 25, 17, 39};
+  std::vector<Block, Eigen::aligned_allocator<Block>> g;
+  std::normal_distribution<double> normal;
+  for (size_t h = 0; h < edges.size(); ++h) {
+    Block b;
+    for (int c = 0; c < kDim; ++c)
+      for (int r = 0; r < kDim; ++r) b(r, c) = normal(rng);
+    g.push_back(b + 2.0 * Block::Identity());
+  }
+  const Block own = 0.5 * Block::Identity();
+  auto expect_schur = [&]() {
+    const Eigen::MatrixXd gs = DenseG(system);
+    const Eigen::MatrixXd w = DenseW(system);
+    Eigen::MatrixXd gc = Eigen::MatrixXd::Zero(kDim, kDim * kEdges);
+    for (size_t h = 0; h < edges.size(); ++h) {
+      gc.block(0, kDim * edges[h], kDim, kDim) += g[h];
+    }
+    const Eigen::MatrixXd n = gs * w * gs.transpose();
+    const Eigen::MatrixXd n_c = gs * w * gc.transpose();
+    const Eigen::MatrixXd expected = gc * w * gc.transpose() + own -
+                                     n_c.transpose() * n.ldlt().solve(n_c);
+    Block conditional;
+    ASSERT_TRUE(system.ConditionalCovariance(edges, g, own, &conditional));
+    EXPECT_LT((conditional - expected).norm(), 1e-9 * expected.norm());
+    // The conditioning tightens: S <= N_cc.
+    const Eigen::MatrixXd n_cc = gc * w * gc.transpose() + own;
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+                  n_cc - expected).eigenvalues().minCoeff(), -1e-9);
+  };
+  {
+    SCOPED_TRACE("fresh factor");
+    expect_schur();
+  }
+  system.Append({cycles[kCycles - 2], cycles[kCycles - 1]}, kEdges);
+  for (int e = system.entry_begin(kCycles - 2); e < system.num_entries();
+       ++e) {
+    system.G(e) = Block::Identity() * 3.0 + Block::Random();
+  }
+  Block unused;
+  EXPECT_FALSE(system.ConditionalCovariance(edges, g, own, &unused));
+  ASSERT_TRUE(system.ExtendFactor(16));
+  {
+    SCOPED_TRACE("bordered factor");
+    expect_schur();
+  }
+}
+
+TEST(CycleSpaceSystem, ConditionalCovarianceIsTheSchurComplement3) {
+  CheckConditionalCovariance<3>(21);
+}
+TEST(CycleSpaceSystem, ConditionalCovarianceIsTheSchurComplement6) {
+  CheckConditionalCovariance<6>(22);
+}
 
 TEST(CycleSpaceSystem, OneCycle) { CheckAgainstDense<6>(1, 3, 7); }
 

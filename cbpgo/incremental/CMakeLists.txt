@@ -2,4 +2,5 @@
 target_sources(cbpgo PRIVATE
   arrival_order.cc
   incremental_solver.cc
+  loop_closure_gate.cc
 )

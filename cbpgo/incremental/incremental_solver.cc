@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -11,7 +12,9 @@
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/cycle_based_solver.h"
+#include "cbpgo/chi_square.h"
 #include "cbpgo/ground_contraction.h"
+#include "cbpgo/incremental/loop_closure_gate.h"
 #include "cbpgo/objective.h"
 #include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
@@ -70,6 +73,14 @@ bool IncrementalSolverOptions::IsValid(std::string* error) const {
     *error = "relinearization_ratio must be >= 0";
     return false;
   }
+  if (!(robust_confidence > 0.0 && robust_confidence < 1.0)) {
+    *error = "robust_confidence must be in (0, 1)";
+    return false;
+  }
+  if (!(robust_band >= 1.0) || !std::isfinite(robust_band)) {
+    *error = "robust_band must be >= 1 and finite";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -97,8 +108,9 @@ std::string IncrementalSolverSummary::FullReport() const {
     std::snprintf(line, sizeof(line), format, values...);
     report += line;
   };
-  add("  %-28s %d poses, %d constraints, %d loop closures\n", "new",
-      num_new_poses, num_new_constraints, num_loop_closures);
+  add("  %-28s %d poses, %d constraints, %d loop closures (%d kept out)\n",
+      "new", num_new_poses, num_new_constraints, num_loop_closures,
+      num_rejected);
   add("  %-28s %d vertices, %d edges, nu %d, %d pending constraints\n",
       "graph", num_vertices, num_edges, nu, num_pending_constraints);
   add("  %-28s weight %lld%s, %d cycles repaired\n", "cycle basis",
@@ -124,7 +136,10 @@ struct IncrementalSolver<kDimension>::Impl {
   explicit Impl(const IncrementalSolverOptions& o)
       : options(o),
         sqp_options(ToSolverOptions(o)),
-        basis(o.repair_cycle_basis, /*defer_repairs=*/true) {}
+        basis(o.repair_cycle_basis, /*defer_repairs=*/true),
+        gate_threshold(o.robust_band *
+                       ChiSquareQuantile(o.robust_confidence,
+                                         Traits::kTangentSize)) {}
 
   static constexpr int kGround = IncrementalSolver::kGroundId;
 
@@ -136,7 +151,7 @@ struct IncrementalSolver<kDimension>::Impl {
   void AddAnchor(int id, const Pose& pose);
   // A validated constraint (in its ground form) joins the graph now, if an
   // endpoint is in it, or waits.
-  void Add(const Constraint& c);
+  void Add(const Constraint& c, int arrival);
   // Why `id` cannot be a new pose ("" if it can).
   std::string NewPoseError(int id) const;
   // The pose `id` is held at, or nullptr if it is free.
@@ -148,8 +163,12 @@ struct IncrementalSolver<kDimension>::Impl {
   // moves to the world frame (the ground at the identity), the anchor's
   // with them, and the fixed poses join poses().
   void ToWorldFrame(const Pose& ground);
-  // The constraint joins the graph: an endpoint is in it.
-  void Insert(const Constraint& c);
+  // The constraint joins the graph (an endpoint is in it), unless it is a
+  // loop closure the robust gate keeps out.
+  void Insert(const Constraint& c, int arrival);
+  // The robust gate: loop closure c's chi2 (loop_closure_gate.h) between
+  // basis vertices begin and end.
+  double GateChiSquare(const Constraint& c, int begin, int end);
   // Constraints waiting for `id`, now that it is in the graph.
   void JoinPending(int id);
   void FillState(IncrementalSolverSummary* summary) const;
@@ -175,11 +194,21 @@ struct IncrementalSolver<kDimension>::Impl {
   // which never holds the ground itself (PoseOf).
   Poses fixed;
   typename Poses::const_iterator newest;
-  // Constraints with no endpoint in the graph, by endpoint id.
+  // Constraints with no endpoint in the graph (and their arrivals), by
+  // endpoint id.
   Constraints pending;
+  std::vector<int> pending_arrival;
   std::vector<char> pending_joined;
   std::unordered_map<int, std::vector<int>> pending_at;
   int num_pending = 0;
+
+  // AddConstraint and AddPrior calls so far; the robust gate's rejections.
+  int arrivals = 0;
+  const double gate_threshold;
+  Constraints rejected;
+  std::vector<int> rejected_arrivals;
+  std::vector<double> rejected_chi_squares;
+  int new_rejected = 0;
 
   bool needs_solve = false;
   int closures_since_rebuild = 0;
@@ -215,11 +244,23 @@ bool IncrementalSolver<kDimension>::Impl::ValidateTerm(const Constraint& c,
 }
 
 template <int kDimension>
-void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c) {
+void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
+                                                 int arrival) {
   const int k = static_cast<int>(constraints.size());
   const auto begin = vertex_index.find(c.id_begin);
   const auto end = vertex_index.find(c.id_end);
   CHECK(begin != vertex_index.end() || end != vertex_index.end());
+  if (options.robust && begin != vertex_index.end() &&
+      end != vertex_index.end()) {
+    const double chi2 = GateChiSquare(c, begin->second, end->second);
+    if (!(chi2 <= gate_threshold)) {
+      rejected.push_back(c);
+      rejected_arrivals.push_back(arrival);
+      rejected_chi_squares.push_back(chi2);
+      ++new_rejected;
+      return;
+    }
+  }
   constraints.push_back(c);
   relative.push_back(Traits::ToPose(Traits::Measurement(c)));
   ++new_constraints;
@@ -315,18 +356,29 @@ IncrementalSolver<kDimension>::Impl::FixedPose(int id) const {
 }
 
 template <int kDimension>
-void IncrementalSolver<kDimension>::Impl::Add(const Constraint& c) {
+void IncrementalSolver<kDimension>::Impl::Add(const Constraint& c,
+                                              int arrival) {
   if (!has_anchor) AddAnchor(c.id_begin, Pose());
   if (vertex_index.count(c.id_begin) > 0 || vertex_index.count(c.id_end) > 0) {
-    Insert(c);
+    Insert(c, arrival);
     return;
   }
   const int p = static_cast<int>(pending.size());
   pending.push_back(c);
+  pending_arrival.push_back(arrival);
   pending_joined.push_back(0);
   pending_at[c.id_begin].push_back(p);
   if (c.id_end != c.id_begin) pending_at[c.id_end].push_back(p);
   ++num_pending;
+}
+
+template <int kDimension>
+double IncrementalSolver<kDimension>::Impl::GateChiSquare(const Constraint& c,
+                                                          int begin, int end) {
+  // The free function (the member of the same name is the public query).
+  return cbpgo::LoopClosureChiSquare<Traits>(
+      c, basis.ShortestPath(begin, end), relative, constraints,
+      sqp == nullptr ? nullptr : sqp->system());
 }
 
 template <int kDimension>
@@ -339,7 +391,7 @@ void IncrementalSolver<kDimension>::Impl::JoinPending(int id) {
     if (pending_joined[p]) continue;  // via its other endpoint
     pending_joined[p] = 1;
     --num_pending;
-    Insert(pending[p]);  // may add poses, which join their own
+    Insert(pending[p], pending_arrival[p]);  // may add poses, which join theirs
   }
 }
 
@@ -354,6 +406,7 @@ void IncrementalSolver<kDimension>::Impl::FillState(
   summary->num_new_poses = new_poses;
   summary->num_new_constraints = new_constraints;
   summary->num_loop_closures = new_closures;
+  summary->num_rejected = new_rejected;
   summary->num_basis_repairs = basis.num_repairs() - repairs_at_last_update;
   summary->final_cost = cost;
 }
@@ -426,7 +479,8 @@ bool IncrementalSolver<kDimension>::AddConstraint(const Constraint& c,
     return false;
   }
   s.Add(ContractTerm(c, s.FixedPose(c.id_begin), s.FixedPose(c.id_end),
-                     kGroundId));
+                     kGroundId),
+        s.arrivals++);
   return true;
 }
 
@@ -441,7 +495,7 @@ bool IncrementalSolver<kDimension>::AddPrior(const Prior& prior,
     *error = "prior on " + std::to_string(prior.id) + ": " + why;
     return false;
   }
-  s.Add(c);
+  s.Add(c, s.arrivals++);
   return true;
 }
 
@@ -510,7 +564,7 @@ bool IncrementalSolver<kDimension>::Optimize(
     summary->message = "no new cycle: the estimate is the optimum";
   }
   s.FillState(summary);
-  s.new_poses = s.new_constraints = s.new_closures = 0;
+  s.new_poses = s.new_constraints = s.new_closures = s.new_rejected = 0;
   s.repairs_at_last_update = s.basis.num_repairs();
   summary->total_seconds = SecondsSince(start);
   return true;
@@ -548,6 +602,29 @@ bool IncrementalSolver<kDimension>::Update(const Constraints& new_constraints,
   const bool ok = Optimize(summary);
   summary->total_seconds = SecondsSince(start);
   return ok;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::LoopClosureChiSquare(const Constraint& c,
+                                                         double* chi2,
+                                                         std::string* error) {
+  Impl& s = *impl_;
+  std::string why;
+  if (!Impl::Validate(c, &why)) {
+    *error = why;
+    return false;
+  }
+  const Constraint term = ContractTerm(c, s.FixedPose(c.id_begin),
+                                       s.FixedPose(c.id_end), kGroundId);
+  const auto begin = s.vertex_index.find(term.id_begin);
+  const auto end = s.vertex_index.find(term.id_end);
+  if (begin == s.vertex_index.end() || end == s.vertex_index.end()) {
+    *error = "constraint " + std::to_string(c.id_begin) + " -> " +
+             std::to_string(c.id_end) + ": an endpoint is not in the graph";
+    return false;
+  }
+  *chi2 = s.GateChiSquare(term, begin->second, end->second);
+  return true;
 }
 
 template <int kDimension>
@@ -610,6 +687,24 @@ double IncrementalSolver<kDimension>::cost() const {
 template <int kDimension>
 int IncrementalSolver<kDimension>::num_pending_constraints() const {
   return impl_->num_pending;
+}
+
+template <int kDimension>
+const typename IncrementalSolver<kDimension>::Constraints&
+IncrementalSolver<kDimension>::rejected_constraints() const {
+  return impl_->rejected;
+}
+
+template <int kDimension>
+const std::vector<int>& IncrementalSolver<kDimension>::rejected_arrivals()
+    const {
+  return impl_->rejected_arrivals;
+}
+
+template <int kDimension>
+const std::vector<double>&
+IncrementalSolver<kDimension>::rejected_chi_squares() const {
+  return impl_->rejected_chi_squares;
 }
 
 template class IncrementalSolver<2>;

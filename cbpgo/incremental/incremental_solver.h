@@ -44,7 +44,8 @@
 // constraint ground -> pose. Until the ground is reached the graph keeps the
 // anchor's frame; once it is (the first prior or fixed pose in the graph),
 // the estimate is in the world frame, the batch optimum of the same terms.
-// Not supported: robust losses.
+// Robust losses are not supported; options.robust gates the loop closures
+// as they arrive.
 //
 // Memory in a long-running process: the factor of N is replaced as the graph
 // grows, and glibc's default (dynamic) mmap threshold can leave the freed
@@ -118,6 +119,22 @@ struct IncrementalSolverOptions {
   bool repair_cycle_basis = true;
   int rebuild_basis_every = 200;
 
+  // Robust mode: every loop closure (a constraint, or a prior, that closes a
+  // cycle) is tested before it enters the basis, against the estimate's
+  // prediction of it (incremental/loop_closure_gate.h): its chi2 must be
+  // within robust_band times the chi2(d) quantile of robust_confidence, or
+  // it is kept out (rejected_constraints()) and not tested again. The edges
+  // that bring new poses (odometry) are trusted: nothing predicts them.
+  // The band covers what a first-order test at the last estimate misses:
+  // manhattan's stiff true loop closures (information 1e4) reach chi2 17-34
+  // against the quantile 16.3 (12 of its 1954 kept out at band 1, none at
+  // 2). The stated information is taken at its scale: the graph's variance
+  // factor f / (d nu) is its many small residuals', and dividing by it kept
+  // out 42 of intel's true loop closures (docs/incremental.md, section 11).
+  bool robust = false;
+  double robust_confidence = 0.999;
+  double robust_band = 2.0;
+
   // Called after every SQP iteration of every update. Must not throw.
   std::function<void(const IterationSummary&)> iteration_callback;
 
@@ -135,6 +152,7 @@ struct IncrementalSolverSummary {
   int num_new_poses = 0;        // poses that joined the graph
   int num_new_constraints = 0;  // constraints that joined the graph
   int num_loop_closures = 0;    // of them, those that added a cycle
+  int num_rejected = 0;         // loop closures the robust gate kept out
   bool optimized = false;       // the SQP ran
   bool basis_rebuilt = false;   // an exact minimum cycle basis was computed
   int num_basis_repairs = 0;    // cycles the repair replaced
@@ -237,6 +255,15 @@ class IncrementalSolver {
   bool Update(const Constraints& new_constraints, const Poses& new_guesses,
               IncrementalSolverSummary* summary);
 
+  // The robust gate's chi2 of loop closure c (both endpoints in the graph)
+  // against the current estimate, before any variance factor
+  // (incremental/loop_closure_gate.h): what options.robust compares with
+  // robust_band times the chi2(d) quantile of robust_confidence. A front end
+  // may ask it of a candidate. False, with *error, if an endpoint is not in
+  // the graph or c is invalid; nothing changes.
+  bool LoopClosureChiSquare(const Constraint& c, double* chi2,
+                            std::string* error);
+
   // Replaces the basis by an exact minimum cycle basis of the graph (the
   // optimum does not change: the cycle space is the same).
   bool RebuildCycleBasis(std::string* error);
@@ -259,6 +286,13 @@ class IncrementalSolver {
   // f (objective.h) of poses() on constraints().
   double cost() const;
   int num_pending_constraints() const;
+  // With options.robust: the loop closures kept out, in the order the gate
+  // met them, in their ground form (as constraints()); for each, its
+  // arrival (0-based, counting AddConstraint and AddPrior calls, Update's
+  // included) and its chi2 over the variance factor.
+  const Constraints& rejected_constraints() const;
+  const std::vector<int>& rejected_arrivals() const;
+  const std::vector<double>& rejected_chi_squares() const;
 
  private:
   struct Impl;

@@ -81,11 +81,13 @@ class IncrementalCycleBasis {
   // Cycles replaced by the repair since construction.
   int num_repairs() const { return num_repairs_; }
 
+  // The shortest path from `from` to `to` (connected) as oriented edges, by
+  // Dijkstra over the current graph: the path AddEdge(to, from) would close
+  // (the robust gate's prediction of a loop closure before it is added).
+  Path ShortestPath(int from, int to);
+
  private:
   int Find(int x);
-  // The shortest path from `from` to `to` (connected) as oriented edges, by
-  // Dijkstra over the current graph.
-  Path ShortestPath(int from, int to);
   // C + N as a closed walk if it is a single cycle; false otherwise.
   bool SymmetricDifferenceCycle(const Cycle& a, const Cycle& b,
                                 Cycle* sum) const;

@@ -59,6 +59,15 @@ DEFINE_bool(predicted_convergence, true,
             "Stop an update after a full step shorter than "
             "sqrt(--step_tolerance) with the cycles closed, without the "
             "step that certifies it.");
+DEFINE_bool(robust, false,
+            "Test every loop closure against the estimate's prediction "
+            "before it enters the basis, and keep out those that fail "
+            "(IncrementalSolverOptions::robust); the JSON lists them.");
+DEFINE_double(robust_confidence, 0.999,
+              "With --robust: the chi-square test's confidence.");
+DEFINE_double(robust_band, 2.0,
+              "With --robust: a loop closure passes while its chi2 is "
+              "within this many times the test's quantile.");
 DEFINE_bool(repair_basis, true,
             "Replace basis cycles made non-minimal by a new loop closure.");
 DEFINE_int32(check_steps, 0,
@@ -137,6 +146,10 @@ struct ReplayResult {
   int total_iterations = 0;
   int num_not_converged = 0;
   int num_loop_closures = 0;
+  // --robust: the file indices of the constraints and priors kept out.
+  std::vector<int> rejected_constraints;
+  std::vector<int> rejected_priors;
+  std::vector<double> rejected_chi_squares;  // of both, in the gate's order
   int num_rebuilds = 0;
   int num_repairs = 0;
   int64_t basis_weight = 0;
@@ -199,6 +212,9 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   options.relinearization_ratio = FLAGS_relinearization_ratio;
   options.repair_cycle_basis = FLAGS_repair_basis;
   options.predicted_convergence = FLAGS_predicted_convergence;
+  options.robust = FLAGS_robust;
+  options.robust_confidence = FLAGS_robust_confidence;
+  options.robust_band = FLAGS_robust_band;
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);
   // The checks' reference is the prefix's optimum, whatever the updates'
@@ -227,6 +243,9 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
                         FLAGS_batch_size;
   result->num_steps = num_steps;
   const std::vector<int> check_at = CheckSteps(num_steps);
+  // The file index of each AddConstraint call (k), or of each AddPrior
+  // call (-1 - p): what rejected_arrivals() count.
+  std::vector<int> arrival_terms;
   // Only for the checks: the graph so far.
   Constraints prefix;
   typename IncrementalTypes<kDimension>::Priors prefix_priors;
@@ -249,12 +268,14 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
                     ": " + error);
       }
       for (const int k : arrival.constraints) {
+        arrival_terms.push_back(k);
         if (!solver.AddConstraint(graph.constraints[k], &error)) {
           return Fail(FLAGS_input + ":" +
                       std::to_string(graph.constraint_lines[k]) + ": " + error);
         }
       }
       for (const int p : arrival.priors) {
+        arrival_terms.push_back(-1 - p);
         if (!solver.AddPrior(graph.priors[p], &error)) {
           return Fail(FLAGS_input + ":" + std::to_string(graph.prior_lines[p]) +
                       ": " + error);
@@ -344,6 +365,15 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
     return Fail(FLAGS_input + ": the graph is disconnected: " +
                 std::to_string(solver.num_pending_constraints()) +
                 " constraints never reach vertex " + std::to_string(anchor));
+  }
+  result->rejected_chi_squares = solver.rejected_chi_squares();
+  for (const int arrival : solver.rejected_arrivals()) {
+    const int term = arrival_terms[arrival];
+    if (term >= 0) {
+      result->rejected_constraints.push_back(term);
+    } else {
+      result->rejected_priors.push_back(-1 - term);
+    }
   }
   result->num_vertices = static_cast<int>(solver.poses().size());
   result->num_edges = static_cast<int>(solver.constraints().size());
@@ -486,6 +516,14 @@ int Replay(const Graph& graph) {
       FLAGS_input.c_str(), result.num_vertices, result.num_edges,
       result.num_loop_closures, result.num_steps, FLAGS_batch_size,
       result.baseline ? ", baseline: batch CB-MCB per loop closure" : "");
+  if (FLAGS_robust) {
+    std::printf("Robust: %d loop closures kept out (%d constraints, %d "
+                "priors)\n",
+                static_cast<int>(result.rejected_constraints.size() +
+                                 result.rejected_priors.size()),
+                static_cast<int>(result.rejected_constraints.size()),
+                static_cast<int>(result.rejected_priors.size()));
+  }
   std::printf("Total %.4f s; per update: median %.3e s, p99 %.3e s, max "
               "%.3e s; SQP iterations %d\n",
               result.total_seconds, Quantile(result.latencies, 0.5),
@@ -535,6 +573,16 @@ int Replay(const Graph& graph) {
     json.Key("batch_size").Int(FLAGS_batch_size);
     json.Key("steps").Int(result.num_steps);
     json.Key("loop_closures").Int(result.num_loop_closures);
+    json.Key("robust").Bool(FLAGS_robust);
+    json.Key("rejected_constraints").BeginArray();
+    for (const int k : result.rejected_constraints) json.Int(k);
+    json.EndArray();
+    json.Key("rejected_priors").BeginArray();
+    for (const int p : result.rejected_priors) json.Int(p);
+    json.EndArray();
+    json.Key("rejected_chi_squares").BeginArray();
+    for (const double chi2 : result.rejected_chi_squares) json.Double(chi2);
+    json.EndArray();
     json.Key("updates_not_converged").Int(result.num_not_converged);
     json.Key("sqp_iterations").Int(result.total_iterations);
     json.Key("total_seconds").Double(result.total_seconds);
@@ -594,6 +642,9 @@ int Run() {
   if (FLAGS_input.empty()) return Fail("--input=FILE is required");
   if (FLAGS_batch_size < 1) return Fail("--batch_size must be >= 1");
   if (FLAGS_check_steps < 0) return Fail("--check_steps must be >= 0");
+  if (FLAGS_robust && !FLAGS_baseline.empty()) {
+    return Fail("--robust is for the incremental solver, not --baseline");
+  }
   if (!FLAGS_baseline.empty() && FLAGS_baseline != "batch") {
     return Fail("unknown --baseline '" + FLAGS_baseline +
                 "' (expected batch)");

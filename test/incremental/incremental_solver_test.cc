@@ -3,15 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
+#include "cbpgo/chi_square.h"
+#include "cbpgo/false_loop_closures.h"
 #include "cbpgo/incremental/arrival_order.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
 #include "gtest/gtest.h"
@@ -415,6 +419,96 @@ TEST(IncrementalSolver, FixedPosesAndPriorsRejectedInputs) {
   EXPECT_EQ(solver.constraints().size(), 1u);
   ASSERT_TRUE(solver.AddFixedPose(7, Pose2d(), &error));
   EXPECT_FALSE(solver.AddFixedPose(7, Pose2d(), &error));
+}
+
+// Robust mode: false loop closures added to a simulated graph (the robust
+// benchmark's protocol, false_loop_closures.h: random and local ones) are
+// kept out as they arrive, the true ones all enter, and the replay ends at
+// the batch optimum of the clean graph; without the gate the false ones
+// bend the estimate.
+template <typename Graph>
+void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
+                  uint64_t seed) {
+  constexpr int kDimension =
+      std::is_same_v<Graph, SimulatedGraph2d> ? 2 : 3;
+  using Constraints = decltype(Graph::constraints);
+  using Poses = decltype(Graph::ground_truth);
+  SimulationOptions simulation;
+  simulation.dimension = dimension;
+  simulation.num_poses = 150;
+  simulation.cycle_ratio = 0.1;
+  simulation.seed = seed;
+  Graph graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  const Constraints& clean = graph.constraints;
+  Constraints corrupted = clean;
+  FalseLoopClosureOptions outliers;
+  outliers.num_outliers = 10;
+  outliers.mode = mode;
+  outliers.seed = seed;
+  std::vector<int> false_edges;
+  ASSERT_TRUE(
+      AddFalseLoopClosures(outliers, &corrupted, &false_edges, &error))
+      << error;
+  SolverOptions batch_options;
+  batch_options.step_tolerance = batch_options.constraint_tolerance = 1e-7;
+  Poses optimum;
+  SolverSummary batch;
+  ASSERT_TRUE(Solve(batch_options, clean, &optimum, &batch));
+  for (const bool robust : {true, false}) {
+    SCOPED_TRACE(robust ? "robust" : "not robust");
+    IncrementalSolverOptions options;
+    options.step_tolerance = options.constraint_tolerance = 1e-7;
+    options.predicted_convergence = false;
+    options.robust = robust;
+    IncrementalSolver<kDimension> solver(options);
+    ASSERT_TRUE(solver.AddPose(0, typename Poses::mapped_type(), &error));
+    // Which arrival (AddConstraint call, in Update's order) is which edge.
+    std::vector<int> edge_of_arrival;
+    for (const Arrival& arrival : ArrivalOrder(EdgeEndpoints(corrupted))) {
+      Constraints arriving;
+      for (const int k : arrival.constraints) {
+        arriving.push_back(corrupted[k]);
+        edge_of_arrival.push_back(k);
+      }
+      IncrementalSolverSummary summary;
+      ASSERT_TRUE(solver.Update(arriving, Poses(), &summary));
+      ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+    }
+    if (!robust) {
+      EXPECT_GT(Objective(solver.poses(), clean), 1.5 * batch.final_cost);
+      continue;
+    }
+    std::vector<int> rejected;
+    for (const int arrival : solver.rejected_arrivals()) {
+      rejected.push_back(edge_of_arrival[arrival]);
+    }
+    std::sort(rejected.begin(), rejected.end());
+    EXPECT_EQ(rejected, false_edges);
+    ASSERT_EQ(solver.rejected_chi_squares().size(), rejected.size());
+    for (const double chi2 : solver.rejected_chi_squares()) {
+      EXPECT_GT(chi2, options.robust_band *
+                          ChiSquareQuantile(options.robust_confidence,
+                                            kDimension == 2 ? 3 : 6));
+    }
+    EXPECT_NEAR(solver.cost(), batch.final_cost, 1e-6 * batch.final_cost);
+    EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-5);
+  }
+}
+
+TEST(IncrementalSolver, RobustKeepsOutAddedWrongLoopClosures) {
+  // Random ones; local ones (within 20 poses, near the identity) can fit a
+  // short loose stretch of odometry as well as the truth does (seed 1:
+  // one of ten kept, f 1.34x), and are measured in the benchmark instead
+  // (docs/incremental.md, section 11).
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ReplayRobust<SimulatedGraph2d>(2, FalseLoopClosureOptions::Mode::kRandom,
+                                   seed);
+    ReplayRobust<SimulatedGraph3d>(3, FalseLoopClosureOptions::Mode::kRandom,
+                                   seed);
+  }
 }
 
 // A new pose with its odometry edge: composed in O(1), no SQP.
