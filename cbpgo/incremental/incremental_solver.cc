@@ -253,6 +253,9 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
   if (options.robust && begin != vertex_index.end() &&
       end != vertex_index.end()) {
     const double chi2 = GateChiSquare(c, begin->second, end->second);
+    VLOG(2) << "robust gate: " << c.id_begin << " -> " << c.id_end
+            << " (arrival " << arrival << ", nu " << basis.cycles().size()
+            << "): chi2 " << chi2 << " against " << gate_threshold;
     if (!(chi2 <= gate_threshold)) {
       rejected.push_back(c);
       rejected_arrivals.push_back(arrival);

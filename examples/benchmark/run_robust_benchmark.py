@@ -61,11 +61,17 @@ FULL_SETS = ["random:10", "random:30", "random:100", "random:300",
              "group:1x10", "group:10x10", "group:30x10", "group:100x10"]
 QUICK_SETS = ["random:10", "random:100", "local:100", "group:10x10"]
 
-METHODS = ["cb-mcb", "vb", "gnc"]
-LABELS = {"cb-mcb": "robust CB-MCB", "vb": "robust VB", "gnc": "GTSAM GNC"}
-COLORS = {"cb-mcb": "tab:red", "vb": "tab:blue", "gnc": "black"}
+# "incremental": cbpgo_incremental --robust, the online gate (issue #13),
+# replaying the corrupted file in vertex order; not in the default --methods.
+METHODS = ["cb-mcb", "vb", "incremental", "gnc"]
+DEFAULT_METHODS = ["cb-mcb", "vb", "gnc"]
+LABELS = {"cb-mcb": "robust CB-MCB", "vb": "robust VB",
+          "incremental": "online gate (replay)", "gnc": "GTSAM GNC"}
+COLORS = {"cb-mcb": "tab:red", "vb": "tab:blue", "incremental": "tab:green",
+          "gnc": "black"}
 # Overlapping lines stay visible: big hollow, medium, small filled markers.
-MARKERS = {"cb-mcb": ("o", 9), "vb": ("s", 6), "gnc": ("^", 4)}
+MARKERS = {"cb-mcb": ("o", 9), "vb": ("s", 6), "incremental": ("D", 5),
+           "gnc": ("^", 4)}
 SUCCESS_RATIO = 1.01
 # Issue #11's time points: robust CB-MCB within TIME_FACTOR x the plain
 # CB-MCB solve of the clean graph + TIME_SLACK s, and GNC_FACTOR x faster
@@ -225,6 +231,11 @@ class RobustBench(Bench):
             repetitions = 1
             timeout = (self.args.gnc_timeout if gnc_timeout is None
                        else gnc_timeout)
+        elif method == "incremental":
+            cmd = [self.tool("incremental", "cbpgo_incremental"),
+                   f"--input={g2o}", "--robust", f"--output_dir={work}",
+                   f"--summary_json={summary}", "--progress=false"]
+            repetitions, timeout = self.args.repetitions, self.args.timeout
         else:
             cmd = [self.cli(g2o), f"--input={g2o}", *self.args.robust_flags,
                    f"--method={method}", f"--threads={self.args.threads}",
@@ -246,7 +257,8 @@ class RobustBench(Bench):
         seconds = s.get("seconds", {})
         return {"status": "ok", "walls": walls,
                 "f": self.objective(original, poses),
-                "rejected": sorted(s.get("rejected_edges", [])),
+                "rejected": sorted(s.get("rejected_edges",
+                                         s.get("rejected_constraints", []))),
                 "converged": s.get("converged", True),
                 "gtsam_version": s.get("gtsam_version"),
                 "solver_seconds": seconds.get("total",
@@ -546,7 +558,7 @@ def main():
                    "random:10,local:100,group:10x10 (10 groups of 10)")
     p.add_argument("--seeds", default=None, help="comma list (default 0,1,2;"
                    " --quick: 0)")
-    p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--methods", default=",".join(DEFAULT_METHODS))
     p.add_argument("--no_clean", action="store_true",
                    help="leave out the graphs without false edges")
     p.add_argument("--repetitions", type=int, default=None,
