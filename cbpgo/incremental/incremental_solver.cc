@@ -81,6 +81,10 @@ bool IncrementalSolverOptions::IsValid(std::string* error) const {
     *error = "robust_band must be >= 1 and finite";
     return false;
   }
+  if (!(robust_band_spread >= 0.0)) {
+    *error = "robust_band_spread must be >= 0";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -137,9 +141,8 @@ struct IncrementalSolver<kDimension>::Impl {
       : options(o),
         sqp_options(ToSolverOptions(o)),
         basis(o.repair_cycle_basis, /*defer_repairs=*/true),
-        gate_threshold(o.robust_band *
-                       ChiSquareQuantile(o.robust_confidence,
-                                         Traits::kTangentSize)) {}
+        gate_quantile(ChiSquareQuantile(o.robust_confidence,
+                                        Traits::kTangentSize)) {}
 
   static constexpr int kGround = IncrementalSolver::kGroundId;
 
@@ -168,7 +171,8 @@ struct IncrementalSolver<kDimension>::Impl {
   void Insert(const Constraint& c, int arrival);
   // The robust gate: loop closure c's chi2 (loop_closure_gate.h) between
   // basis vertices begin and end.
-  double GateChiSquare(const Constraint& c, int begin, int end);
+  double GateChiSquare(const Constraint& c, int begin, int end,
+                       double* spread = nullptr);
   // Constraints waiting for `id`, now that it is in the graph.
   void JoinPending(int id);
   void FillState(IncrementalSolverSummary* summary) const;
@@ -204,7 +208,7 @@ struct IncrementalSolver<kDimension>::Impl {
 
   // AddConstraint and AddPrior calls so far; the robust gate's rejections.
   int arrivals = 0;
-  const double gate_threshold;
+  const double gate_quantile;  // of chi2(d) at robust_confidence
   Constraints rejected;
   std::vector<int> rejected_arrivals;
   std::vector<double> rejected_chi_squares;
@@ -252,11 +256,19 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
   CHECK(begin != vertex_index.end() || end != vertex_index.end());
   if (options.robust && begin != vertex_index.end() &&
       end != vertex_index.end()) {
-    const double chi2 = GateChiSquare(c, begin->second, end->second);
+    double spread = 0.0;
+    const double chi2 = GateChiSquare(c, begin->second, end->second, &spread);
+    // Within the quantile, or within the band on a sharp prediction
+    // (IncrementalSolverOptions::robust_band).
+    const bool pass =
+        chi2 <= gate_quantile ||
+        (chi2 <= options.robust_band * gate_quantile &&
+         spread <= options.robust_band_spread);
     VLOG(2) << "robust gate: " << c.id_begin << " -> " << c.id_end
             << " (arrival " << arrival << ", nu " << basis.cycles().size()
-            << "): chi2 " << chi2 << " against " << gate_threshold;
-    if (!(chi2 <= gate_threshold)) {
+            << "): chi2 " << chi2 << " against " << gate_quantile
+            << ", spread " << spread << (pass ? ": in" : ": out");
+    if (!pass) {
       rejected.push_back(c);
       rejected_arrivals.push_back(arrival);
       rejected_chi_squares.push_back(chi2);
@@ -377,11 +389,12 @@ void IncrementalSolver<kDimension>::Impl::Add(const Constraint& c,
 
 template <int kDimension>
 double IncrementalSolver<kDimension>::Impl::GateChiSquare(const Constraint& c,
-                                                          int begin, int end) {
+                                                          int begin, int end,
+                                                          double* spread) {
   // The free function (the member of the same name is the public query).
   return cbpgo::LoopClosureChiSquare<Traits>(
       c, basis.ShortestPath(begin, end), relative, constraints,
-      sqp == nullptr ? nullptr : sqp->system());
+      sqp == nullptr ? nullptr : sqp->system(), spread);
 }
 
 template <int kDimension>
@@ -610,7 +623,8 @@ bool IncrementalSolver<kDimension>::Update(const Constraints& new_constraints,
 template <int kDimension>
 bool IncrementalSolver<kDimension>::LoopClosureChiSquare(const Constraint& c,
                                                          double* chi2,
-                                                         std::string* error) {
+                                                         std::string* error,
+                                                         double* spread) {
   Impl& s = *impl_;
   std::string why;
   if (!Impl::Validate(c, &why)) {
@@ -626,7 +640,7 @@ bool IncrementalSolver<kDimension>::LoopClosureChiSquare(const Constraint& c,
              std::to_string(c.id_end) + ": an endpoint is not in the graph";
     return false;
   }
-  *chi2 = s.GateChiSquare(term, begin->second, end->second);
+  *chi2 = s.GateChiSquare(term, begin->second, end->second, spread);
   return true;
 }
 

@@ -121,19 +121,26 @@ struct IncrementalSolverOptions {
 
   // Robust mode: every loop closure (a constraint, or a prior, that closes a
   // cycle) is tested before it enters the basis, against the estimate's
-  // prediction of it (incremental/loop_closure_gate.h): its chi2 must be
-  // within robust_band times the chi2(d) quantile of robust_confidence, or
-  // it is kept out (rejected_constraints()) and not tested again. The edges
-  // that bring new poses (odometry) are trusted: nothing predicts them.
-  // The band covers what a first-order test at the last estimate misses:
-  // manhattan's stiff true loop closures (information 1e4) reach chi2 17-34
-  // against the quantile 16.3 (12 of its 1954 kept out at band 1, none at
-  // 2). The stated information is taken at its scale: the graph's variance
-  // factor f / (d nu) is its many small residuals', and dividing by it kept
-  // out 42 of intel's true loop closures (docs/incremental.md, section 11).
+  // prediction of it (incremental/loop_closure_gate.h): it joins if its
+  // chi2 is within the chi2(d) quantile q of robust_confidence, or within
+  // robust_band * q on a sharp prediction (PredictionSpread, the
+  // prediction's covariance over the loop closure's own noise, at most
+  // robust_band_spread); otherwise it is kept out (rejected_constraints())
+  // and not tested again. The edges that bring new poses (odometry) are
+  // trusted: nothing predicts them. The band is for stiff true loop
+  // closures, which a first-order test at the last estimate finds just
+  // beyond q: manhattan's (information 1e4) reach chi2 17-34 against
+  // q = 16.3 at spreads of 3-13 (12 of its 1954 kept out without the band).
+  // A wrong one that lands in the band does so on a loose prediction
+  // (intel + 10 random: chi2 28.1 at spread 9050, then 35 true ones failed
+  // against the estimate it bent). The stated information is taken at its
+  // scale: dividing by the graph's variance factor kept out true ones on
+  // intel, whose information is pessimistic (docs/incremental.md, section
+  // 11).
   bool robust = false;
   double robust_confidence = 0.999;
   double robust_band = 2.0;
+  double robust_band_spread = 100.0;
 
   // Called after every SQP iteration of every update. Must not throw.
   std::function<void(const IterationSummary&)> iteration_callback;
@@ -256,13 +263,12 @@ class IncrementalSolver {
               IncrementalSolverSummary* summary);
 
   // The robust gate's chi2 of loop closure c (both endpoints in the graph)
-  // against the current estimate, before any variance factor
-  // (incremental/loop_closure_gate.h): what options.robust compares with
-  // robust_band times the chi2(d) quantile of robust_confidence. A front end
-  // may ask it of a candidate. False, with *error, if an endpoint is not in
-  // the graph or c is invalid; nothing changes.
+  // against the current estimate (incremental/loop_closure_gate.h), and the
+  // spread of its prediction (may be null): what options.robust decides
+  // on. A front end may ask it of a candidate. False, with *error, if an
+  // endpoint is not in the graph or c is invalid; nothing changes.
   bool LoopClosureChiSquare(const Constraint& c, double* chi2,
-                            std::string* error);
+                            std::string* error, double* spread = nullptr);
 
   // Replaces the basis by an exact minimum cycle basis of the graph (the
   // optimum does not change: the cycle space is the same).

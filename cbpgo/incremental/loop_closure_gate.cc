@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "Eigen/Cholesky"
+#include "cbpgo/robust/innovation.h"
 
 namespace cbpgo {
 
@@ -12,7 +13,7 @@ double LoopClosureChiSquare(
     const typename Traits::Constraint& c, const mcb::Path& path,
     const std::vector<typename Traits::Pose>& relative,
     const typename Traits::Constraints& constraints,
-    const CycleSpaceSystem<Traits::kTangentSize>* system) {
+    const CycleSpaceSystem<Traits::kTangentSize>* system, double* spread) {
   using Group = typename Traits::Group;
   using Matrix = typename Traits::Jacobian;
   using Blocks = std::vector<Matrix, Eigen::aligned_allocator<Matrix>>;
@@ -36,7 +37,8 @@ double LoopClosureChiSquare(
     const Eigen::LLT<Matrix> llt(information);
     return Matrix(g * llt.solve(g.transpose()));
   };
-  Matrix own = own_term(blocks[length], c.information);
+  const Matrix own_noise = own_term(blocks[length], c.information);
+  Matrix own = own_noise;
   const int known = system == nullptr ? 0 : system->num_edges();
   std::vector<int> edges;
   Blocks g;
@@ -60,14 +62,17 @@ double LoopClosureChiSquare(
       !std::isfinite(chi2)) {
     return kInfinity;
   }
+  if (spread != nullptr) {
+    *spread = PredictionSpread(own_noise, Matrix(conditional - own_noise));
+  }
   return chi2;
 }
 
 template double LoopClosureChiSquare<CycleTraits2d>(
     const Constraint2d&, const mcb::Path&, const std::vector<Pose2d>&,
-    const VectorOfConstraints2d&, const CycleSpaceSystem<3>*);
+    const VectorOfConstraints2d&, const CycleSpaceSystem<3>*, double*);
 template double LoopClosureChiSquare<CycleTraits3d>(
     const Constraint3d&, const mcb::Path&, const std::vector<Pose3d>&,
-    const VectorOfConstraints&, const CycleSpaceSystem<6>*);
+    const VectorOfConstraints&, const CycleSpaceSystem<6>*, double*);
 
 }  // namespace cbpgo

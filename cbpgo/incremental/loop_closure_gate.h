@@ -40,7 +40,8 @@ double LoopClosureChiSquare(
     const typename Traits::Constraint& c, const mcb::Path& path,
     const std::vector<typename Traits::Pose>& relative,
     const typename Traits::Constraints& constraints,
-    const CycleSpaceSystem<Traits::kTangentSize>* system);
+    const CycleSpaceSystem<Traits::kTangentSize>* system,
+    double* spread = nullptr);
 
 }  // namespace cbpgo
 

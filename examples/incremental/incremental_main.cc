@@ -66,8 +66,12 @@ DEFINE_bool(robust, false,
 DEFINE_double(robust_confidence, 0.999,
               "With --robust: the chi-square test's confidence.");
 DEFINE_double(robust_band, 2.0,
-              "With --robust: a loop closure passes while its chi2 is "
-              "within this many times the test's quantile.");
+              "With --robust: a loop closure on a sharp prediction passes "
+              "while its chi2 is within this many times the test's "
+              "quantile.");
+DEFINE_double(robust_band_spread, 100.0,
+              "With --robust: how loose a prediction may be (its covariance "
+              "over the loop closure's own noise) for the band to apply.");
 DEFINE_bool(repair_basis, true,
             "Replace basis cycles made non-minimal by a new loop closure.");
 DEFINE_int32(check_steps, 0,
@@ -215,6 +219,7 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   options.robust = FLAGS_robust;
   options.robust_confidence = FLAGS_robust_confidence;
   options.robust_band = FLAGS_robust_band;
+  options.robust_band_spread = FLAGS_robust_band_spread;
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);
   // The checks' reference is the prefix's optimum, whatever the updates'

@@ -488,9 +488,8 @@ void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
     EXPECT_EQ(rejected, false_edges);
     ASSERT_EQ(solver.rejected_chi_squares().size(), rejected.size());
     for (const double chi2 : solver.rejected_chi_squares()) {
-      EXPECT_GT(chi2, options.robust_band *
-                          ChiSquareQuantile(options.robust_confidence,
-                                            kDimension == 2 ? 3 : 6));
+      EXPECT_GT(chi2, ChiSquareQuantile(options.robust_confidence,
+                                        kDimension == 2 ? 3 : 6));
     }
     EXPECT_NEAR(solver.cost(), batch.final_cost, 1e-6 * batch.final_cost);
     EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-5);
