@@ -85,6 +85,10 @@ bool IncrementalSolverOptions::IsValid(std::string* error) const {
     *error = "robust_band_spread must be >= 0";
     return false;
   }
+  if (robust_revise_every < 0) {
+    *error = "robust_revise_every must be >= 0";
+    return false;
+  }
   if (max_memory_bytes <= 0) {
     *error = "max_memory_bytes must be positive";
     return false;
@@ -177,10 +181,15 @@ struct IncrementalSolver<kDimension>::Impl {
   void JoinPending(int id);
   void FillState(IncrementalSolverSummary* summary) const;
   bool Rebuild(std::string* error);
+  // Robust mode: the batch robust pipeline (robust/robust_solver.h) on
+  // every loop closure the gate has met; where it keeps another set, the
+  // graph is rebuilt from that set (the gate's decisions revised).
+  bool Revise(std::string* error);
 
   const IncrementalSolverOptions options;
   const SolverOptions sqp_options;
   Constraints constraints;   // in the order they joined
+  std::vector<int> constraint_arrivals;  // of each (AddConstraint/AddPrior)
   std::vector<Pose> relative;  // T_k, one per constraint
   SpanningTree tree;         // grown: each new pose's first constraint
   mcb::IncrementalCycleBasis basis;
@@ -216,6 +225,9 @@ struct IncrementalSolver<kDimension>::Impl {
 
   bool needs_solve = false;
   int closures_since_rebuild = 0;
+  int gated_since_revision = 0;  // loop closures the gate decided on
+  int revisions = 0;             // the graph rebuilt by Revise()
+  bool revising = false;         // Revise() rebuilding: the gate is off
   int repairs_at_last_update = 0;  // basis.num_repairs() then
   double cost = 0.0;
   // Counts of the update in progress.
@@ -254,7 +266,7 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
   const auto begin = vertex_index.find(c.id_begin);
   const auto end = vertex_index.find(c.id_end);
   CHECK(begin != vertex_index.end() || end != vertex_index.end());
-  if (options.robust && begin != vertex_index.end() &&
+  if (options.robust && !revising && begin != vertex_index.end() &&
       end != vertex_index.end()) {
     double spread = 0.0;
     const double chi2 = GateChiSquare(c, begin->second, end->second, &spread);
@@ -268,6 +280,7 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
             << " (arrival " << arrival << ", nu " << basis.cycles().size()
             << "): chi2 " << chi2 << " against " << gate_quantile
             << ", spread " << spread << (pass ? ": in" : ": out");
+    ++gated_since_revision;
     if (!pass) {
       rejected.push_back(c);
       rejected_arrivals.push_back(arrival);
@@ -277,6 +290,7 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
     }
   }
   constraints.push_back(c);
+  constraint_arrivals.push_back(arrival);
   relative.push_back(Traits::ToPose(Traits::Measurement(c)));
   ++new_constraints;
   if (begin != vertex_index.end() && end != vertex_index.end()) {
@@ -439,6 +453,102 @@ bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
 }
 
 template <int kDimension>
+bool IncrementalSolver<kDimension>::Impl::Revise(std::string* error) {
+  gated_since_revision = 0;
+  // Every loop closure met so far with every edge of the graph, in arrival
+  // order (the pipeline's tree is the odometry of that order).
+  std::vector<std::pair<int, int>> order;  // (arrival, index in all)
+  Constraints all = constraints;
+  std::vector<int> arrival_of = constraint_arrivals;
+  all.insert(all.end(), rejected.begin(), rejected.end());
+  arrival_of.insert(arrival_of.end(), rejected_arrivals.begin(),
+                    rejected_arrivals.end());
+  std::vector<int> by_arrival(all.size());
+  for (size_t i = 0; i < by_arrival.size(); ++i) {
+    by_arrival[i] = static_cast<int>(i);
+  }
+  std::sort(by_arrival.begin(), by_arrival.end(),
+            [&](int a, int b) { return arrival_of[a] < arrival_of[b]; });
+  Constraints sorted;
+  for (const int i : by_arrival) sorted.push_back(all[i]);
+  SolverOptions batch;
+  batch.method = Method::kCycleBasedMinimumBasis;
+  batch.robust.enabled = true;
+  batch.num_threads = options.num_threads;
+  batch.max_memory_bytes = options.max_memory_bytes;
+  Poses estimate;
+  SolverSummary summary;
+  if (!Solve(batch, sorted, &estimate, &summary) ||
+      !summary.IsSolutionUsable()) {
+    *error = "robust revision: " + summary.message;
+    return false;
+  }
+  std::vector<char> out(sorted.size(), 0);
+  for (const int k : summary.rejected_edges) {
+    if (k >= 0 && k < static_cast<int>(out.size())) out[k] = 1;
+  }
+  bool same = true;
+  for (size_t j = 0; j < sorted.size(); ++j) {
+    const bool was_out = by_arrival[j] >= static_cast<int>(constraints.size());
+    if (was_out != static_cast<bool>(out[j])) {
+      VLOG(1) << "robust revision: " << sorted[j].id_begin << " -> "
+              << sorted[j].id_end << (was_out ? " joins" : " leaves");
+      same = false;
+    }
+  }
+  if (same) return true;
+  // Rebuilt from the anchor with the kept set, in arrival order, at the
+  // pipeline's relative poses; the next solve starts there.
+  const int newest_id = newest == poses.end() ? kGround : newest->first;
+  const int counts[3] = {new_poses, new_constraints, new_closures};
+  Constraints kept_out;
+  std::vector<int> kept_out_arrivals;
+  std::vector<double> kept_out_chi2;
+  for (size_t j = 0; j < sorted.size(); ++j) {
+    if (!out[j]) continue;
+    kept_out.push_back(sorted[j]);
+    kept_out_arrivals.push_back(arrival_of[by_arrival[j]]);
+    kept_out_chi2.push_back(std::numeric_limits<double>::quiet_NaN());
+  }
+  const int root = tree.root_id;
+  sqp.reset();  // it refers to the constraints, the tree and the basis
+  constraints.clear();
+  constraint_arrivals.clear();
+  relative.clear();
+  tree = SpanningTree();
+  basis = mcb::IncrementalCycleBasis(options.repair_cycle_basis,
+                                     /*defer_repairs=*/true);
+  vertex_index.clear();
+  cost = 0.0;
+  AddAnchor(root, anchor_pose);
+  revising = true;  // the pipeline has decided: no gate
+  for (size_t j = 0; j < sorted.size(); ++j) {
+    if (!out[j]) Add(sorted[j], arrival_of[by_arrival[j]]);
+  }
+  revising = false;
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    const auto a = estimate.find(constraints[k].id_begin);
+    const auto b = estimate.find(constraints[k].id_end);
+    if (a == estimate.end() || b == estimate.end()) continue;
+    relative[k] = Traits::ToPose(Traits::ToGroup(a->second).Inverse() *
+                                 Traits::ToGroup(b->second));
+  }
+  rejected = std::move(kept_out);
+  rejected_arrivals = std::move(kept_out_arrivals);
+  rejected_chi_squares = std::move(kept_out_chi2);
+  needs_solve = true;
+  cycles_rewritten = true;
+  repairs_at_last_solve = repairs_at_last_update = 0;
+  closures_since_rebuild = 0;
+  new_poses = counts[0];
+  new_constraints = counts[1];
+  new_closures = counts[2];
+  newest = poses.find(newest_id);
+  ++revisions;
+  return true;
+}
+
+template <int kDimension>
 IncrementalSolver<kDimension>::IncrementalSolver(
     const IncrementalSolverOptions& options) {
   std::string error;
@@ -535,6 +645,19 @@ bool IncrementalSolver<kDimension>::Optimize(
     }
     summary->basis_rebuilt = true;
     summary->basis_seconds = SecondsSince(basis_start);
+  }
+  if (s.options.robust && s.options.robust_revise_every > 0 &&
+      s.gated_since_revision >= s.options.robust_revise_every) {
+    std::string error;
+    const int revisions = s.revisions;
+    const bool ok = s.Revise(&error);
+    summary->revised = s.revisions != revisions;
+    if (!ok) {
+      summary->termination_type = TerminationType::INVALID_INPUT;
+      summary->message = error;
+      s.FillState(summary);
+      return false;
+    }
   }
   // One pending repair per loop closure since the last (a rebuild drops them).
   if (s.basis.num_pending_repairs() >= kRepairEvery) s.basis.RepairPending();
@@ -642,6 +765,25 @@ bool IncrementalSolver<kDimension>::LoopClosureChiSquare(const Constraint& c,
   }
   *chi2 = s.GateChiSquare(term, begin->second, end->second, spread);
   return true;
+}
+
+template <int kDimension>
+bool IncrementalSolver<kDimension>::ReviseLoopClosures(
+    IncrementalSolverSummary* summary) {
+  CHECK(summary != nullptr);
+  std::string error;
+  const int revisions = impl_->revisions;
+  if (impl_->options.robust && !impl_->Revise(&error)) {
+    *summary = IncrementalSolverSummary();
+    summary->termination_type = TerminationType::INVALID_INPUT;
+    summary->message = error;
+    impl_->FillState(summary);
+    return false;
+  }
+  const bool revised = impl_->revisions != revisions;
+  const bool ok = Optimize(summary);
+  summary->revised = revised;
+  return ok;
 }
 
 template <int kDimension>

@@ -133,14 +133,21 @@ struct IncrementalSolverOptions {
   // q = 16.3 at spreads of 3-13 (12 of its 1954 kept out without the band).
   // A wrong one that lands in the band does so on a loose prediction
   // (intel + 10 random: chi2 28.1 at spread 9050, then 35 true ones failed
-  // against the estimate it bent). The stated information is taken at its
+  // against the estimate it bent; a 120-pose simulated graph: 22.1 at
+  // spread 84, then 3 true ones). The stated information is taken at its
   // scale: dividing by the graph's variance factor kept out true ones on
   // intel, whose information is pessimistic (docs/incremental.md, section
   // 11).
   bool robust = false;
   double robust_confidence = 0.999;
   double robust_band = 2.0;
-  double robust_band_spread = 100.0;
+  double robust_band_spread = 20.0;
+  // Every this many gate decisions (0: never), the batch robust pipeline
+  // (SolverOptions::robust, robust/robust_solver.h) runs on every loop
+  // closure met so far, and where it keeps another set than the gate's the
+  // graph is rebuilt from its set, at its estimate: a wrong loop closure
+  // the gate let in leaves, a true one it kept out joins.
+  int robust_revise_every = 100;
 
   // Called after every SQP iteration of every update. Must not throw.
   std::function<void(const IterationSummary&)> iteration_callback;
@@ -162,6 +169,7 @@ struct IncrementalSolverSummary {
   int num_rejected = 0;         // loop closures the robust gate kept out
   bool optimized = false;       // the SQP ran
   bool basis_rebuilt = false;   // an exact minimum cycle basis was computed
+  bool revised = false;  // robust: the graph was rebuilt from a revision
   int num_basis_repairs = 0;    // cycles the repair replaced
   int iterations = 0;
   double initial_cost = 0.0;  // f before the SQP (new edges at Z_k)
@@ -269,6 +277,10 @@ class IncrementalSolver {
   // endpoint is not in the graph or c is invalid; nothing changes.
   bool LoopClosureChiSquare(const Constraint& c, double* chi2,
                             std::string* error, double* spread = nullptr);
+
+  // Robust mode: the revision of options.robust_revise_every now, then
+  // Optimize() (the gate's decisions revised by the batch robust pipeline).
+  bool ReviseLoopClosures(IncrementalSolverSummary* summary);
 
   // Replaces the basis by an exact minimum cycle basis of the graph (the
   // optimum does not change: the cycle space is the same).

@@ -94,8 +94,8 @@ class IncrementalCycleBasis {
   void IndexCycle(int index, int sign);
   void Repair(int new_cycle);
 
-  const bool repair_;
-  const bool defer_repairs_;
+  bool repair_;
+  bool defer_repairs_;
   std::vector<int> pending_repairs_;  // cycles, oldest first
   Graph graph_;
   std::vector<int> component_;  // union-find parent, per vertex

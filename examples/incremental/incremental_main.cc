@@ -69,9 +69,14 @@ DEFINE_double(robust_band, 2.0,
               "With --robust: a loop closure on a sharp prediction passes "
               "while its chi2 is within this many times the test's "
               "quantile.");
-DEFINE_double(robust_band_spread, 100.0,
+DEFINE_double(robust_band_spread, 20.0,
               "With --robust: how loose a prediction may be (its covariance "
               "over the loop closure's own noise) for the band to apply.");
+DEFINE_int32(robust_revise_every, 100,
+             "With --robust: revise the gate's decisions with the batch "
+             "robust pipeline every this many of them (0: never).");
+DEFINE_bool(robust_revise_at_end, true,
+            "With --robust: revise them once more after the last arrival.");
 DEFINE_bool(repair_basis, true,
             "Replace basis cycles made non-minimal by a new loop closure.");
 DEFINE_int32(check_steps, 0,
@@ -154,6 +159,7 @@ struct ReplayResult {
   std::vector<int> rejected_constraints;
   std::vector<int> rejected_priors;
   std::vector<double> rejected_chi_squares;  // of both, in the gate's order
+  int num_revisions = 0;  // --robust: the graph rebuilt by a revision
   int num_rebuilds = 0;
   int num_repairs = 0;
   int64_t basis_weight = 0;
@@ -220,6 +226,7 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   options.robust_confidence = FLAGS_robust_confidence;
   options.robust_band = FLAGS_robust_band;
   options.robust_band_spread = FLAGS_robust_band_spread;
+  options.robust_revise_every = FLAGS_robust_revise_every;
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);
   // The checks' reference is the prefix's optimum, whatever the updates'
@@ -303,6 +310,7 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
     result->total_iterations += summary.iterations;
     result->num_loop_closures += summary.num_loop_closures;
     result->num_rebuilds += summary.basis_rebuilt ? 1 : 0;
+    result->num_revisions += summary.revised ? 1 : 0;
     result->cost = summary.final_cost;
     for (const auto& [stage, seconds] : summary.sqp_summary.stage_seconds) {
       result->stages.AddStageTime(stage, seconds);
@@ -364,6 +372,20 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
       result->checkpoints.push_back(check);
       excluded_seconds += SecondsSince(check_start);
     }
+  }
+  if (FLAGS_robust && FLAGS_robust_revise_at_end) {
+    // The last arrivals' gate decisions revised too: the map as a whole.
+    IncrementalSolverSummary summary;
+    if (!solver.ReviseLoopClosures(&summary)) {
+      return Fail(FLAGS_input + ": " + summary.message);
+    }
+    if (!summary.IsSolutionUsable()) {
+      std::cerr << "ERROR: " << FLAGS_input << ": the final revision failed ("
+                << summary.message << "); no poses written" << std::endl;
+      return kExitFailure;
+    }
+    result->cost = summary.final_cost;
+    result->num_revisions += summary.revised ? 1 : 0;
   }
   result->total_seconds = SecondsSince(replay_start) - excluded_seconds;
   if (solver.num_pending_constraints() > 0) {
@@ -522,8 +544,9 @@ int Replay(const Graph& graph) {
       result.num_loop_closures, result.num_steps, FLAGS_batch_size,
       result.baseline ? ", baseline: batch CB-MCB per loop closure" : "");
   if (FLAGS_robust) {
-    std::printf("Robust: %d loop closures kept out (%d constraints, %d "
-                "priors)\n",
+    std::printf("Robust: %d revisions; %d loop closures kept out (%d "
+                "constraints, %d priors)\n",
+                result.num_revisions,
                 static_cast<int>(result.rejected_constraints.size() +
                                  result.rejected_priors.size()),
                 static_cast<int>(result.rejected_constraints.size()),
@@ -579,6 +602,7 @@ int Replay(const Graph& graph) {
     json.Key("steps").Int(result.num_steps);
     json.Key("loop_closures").Int(result.num_loop_closures);
     json.Key("robust").Bool(FLAGS_robust);
+    json.Key("revisions").Int(result.num_revisions);
     json.Key("rejected_constraints").BeginArray();
     for (const int k : result.rejected_constraints) json.Int(k);
     json.EndArray();

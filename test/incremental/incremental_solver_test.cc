@@ -428,7 +428,7 @@ TEST(IncrementalSolver, FixedPosesAndPriorsRejectedInputs) {
 // bend the estimate.
 template <typename Graph>
 void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
-                  uint64_t seed) {
+                  uint64_t seed, int revise_every, bool open_gate = false) {
   constexpr int kDimension =
       std::is_same_v<Graph, SimulatedGraph2d> ? 2 : 3;
   using Constraints = decltype(Graph::constraints);
@@ -462,7 +462,13 @@ void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
     options.step_tolerance = options.constraint_tolerance = 1e-7;
     options.predicted_convergence = false;
     options.robust = robust;
+    options.robust_revise_every = revise_every;
+    if (open_gate) {  // everything passes: only the revisions decide
+      options.robust_band = 1e12;
+      options.robust_band_spread = std::numeric_limits<double>::infinity();
+    }
     IncrementalSolver<kDimension> solver(options);
+    int revisions = 0;
     ASSERT_TRUE(solver.AddPose(0, typename Poses::mapped_type(), &error));
     // Which arrival (AddConstraint call, in Update's order) is which edge.
     std::vector<int> edge_of_arrival;
@@ -475,6 +481,17 @@ void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
       IncrementalSolverSummary summary;
       ASSERT_TRUE(solver.Update(arriving, Poses(), &summary));
       ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+      revisions += summary.revised ? 1 : 0;
+    }
+    if (robust && open_gate) {
+      // The last arrivals' loop closures too.
+      IncrementalSolverSummary summary;
+      ASSERT_TRUE(solver.ReviseLoopClosures(&summary));
+      revisions += summary.revised ? 1 : 0;
+      EXPECT_GT(revisions, 0);
+    } else {
+      // The gate decides as the pipeline would: a revision changes nothing.
+      EXPECT_EQ(revisions, 0);
     }
     if (!robust) {
       EXPECT_GT(Objective(solver.poses(), clean), 1.5 * batch.final_cost);
@@ -487,6 +504,10 @@ void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
     std::sort(rejected.begin(), rejected.end());
     EXPECT_EQ(rejected, false_edges);
     ASSERT_EQ(solver.rejected_chi_squares().size(), rejected.size());
+    if (open_gate) {
+      EXPECT_NEAR(solver.cost(), batch.final_cost, 1e-6 * batch.final_cost);
+      continue;  // the revisions' rejections have no chi2
+    }
     for (const double chi2 : solver.rejected_chi_squares()) {
       EXPECT_GT(chi2, ChiSquareQuantile(options.robust_confidence,
                                         kDimension == 2 ? 3 : 6));
@@ -503,10 +524,18 @@ TEST(IncrementalSolver, RobustKeepsOutAddedWrongLoopClosures) {
   // (docs/incremental.md, section 11).
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
+    for (const int revise_every : {0, 3}) {
+      ReplayRobust<SimulatedGraph2d>(
+          2, FalseLoopClosureOptions::Mode::kRandom, seed, revise_every);
+      ReplayRobust<SimulatedGraph3d>(
+          3, FalseLoopClosureOptions::Mode::kRandom, seed, revise_every);
+    }
+    // A gate that lets every loop closure in: the revisions (every 5 gate
+    // decisions, and one at the end) take the false ones out again.
     ReplayRobust<SimulatedGraph2d>(2, FalseLoopClosureOptions::Mode::kRandom,
-                                   seed);
+                                   seed, 5, /*open_gate=*/true);
     ReplayRobust<SimulatedGraph3d>(3, FalseLoopClosureOptions::Mode::kRandom,
-                                   seed);
+                                   seed, 5, /*open_gate=*/true);
   }
 }
 

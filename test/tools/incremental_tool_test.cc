@@ -4,13 +4,16 @@
 #include <stdlib.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "cbpgo/false_loop_closures.h"
 #include "cbpgo/io/pose_graph_reader.h"
 #include "cbpgo/io/pose_graph_writer.h"
 #include "cbpgo/objective.h"
+#include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "gtest/gtest.h"
 #include "test/random_pose_graph.h"
@@ -135,6 +138,56 @@ TEST_F(IncrementalToolTest, FixAndPriorsEndAtTheBatchOptimum) {
       EXPECT_LT((poses.at(id).p - truth.at(id).p).norm(), 1e-12);
     }
   }
+}
+
+// --robust: false loop closures added to a simulated graph (the robust
+// benchmark's protocol) are listed in the JSON and kept out of the result,
+// which is the clean graph's optimum; --robust is for the incremental
+// solver only.
+TEST_F(IncrementalToolTest, RobustKeepsOutAddedFalseLoopClosures) {
+  std::string error;
+  SimulationOptions simulation;
+  simulation.num_poses = 120;
+  simulation.seed = 5;
+  SimulatedGraph2d graph;
+  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  VectorOfConstraints2d corrupted = graph.constraints;
+  FalseLoopClosureOptions outliers;
+  outliers.num_outliers = 8;
+  outliers.seed = 5;
+  std::vector<int> false_edges;
+  ASSERT_TRUE(AddFalseLoopClosures(outliers, &corrupted, &false_edges,
+                                   &error))
+      << error;
+  ASSERT_TRUE(WriteG2o(Path("corrupted.g2o"), MapOfPoses2d(), corrupted,
+                       &error));
+  const CommandResult run =
+      Tool("--input='" + Path("corrupted.g2o") + "' --robust --summary_json='" +
+           Path("s.json") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // The JSON's list, in the gate's order.
+  const std::string json = Read("s.json");
+  const std::string key = "\"rejected_constraints\":[";
+  const size_t begin = json.find(key);
+  ASSERT_NE(begin, std::string::npos) << json;
+  std::istringstream list(json.substr(
+      begin + key.size(), json.find(']', begin) - begin - key.size()));
+  std::vector<int> rejected;
+  for (std::string item; std::getline(list, item, ',');) {
+    rejected.push_back(std::stoi(item));
+  }
+  std::sort(rejected.begin(), rejected.end());
+  EXPECT_EQ(rejected, false_edges) << json;
+  MapOfPoses2d poses;
+  ASSERT_TRUE(ReadPoses(Path("poses_optimized.txt"), &poses, &error));
+  MapOfPoses2d optimum;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(SolverOptions(), graph.constraints, &optimum, &summary));
+  EXPECT_NEAR(Objective(poses, graph.constraints), summary.final_cost,
+              1e-6 * summary.final_cost);
+  EXPECT_EQ(Tool("--input='" + Path("corrupted.g2o") +
+                 "' --robust --baseline=batch").exit_code,
+            1);
 }
 
 TEST_F(IncrementalToolTest, ChecksCompareWithBatchPrefixes) {
