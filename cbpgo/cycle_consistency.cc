@@ -70,7 +70,8 @@ std::vector<SuspectEdge> RankSuspects(
     // closure, larger flagged chi2; then the lower index.
     auto key = [&](int k) {
       const bool loop_closure =
-          std::abs(endpoints[k].second - endpoints[k].first) != 1;
+          std::llabs(static_cast<long long>(endpoints[k].second) -
+                     endpoints[k].first) != 1;
       return std::make_tuple(unexplained[k], -(num_cycles[k] - num_flagged[k]),
                              loop_closure, flagged_chi_square[k]);
     };

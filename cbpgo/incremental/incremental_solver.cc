@@ -36,6 +36,15 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// Robust mode and the ground: not yet. With GPS-like priors (rotation
+// information 1e-6) the gate's Schur complement of cycles through two
+// priors lost its positive definiteness to round-off and true loop closures
+// failed (7 of a 150-pose simulated graph's), and the batch pipeline of the
+// revisions threw on a grounded graph passed this way (docs/incremental.md,
+// section 11).
+constexpr char kRobustGroundError[] =
+    "robust mode does not take priors or fixed poses yet";
+
 // IncrementalSolver::kGroundId given as a pose id.
 std::string ReservedIdError() {
   return "pose id " + std::to_string(std::numeric_limits<int>::min()) +
@@ -584,6 +593,10 @@ bool IncrementalSolver<kDimension>::AddFixedPose(int id, const Pose& pose,
              " has constraints already: fix it before the first one";
     return false;
   }
+  if (s.options.robust) {
+    *error = kRobustGroundError;
+    return false;
+  }
   // The first pose is fixed: the ground is the anchor, at the identity.
   if (!s.has_anchor) s.AddAnchor(kGroundId, Pose());
   s.fixed.emplace(id, pose);
@@ -614,6 +627,10 @@ template <int kDimension>
 bool IncrementalSolver<kDimension>::AddPrior(const Prior& prior,
                                              std::string* error) {
   Impl& s = *impl_;
+  if (s.options.robust) {
+    *error = kRobustGroundError;
+    return false;
+  }
   const Constraint c = ContractTerm(prior, s.FixedPose(prior.id), kGroundId);
   std::string why;
   if (prior.id == kGroundId) why = ReservedIdError();

@@ -127,7 +127,8 @@ struct IncrementalSolverOptions {
   // prediction's covariance over the loop closure's own noise, at most
   // robust_band_spread); otherwise it is kept out (rejected_constraints())
   // and not tested again. The edges that bring new poses (odometry) are
-  // trusted: nothing predicts them. The band is for stiff true loop
+  // trusted: nothing predicts them. AddPrior and AddFixedPose refuse in
+  // robust mode (not yet supported). The band is for stiff true loop
   // closures, which a first-order test at the last estimate finds just
   // beyond q: manhattan's (information 1e4) reach chi2 17-34 against
   // q = 16.3 at spreads of 3-13 (12 of its 1954 kept out without the band).

@@ -131,6 +131,12 @@ constexpr int kCulpritRetries = 4;
 // sharing one error (grouped outliers: (v1 + j, v2 + j) for j < 10).
 constexpr int kSiblingReach = 10;
 
+// |a - b| of two vertex ids, in 64 bits: ids span int's range (the
+// incremental solver's ground is INT_MIN).
+long long IdDistance(int a, int b) {
+  return std::llabs(static_cast<long long>(a) - b);
+}
+
 // The loops of a connected graph: |E| - |V| + 1.
 int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
@@ -543,12 +549,13 @@ std::vector<int> RobustPipeline<Traits>::GroupsBeyondBand(
     bool rejected_sibling = false;
     auto visit = [&](size_t j) {
       const auto [other, m] = by_ends[j];
-      if (std::abs(other.first - ends.first) > kSiblingReach) return false;
-      if (std::abs(other.second - ends.second) <= kSiblingReach) {
+      if (IdDistance(other.first, ends.first) > kSiblingReach) return false;
+      if (IdDistance(other.second, ends.second) <= kSiblingReach) {
         if (kept_[m]) {
-          siblings.emplace_back(std::abs(other.first - ends.first) +
-                                    std::abs(other.second - ends.second),
-                                m);
+          siblings.emplace_back(
+              static_cast<int>(IdDistance(other.first, ends.first) +
+                               IdDistance(other.second, ends.second)),
+              m);
         } else {
           rejected_sibling = true;
         }

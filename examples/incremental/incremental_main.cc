@@ -681,6 +681,15 @@ int Run() {
   PoseGraphFile file;
   std::string error;
   if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
+  if (FLAGS_robust && (file.dimension == 2
+                           ? !file.graph2d.fixed_ids.empty() ||
+                                 !file.graph2d.priors.empty()
+                           : !file.graph3d.fixed_ids.empty() ||
+                                 !file.graph3d.priors.empty())) {
+    return Fail(FLAGS_input +
+                ": --robust does not take FIX or priors yet (the "
+                "incremental solver's robust mode)");
+  }
   return file.dimension == 2 ? Replay<2>(file.graph2d)
                              : Replay<3>(file.graph3d);
 }

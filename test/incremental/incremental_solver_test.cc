@@ -539,6 +539,22 @@ TEST(IncrementalSolver, RobustKeepsOutAddedWrongLoopClosures) {
   }
 }
 
+// Robust mode does not take priors or fixed poses yet: both refused,
+// nothing changes.
+TEST(IncrementalSolver, RobustRefusesPriorsAndFixedPoses) {
+  IncrementalSolverOptions options;
+  options.robust = true;
+  IncrementalSolver2d solver(options);
+  std::string error;
+  EXPECT_FALSE(solver.AddFixedPose(0, Pose2d(), &error));
+  EXPECT_NE(error.find("robust mode"), std::string::npos) << error;
+  ASSERT_TRUE(solver.AddPose(0, Pose2d(), &error));
+  PosePrior2d prior;
+  EXPECT_FALSE(solver.AddPrior(prior, &error));
+  EXPECT_NE(error.find("robust mode"), std::string::npos) << error;
+  EXPECT_EQ(solver.constraints().size(), 0u);
+}
+
 // A new pose with its odometry edge: composed in O(1), no SQP.
 TEST(IncrementalSolver, NewPoseIsComposedWithoutSolving) {
   IncrementalSolver2d solver(IncrementalSolverOptions{});
