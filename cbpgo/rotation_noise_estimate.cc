@@ -28,7 +28,7 @@ RotationNoiseEstimate Estimate(const Constraints& constraints,
                                double median_chi_square) {
   RotationNoiseEstimate estimate;
   const SpanningTree tree = BuildSpanningTree(constraints);
-  if (tree.root_id < 0) return estimate;
+  if (tree.vertex_ids.empty()) return estimate;
   Poses poses;
   ComposeAlongTree(tree, Measurements(constraints),
                    typename Poses::mapped_type(), &poses);

@@ -157,7 +157,8 @@ template <typename Pose, typename Poses>
 void Compose(const SpanningTree& tree, const std::vector<Pose>& relative_poses,
              const Pose& root_pose, Poses* poses) {
   CHECK(poses != nullptr);
-  if (tree.root_id < 0) return;
+  // No vertex (root_id is then -1; a negative id is a vertex like any).
+  if (tree.vertex_ids.empty()) return;
   (*poses)[tree.root_id] = root_pose;
   for (const SpanningTree::TreeEdge& edge : tree.edges) {
     CHECK_GE(edge.constraint, 0);

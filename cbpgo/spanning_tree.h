@@ -31,7 +31,8 @@ struct SpanningTree {
     bool forward;  // true iff parent_id == id_begin of the constraint
   };
 
-  // The smallest vertex id; -1 when there are no vertices.
+  // The smallest vertex id (negative ids are vertices too); -1 when there
+  // are no vertices (vertex_ids empty: test that, not the id).
   int root_id = -1;
   // The tree of the root's connected component, in BFS order from the root:
   // every parent appears (as root or as a child) before its children. It has

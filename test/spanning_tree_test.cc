@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -226,6 +227,29 @@ Pose3d Between(const Pose3d& a, const Pose3d& b) {
   z.q = (a.q.conjugate() * b.q).normalized();
   z.p = a.q.conjugate() * (b.p - a.p);
   return z;
+}
+
+// Negative ids are vertices like any: a root below zero (the incremental
+// solver's ground is INT_MIN) still composes every pose. It once meant "no
+// vertex", and the robust pipeline then found no pose to start from.
+TEST(ComposeAlongTree, NegativeIdsAreVertices) {
+  VectorOfConstraints2d constraints;
+  for (const auto& [a, b] : Edges{{std::numeric_limits<int>::min(), -3},
+                                  {-3, -2},
+                                  {-2, 0},
+                                  {0, 4}}) {
+    Constraint2d c;
+    c.id_begin = a;
+    c.id_end = b;
+    c.x = 1.0;
+    constraints.push_back(c);
+  }
+  const SpanningTree tree = BuildSpanningTree(constraints);
+  EXPECT_EQ(tree.root_id, std::numeric_limits<int>::min());
+  MapOfPoses2d poses;
+  ComposeAlongTree(tree, Measurements(constraints), Pose2d(), &poses);
+  ASSERT_EQ(poses.size(), 5u);
+  EXPECT_DOUBLE_EQ(poses.at(4).x, 4.0);
 }
 
 TEST(ComposeAlongTree, NoiseFreeMeasurementsReproduceTruth3d) {

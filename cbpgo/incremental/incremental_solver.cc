@@ -39,9 +39,8 @@ double SecondsSince(Clock::time_point start) {
 // Robust mode and the ground: not yet. With GPS-like priors (rotation
 // information 1e-6) the gate's Schur complement of cycles through two
 // priors lost its positive definiteness to round-off and true loop closures
-// failed (7 of a 150-pose simulated graph's), and the batch pipeline of the
-// revisions threw on a grounded graph passed this way (docs/incremental.md,
-// section 11).
+// failed (7 of a 150-pose simulated graph's; docs/incremental.md, section
+// 11).
 constexpr char kRobustGroundError[] =
     "robust mode does not take priors or fixed poses yet";
 
