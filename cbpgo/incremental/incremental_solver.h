@@ -119,8 +119,8 @@ struct IncrementalSolverOptions {
   bool repair_cycle_basis = true;
   int rebuild_basis_every = 200;
 
-  // Robust mode: every loop closure (a constraint, or a prior, that closes a
-  // cycle) is tested before it enters the basis, against the estimate's
+  // Robust mode: every loop closure (a constraint that closes a cycle) is
+  // tested before it enters the basis, against the estimate's
   // prediction of it (incremental/loop_closure_gate.h): it joins if its
   // chi2 is within the chi2(d) quantile q of robust_confidence, or within
   // robust_band * q on a sharp prediction (PredictionSpread, the
