@@ -536,10 +536,7 @@ bool CycleBasedSolver<Traits>::RobustStarts(
     if (!check.flagged) continue;
     for (const mcb::OrientedEdge& entry : check.cycle) {
       const auto& c = constraints_[entry.edge];
-      // In 64 bits: ids span int's range (the incremental solver's ground).
-      if (std::llabs(static_cast<long long>(c.id_end) - c.id_begin) != 1) {
-        restart[1][entry.edge] = 1;
-      }
+      if (!IsOdometry(c.id_begin, c.id_end)) restart[1][entry.edge] = 1;
     }
   }
   if (restart[1] == restart[0]) restart.pop_back();

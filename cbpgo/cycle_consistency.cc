@@ -70,8 +70,7 @@ std::vector<SuspectEdge> RankSuspects(
     // closure, larger flagged chi2; then the lower index.
     auto key = [&](int k) {
       const bool loop_closure =
-          std::llabs(static_cast<long long>(endpoints[k].second) -
-                     endpoints[k].first) != 1;
+          !IsOdometry(endpoints[k].first, endpoints[k].second);
       return std::make_tuple(unexplained[k], -(num_cycles[k] - num_flagged[k]),
                              loop_closure, flagged_chi_square[k]);
     };

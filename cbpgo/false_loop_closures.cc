@@ -6,6 +6,7 @@
 
 #include "cbpgo/internal/random.h"
 #include "cbpgo/io/pose_graph_reader.h"  // QuaternionFromRollPitchYaw
+#include "cbpgo/spanning_tree.h"
 #include "glog/logging.h"
 
 namespace cbpgo {
@@ -60,9 +61,9 @@ std::vector<int> VertexIds(const Constraints& constraints) {
 template <typename Constraints>
 int TemplateConstraint(const Constraints& constraints) {
   for (size_t k = 0; k < constraints.size(); ++k) {
-    // In 64 bits: ids near INT_MAX and INT_MIN must not overflow.
-    const int64_t gap = int64_t{constraints[k].id_end} - constraints[k].id_begin;
-    if (std::abs(gap) != 1) return static_cast<int>(k);
+    if (!IsOdometry(constraints[k].id_begin, constraints[k].id_end)) {
+      return static_cast<int>(k);
+    }
   }
   return 0;
 }

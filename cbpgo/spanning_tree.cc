@@ -40,9 +40,6 @@ class DisjointSets {
   std::vector<int> size_;
 };
 
-bool IsOdometry(const std::pair<int, int>& edge) {
-  return std::llabs(static_cast<long long>(edge.second) - edge.first) == 1;
-}
 
 SE3<double> ToLieGroup(const Pose3d& pose) { return ToSE3(pose); }
 SE2<double> ToLieGroup(const Pose2d& pose) { return ToSE2(pose); }
@@ -64,6 +61,12 @@ std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
 }
 
 }  // namespace
+
+bool IsOdometry(int id_begin, int id_end) {
+  // In 64 bits: ids span int's range (the incremental solver's ground is
+  // INT_MIN).
+  return std::llabs(static_cast<long long>(id_end) - id_begin) == 1;
+}
 
 std::vector<std::pair<int, int>> EdgeEndpoints(
     const VectorOfConstraints& constraints) {
@@ -106,7 +109,8 @@ SpanningTree BuildSpanningTree(const std::vector<std::pair<int, int>>& edges,
   DisjointSets sets(n);
   for (const bool odometry_pass : {true, false}) {
     for (size_t k = 0; k < edges.size(); ++k) {
-      if (IsOdometry(edges[k]) != odometry_pass) continue;
+      const bool odometry = IsOdometry(edges[k].first, edges[k].second);
+      if (odometry != odometry_pass) continue;
       const int a = tree.IndexOf(edges[k].first);
       const int b = tree.IndexOf(edges[k].second);
       if (!sets.Union(a, b)) continue;

@@ -23,6 +23,9 @@
 
 namespace cbpgo {
 
+// The odometry rule above: |id_end - id_begin| == 1.
+bool IsOdometry(int id_begin, int id_end);
+
 struct SpanningTree {
   struct TreeEdge {
     int constraint;  // index into the input edges / constraints

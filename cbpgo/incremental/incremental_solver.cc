@@ -191,8 +191,9 @@ struct IncrementalSolver<kDimension>::Impl {
   bool Rebuild(std::string* error);
   // Robust mode: the batch robust pipeline (robust/robust_solver.h) on
   // every loop closure the gate has met; where it keeps another set, the
-  // graph is rebuilt from that set (the gate's decisions revised).
-  bool Revise(std::string* error);
+  // graph is rebuilt from that set (the gate's decisions revised) and
+  // *rebuilt is true.
+  bool Revise(bool* rebuilt, std::string* error);
 
   const IncrementalSolverOptions options;
   const SolverOptions sqp_options;
@@ -234,7 +235,6 @@ struct IncrementalSolver<kDimension>::Impl {
   bool needs_solve = false;
   int closures_since_rebuild = 0;
   int gated_since_revision = 0;  // loop closures the gate decided on
-  int revisions = 0;             // the graph rebuilt by Revise()
   bool revising = false;         // Revise() rebuilding: the gate is off
   int repairs_at_last_update = 0;  // basis.num_repairs() then
   double cost = 0.0;
@@ -461,11 +461,12 @@ bool IncrementalSolver<kDimension>::Impl::Rebuild(std::string* error) {
 }
 
 template <int kDimension>
-bool IncrementalSolver<kDimension>::Impl::Revise(std::string* error) {
+bool IncrementalSolver<kDimension>::Impl::Revise(bool* rebuilt,
+                                                 std::string* error) {
   gated_since_revision = 0;
+  *rebuilt = false;
   // Every loop closure met so far with every edge of the graph, in arrival
   // order (the pipeline's tree is the odometry of that order).
-  std::vector<std::pair<int, int>> order;  // (arrival, index in all)
   Constraints all = constraints;
   std::vector<int> arrival_of = constraint_arrivals;
   all.insert(all.end(), rejected.begin(), rejected.end());
@@ -552,7 +553,7 @@ bool IncrementalSolver<kDimension>::Impl::Revise(std::string* error) {
   new_constraints = counts[1];
   new_closures = counts[2];
   newest = poses.find(newest_id);
-  ++revisions;
+  *rebuilt = true;
   return true;
 }
 
@@ -665,10 +666,7 @@ bool IncrementalSolver<kDimension>::Optimize(
   if (s.options.robust && s.options.robust_revise_every > 0 &&
       s.gated_since_revision >= s.options.robust_revise_every) {
     std::string error;
-    const int revisions = s.revisions;
-    const bool ok = s.Revise(&error);
-    summary->revised = s.revisions != revisions;
-    if (!ok) {
+    if (!s.Revise(&summary->revised, &error)) {
       summary->termination_type = TerminationType::INVALID_INPUT;
       summary->message = error;
       s.FillState(summary);
@@ -788,15 +786,14 @@ bool IncrementalSolver<kDimension>::ReviseLoopClosures(
     IncrementalSolverSummary* summary) {
   CHECK(summary != nullptr);
   std::string error;
-  const int revisions = impl_->revisions;
-  if (impl_->options.robust && !impl_->Revise(&error)) {
+  bool revised = false;
+  if (impl_->options.robust && !impl_->Revise(&revised, &error)) {
     *summary = IncrementalSolverSummary();
     summary->termination_type = TerminationType::INVALID_INPUT;
     summary->message = error;
     impl_->FillState(summary);
     return false;
   }
-  const bool revised = impl_->revisions != revisions;
   const bool ok = Optimize(summary);
   summary->revised = revised;
   return ok;

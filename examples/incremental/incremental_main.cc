@@ -206,12 +206,39 @@ auto FixedPose(const Graph& graph, int id) {
   return it->second;
 }
 
+// The graph so far of a replay, as Solve() takes it: the constraints,
+// priors and FIX of the arrivals added, and the poses the FIX hold.
+template <int kDimension>
+struct Prefix {
+  typename IncrementalSolver<kDimension>::Constraints constraints;
+  typename IncrementalTypes<kDimension>::Priors priors;
+  SolverOptions options;  // the replay's, with the fixed_ids so far
+  typename IncrementalSolver<kDimension>::Poses fixed;
+
+  template <typename Graph>
+  void Add(const Graph& graph, const Arrival& arrival) {
+    if (arrival.fixed) {
+      options.fixed_ids.push_back(arrival.id);
+      fixed[arrival.id] = FixedPose(graph, arrival.id);
+    }
+    for (const int k : arrival.constraints) {
+      constraints.push_back(graph.constraints[k]);
+    }
+    for (const int p : arrival.priors) priors.push_back(graph.priors[p]);
+  }
+  // Solve() from *poses, the fixed poses set to theirs.
+  bool Solve(typename IncrementalSolver<kDimension>::Poses* poses,
+             SolverSummary* summary) const {
+    for (const auto& [id, pose] : fixed) (*poses)[id] = pose;
+    return cbpgo::Solve(options, constraints, priors, poses, summary);
+  }
+};
+
 template <int kDimension, typename Graph>
 int ReplayIncremental(const Graph& graph, ReplayResult* result,
                       typename IncrementalSolver<kDimension>::Poses* poses) {
   using Solver = IncrementalSolver<kDimension>;
   using Poses = typename Solver::Poses;
-  using Constraints = typename Solver::Constraints;
 
   IncrementalSolverOptions options;
   options.max_num_iterations = FLAGS_max_num_iterations;
@@ -259,10 +286,7 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
   // call (-1 - p): what rejected_arrivals() count.
   std::vector<int> arrival_terms;
   // Only for the checks: the graph so far.
-  Constraints prefix;
-  typename IncrementalTypes<kDimension>::Priors prefix_priors;
-  SolverOptions prefix_options = batch_options;
-  Poses prefix_fixed;
+  Prefix<kDimension> prefix{{}, {}, batch_options, {}};
   const auto replay_start = Clock::now();
   double excluded_seconds = 0.0;  // the checks' batch solves
   for (int step = 0; step < num_steps; ++step) {
@@ -334,31 +358,19 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
       }
     }
     if (!check_at.empty()) {
-      for (int a = first; a < last; ++a) {
-        const Arrival& arrival = arrivals[a];
-        if (arrival.fixed) {
-          prefix_options.fixed_ids.push_back(arrival.id);
-          prefix_fixed[arrival.id] = FixedPose(graph, arrival.id);
-        }
-        for (const int k : arrival.constraints) {
-          prefix.push_back(graph.constraints[k]);
-        }
-        for (const int p : arrival.priors) {
-          prefix_priors.push_back(graph.priors[p]);
-        }
-      }
+      for (int a = first; a < last; ++a) prefix.Add(graph, arrivals[a]);
     }
     if (std::binary_search(check_at.begin(), check_at.end(), step)) {
       const auto check_start = Clock::now();
       Checkpoint check;
       check.step = step + 1;
-      check.num_edges = static_cast<int>(prefix.size());
+      check.num_edges = static_cast<int>(prefix.constraints.size());
       check.cost = summary.final_cost;
       check.basis_weight = solver.cycle_basis().total_weight();
-      if (!prefix.empty()) {
-        Poses optimum = prefix_fixed;
+      if (!prefix.constraints.empty()) {
+        Poses optimum;
         SolverSummary batch;
-        if (!Solve(prefix_options, prefix, prefix_priors, &optimum, &batch)) {
+        if (!prefix.Solve(&optimum, &batch)) {
           return Fail(FLAGS_input + ": batch check: " + batch.message);
         }
         check.batch_cost = batch.final_cost;
@@ -418,7 +430,6 @@ int ReplayIncremental(const Graph& graph, ReplayResult* result,
 template <int kDimension, typename Graph>
 int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
                         typename IncrementalSolver<kDimension>::Poses* poses) {
-  using Constraints = typename IncrementalSolver<kDimension>::Constraints;
   result->baseline = true;
   const SolverOptions batch_options = BatchOptions();
   const std::vector<Arrival> arrivals = FileArrivals(graph);
@@ -438,18 +449,13 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
   arrived[0] = 1;
   // Solve() from the measurements, the anchor at its file pose (as the
   // incremental solver's), the fixed poses so far at theirs.
-  SolverOptions prefix_options = batch_options;
-  typename IncrementalTypes<kDimension>::Priors prefix_priors;
   auto reset_poses = [&]() {
     poses->clear();
     if (anchor_pose != graph.poses.end()) {
       (*poses)[anchor] = anchor_pose->second;
     }
-    for (const int id : prefix_options.fixed_ids) {
-      (*poses)[id] = FixedPose(graph, id);
-    }
   };
-  Constraints prefix;
+  Prefix<kDimension> prefix{{}, {}, batch_options, {}};
   bool solved_all = true;
   const auto replay_start = Clock::now();
   for (int step = 0; step < num_steps; ++step) {
@@ -458,18 +464,12 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     const int last = std::min(num_arrivals, first + FLAGS_batch_size);
     int closures = 0;
     for (int a = first; a < last; ++a) {
+      prefix.Add(graph, arrivals[a]);
       // A FIX or a prior changes the optimum as a loop closure does.
-      if (arrivals[a].fixed) {
-        prefix_options.fixed_ids.push_back(arrivals[a].id);
-        ++closures;
-      }
-      for (const int p : arrivals[a].priors) {
-        prefix_priors.push_back(graph.priors[p]);
-        ++closures;
-      }
+      closures += (arrivals[a].fixed ? 1 : 0) +
+                  static_cast<int>(arrivals[a].priors.size());
       for (const int k : arrivals[a].constraints) {
         const auto& c = graph.constraints[k];
-        prefix.push_back(c);
         char& begin = arrived[arrival_of(c.id_begin)];
         char& end = arrived[arrival_of(c.id_end)];
         if (begin && end) {
@@ -480,10 +480,11 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
       }
     }
     solved_all = false;
-    if (closures > 0 && !prefix.empty()) {
+    const bool solve = closures > 0 && !prefix.constraints.empty();
+    if (solve) {
       reset_poses();
       SolverSummary batch;
-      if (!Solve(prefix_options, prefix, prefix_priors, poses, &batch)) {
+      if (!prefix.Solve(poses, &batch)) {
         return Fail(FLAGS_input + ": " + batch.message);
       }
       if (!batch.IsSolutionUsable()) {
@@ -504,7 +505,7 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
     }
     const double latency = SecondsSince(update_start);
     result->latencies.push_back(latency);
-    if (closures > 0 && !prefix.empty()) {
+    if (solve) {
       result->closure_latencies.push_back(latency);
       if (FLAGS_progress) {
         std::printf("step %6d/%d  closures %5d  nu %5d  f %.9e  %8.5f s\n",
@@ -516,14 +517,14 @@ int ReplayBatchBaseline(const Graph& graph, ReplayResult* result,
   if (!solved_all) {
     reset_poses();
     SolverSummary batch;
-    if (!Solve(prefix_options, prefix, prefix_priors, poses, &batch)) {
+    if (!prefix.Solve(poses, &batch)) {
       return Fail(FLAGS_input + ": " + batch.message);
     }
     result->cost = batch.final_cost;
   }
   result->total_seconds = SecondsSince(replay_start);
   result->num_vertices = static_cast<int>(poses->size());
-  result->num_edges = static_cast<int>(prefix.size());
+  result->num_edges = static_cast<int>(prefix.constraints.size());
   return kExitConverged;
 }
 
@@ -681,11 +682,11 @@ int Run() {
   PoseGraphFile file;
   std::string error;
   if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
-  if (FLAGS_robust && (file.dimension == 2
-                           ? !file.graph2d.fixed_ids.empty() ||
-                                 !file.graph2d.priors.empty()
-                           : !file.graph3d.fixed_ids.empty() ||
-                                 !file.graph3d.priors.empty())) {
+  const bool has_fix_or_priors =
+      file.dimension == 2
+          ? !file.graph2d.fixed_ids.empty() || !file.graph2d.priors.empty()
+          : !file.graph3d.fixed_ids.empty() || !file.graph3d.priors.empty();
+  if (FLAGS_robust && has_fix_or_priors) {
     return Fail(FLAGS_input +
                 ": --robust does not take FIX or priors yet (the "
                 "incremental solver's robust mode)");
