@@ -749,6 +749,12 @@ bool RobustPipeline<Traits>::SolveKept(bool from_poses, Poses* poses,
   SolverOptions options = options_;
   options.robust.enabled = false;
   if (from_poses) options.initialization = Initialization::kInput;
+  // From the estimate, the rounds' Gauss-Newton optimum of the same graph,
+  // the method's first step is already short: stopping after it
+  // (SolverOptions::predicted_convergence) saves the factorization that
+  // only certified it (sphere2500 clean: 2 -> 1, clean solve 0.27 -> 0.14 s;
+  // torus3D 0.50 -> 0.34 s; final f within 3e-9).
+  if (from_poses) options.predicted_convergence = true;
   *summary = SolverSummary();
   const bool ok = Solve(options, Kept(), poses, summary, nullptr);
   stages_.emplace_back(from_poses ? "clean_solve" : "clean_solve_restart",
