@@ -34,6 +34,7 @@
 #include "cbpgo/mcb/minimum_cycle_basis.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
+#include "examples/common/output_directory.h"
 #include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
@@ -84,7 +85,8 @@ DEFINE_int32(check_steps, 0,
              "with batch CB-MCB and compute its exact minimum cycle basis, "
              "and report f and the basis weight against them (untimed).");
 DEFINE_int32(threads, 1, "SQP threads (0 = all cores).");
-DEFINE_string(output_dir, ".", "Where poses_optimized.txt goes.");
+DEFINE_string(output_dir, ".",
+              "Where poses_optimized.txt goes (created if missing).");
 DEFINE_string(summary_json, "",
               "Write steps, per-step latency, total time and final f as JSON "
               "here.");
@@ -654,9 +656,7 @@ int Replay(const Graph& graph) {
       return Fail(error);
     }
   }
-  const std::string directory =
-      FLAGS_output_dir.empty() ? "." : FLAGS_output_dir;
-  if (!WritePoses(directory + "/poses_optimized.txt", poses, &error)) {
+  if (!WritePoses(FLAGS_output_dir + "/poses_optimized.txt", poses, &error)) {
     return Fail(error);
   }
   if (result.num_not_converged > 0) {
@@ -679,8 +679,12 @@ int Run() {
     return Fail("unknown --baseline '" + FLAGS_baseline +
                 "' (expected batch)");
   }
-  PoseGraphFile file;
   std::string error;
+  // Before the replay: a directory that cannot be made fails at once.
+  if (!PrepareOutputDirectory(FLAGS_output_dir, &FLAGS_output_dir, &error)) {
+    return Fail(error);
+  }
+  PoseGraphFile file;
   if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
   const bool has_fix_or_priors =
       file.dimension == 2

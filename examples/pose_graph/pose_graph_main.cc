@@ -31,6 +31,7 @@
 #include "cbpgo/simulation.h"
 #include "cbpgo/solver.h"
 #include "cbpgo/spanning_tree.h"
+#include "examples/common/output_directory.h"
 #include "examples/common/tool_flags.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
@@ -85,7 +86,8 @@ DEFINE_string(edge_report, "",
               "inlier, rejected) and why as CSV here.");
 DEFINE_int32(threads, 0, "Threads (0 = all cores).");
 DEFINE_string(output_dir, ".",
-              "Where poses_original.txt and poses_optimized.txt go.");
+              "Where poses_original.txt and poses_optimized.txt go (created "
+              "if missing).");
 DEFINE_string(summary_json, "", "Write the solver summary as JSON here.");
 DEFINE_string(output_g2o, "", "Also write the optimized graph as g2o here.");
 DEFINE_bool(progress, true, "Print one line per iteration.");
@@ -232,6 +234,10 @@ int Run() {
     return Fail("--edge_report needs --robust or --loss");
   }
   if (!options.IsValid(&error)) return Fail(error);
+  // Before the solve: a directory that cannot be made fails at once.
+  if (!PrepareOutputDirectory(FLAGS_output_dir, &FLAGS_output_dir, &error)) {
+    return Fail(error);
+  }
   if (FLAGS_progress) {
     // With a loss, the robust cost sum rho(s) the method minimizes, too.
     const bool robust =
@@ -375,9 +381,8 @@ int Run() {
                 covariance_summary.total_seconds,
                 FLAGS_covariance_out.c_str());
   }
-  const std::string directory = FLAGS_output_dir.empty() ? "." : FLAGS_output_dir;
-  if (!WritePoses(directory + "/poses_original.txt", initial, &error) ||
-      !WritePoses(directory + "/poses_optimized.txt", poses, &error)) {
+  if (!WritePoses(FLAGS_output_dir + "/poses_original.txt", initial, &error) ||
+      !WritePoses(FLAGS_output_dir + "/poses_optimized.txt", poses, &error)) {
     return Fail(error);
   }
   if (!FLAGS_output_g2o.empty() &&

@@ -235,5 +235,30 @@ TEST_F(IncrementalToolTest, BadInputNamesFileAndLineAndWritesNothing) {
   EXPECT_FALSE(Exists("poses_optimized.txt"));
 }
 
+TEST_F(IncrementalToolTest, CreatesAMissingOutputDirectory) {
+  std::ofstream(Path("triangle.g2o"))
+      << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n"
+         "EDGE_SE2 1 2 1 0 2.0943951 1 0 0 1 0 1\n"
+         "EDGE_SE2 2 0 1 0 2.0943951 1 0 0 1 0 1\n";
+  CommandResult run = Tool("--input='" + Path("triangle.g2o") +
+                           "' --output_dir='" + Path("new/sub") + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Exists("new/sub/poses_optimized.txt"));
+
+  // A path that cannot be a directory fails before the replay, naming it.
+  std::ofstream(Path("a_file")) << "x";
+  run = Tool("--input='" + Path("triangle.g2o") + "' --output_dir='" +
+             Path("a_file") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find(Path("a_file") + ": exists and is not a directory"),
+            std::string::npos)
+      << run.output;
+  run = Tool("--input='" + Path("triangle.g2o") + "' --output_dir='" +
+             Path("a_file/sub") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("cannot create the directory"), std::string::npos)
+      << run.output;
+}
+
 }  // namespace
 }  // namespace cbpgo

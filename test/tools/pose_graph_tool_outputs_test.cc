@@ -311,6 +311,25 @@ TEST_F(PoseGraphToolOutputsTest, WritesTumTrajectory) {
   EXPECT_THAT(bad.output, HasSubstr("/nonexistent/dir/t.tum"));
 }
 
+TEST_F(PoseGraphToolOutputsTest, CreatesAMissingOutputDirectory) {
+  {
+    std::ofstream(Path("square.g2o")) << kSquare2d;
+  }
+  const CommandResult run =
+      RunCommand(kTool2d + " --progress=false --input='" + Path("square.g2o") +
+                 "' --output_dir='" + Path("new/sub") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Exists("new/sub/poses_original.txt"));
+  EXPECT_TRUE(Exists("new/sub/poses_optimized.txt"));
+  // A path that cannot be a directory fails before the solve, naming it.
+  const CommandResult bad = RunCommand(
+      kTool2d + " --progress=false --input='" + Path("square.g2o") +
+      "' --output_dir='" + Path("square.g2o") + "'");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output,
+              HasSubstr(Path("square.g2o") + ": exists and is not a directory"));
+}
+
 TEST_F(PoseGraphToolOutputsTest, ReportsInconsistentCycles) {
   // The loop closure 3 -> 0 is wrong by 1 m: the triangle through it is
   // flagged, the other one is not. Of the two edges on the flagged triangle
