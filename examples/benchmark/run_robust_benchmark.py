@@ -133,7 +133,9 @@ def read_false_edges(path):
                 if line.strip() and not line.startswith("#")]
 
 
-def count_vertices(g2o):
+def vertex_ids(g2o):
+    """The sorted ids of a g2o file's vertices: VERTEX lines and edge ends
+    (several files have no VERTEX lines)."""
     ids = set()
     with open(g2o) as f:
         for line in f:
@@ -142,7 +144,7 @@ def count_vertices(g2o):
                 ids.add(int(t[1]))
             elif t and t[0].startswith("EDGE"):
                 ids.update((int(t[1]), int(t[2])))
-    return len(ids)
+    return sorted(ids)
 
 
 def gtsam_available(python):
@@ -169,7 +171,7 @@ class RobustBench(Bench):
         else:
             path = self.dataset(name)
         info = {"path": path, "dimension": self.dimension(path),
-                "vertices": count_vertices(path)}
+                "vertices": len(vertex_ids(path))}
         with open(path) as f:
             info["edges"] = sum(1 for line in f if line.startswith("EDGE"))
         work = os.path.join(self.work, "clean", name)
