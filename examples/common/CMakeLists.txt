@@ -10,3 +10,5 @@ target_link_libraries(cbpgo_tool_flags PUBLIC gflags)
 add_library(cbpgo_output_directory STATIC output_directory.cc)
 target_compile_options(cbpgo_output_directory PRIVATE -Wall -Wextra)
 target_include_directories(cbpgo_output_directory PUBLIC ${PROJECT_SOURCE_DIR})
+# std::filesystem; clang's default (the sanitizer builds) is C++14.
+target_compile_features(cbpgo_output_directory PRIVATE cxx_std_17)
