@@ -62,10 +62,12 @@ std::vector<std::pair<int, int>> EndpointsOf(const Constraints& constraints) {
 
 }  // namespace
 
+int64_t IdDistance(int a, int b) {
+  return std::llabs(static_cast<long long>(a) - b);
+}
+
 bool IsOdometry(int id_begin, int id_end) {
-  // In 64 bits: ids span int's range (the incremental solver's ground is
-  // INT_MIN).
-  return std::llabs(static_cast<long long>(id_end) - id_begin) == 1;
+  return IdDistance(id_begin, id_end) == 1;
 }
 
 std::vector<std::pair<int, int>> EdgeEndpoints(

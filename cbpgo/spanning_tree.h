@@ -16,6 +16,7 @@
 #ifndef CBPGO_SPANNING_TREE_H_
 #define CBPGO_SPANNING_TREE_H_
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -23,7 +24,10 @@
 
 namespace cbpgo {
 
-// The odometry rule above: |id_end - id_begin| == 1.
+// |a - b| of two vertex ids, in 64 bits: ids span int's range (the
+// incremental solver's ground is INT_MIN).
+int64_t IdDistance(int a, int b);
+// The odometry rule above: IdDistance(id_begin, id_end) == 1.
 bool IsOdometry(int id_begin, int id_end);
 
 struct SpanningTree {

@@ -131,12 +131,6 @@ constexpr int kCulpritRetries = 4;
 // sharing one error (grouped outliers: (v1 + j, v2 + j) for j < 10).
 constexpr int kSiblingReach = 10;
 
-// |a - b| of two vertex ids, in 64 bits: ids span int's range (the
-// incremental solver's ground is INT_MIN).
-long long IdDistance(int a, int b) {
-  return std::llabs(static_cast<long long>(a) - b);
-}
-
 // The loops of a connected graph: |E| - |V| + 1.
 int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;

@@ -29,11 +29,11 @@ import argparse
 import json
 import os
 import shlex
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_benchmarks import dimension, run  # noqa: E402
 from run_robust_benchmark import vertex_ids  # noqa: E402
 
 
@@ -56,25 +56,6 @@ def prefix(path, n, out):
                 ids = []
             if all(i < n for i in ids):
                 dst.write(line)
-
-
-def dimension(path):
-    with open(path) as src:
-        for line in src:
-            tag = line.split()[0] if line.split() else ""
-            if "SE3" in tag:
-                return 3
-            if "SE2" in tag:
-                return 2
-    return 2
-
-
-def run(cmd):
-    result = subprocess.run(cmd, capture_output=True, text=True)
-    if result.returncode != 0:
-        sys.exit(f"ERROR: {' '.join(cmd)} exited {result.returncode}:\n"
-                 f"{result.stderr[-2000:]}")
-    return result.stdout
 
 
 def main():
@@ -113,30 +94,23 @@ def main():
             prefix(args.corrupted, n, corrupted)
             star_dir = os.path.join(tmp, "star")
             online_dir = os.path.join(tmp, "online")
-            os.makedirs(star_dir, exist_ok=True)
-            os.makedirs(online_dir, exist_ok=True)
             run([solve, f"--input={clean}", "--method=cb-mcb",
                  "--progress=false", f"--output_dir={star_dir}",
                  f"--summary_json={star_dir}/s.json"])
             with open(f"{star_dir}/s.json") as f:
                 f_star = json.load(f)["final_cost"]
-            if args.method == "incremental":
-                run([replay, f"--input={corrupted}", "--robust",
-                     "--robust_revise_at_end=false", "--progress=false",
-                     *shlex.split(args.flags),
-                     f"--output_dir={online_dir}",
-                     f"--summary_json={online_dir}/s.json"])
-            else:
-                run([solve, f"--input={corrupted}", "--robust",
-                     "--method=cb-mcb", "--progress=false",
-                     *shlex.split(args.flags),
-                     f"--output_dir={online_dir}",
-                     f"--summary_json={online_dir}/s.json"])
+            robust = ([replay, "--robust_revise_at_end=false"]
+                      if args.method == "incremental"
+                      else [solve, "--method=cb-mcb"])
+            run(robust + [f"--input={corrupted}", "--robust",
+                          "--progress=false", *shlex.split(args.flags),
+                          f"--output_dir={online_dir}",
+                          f"--summary_json={online_dir}/s.json"])
             with open(f"{online_dir}/s.json") as f:
                 summary = json.load(f)
             f_online = float(run([objective, f"--input={clean}",
                                   f"--poses={online_dir}/poses_optimized.txt"]
-                                 ).split()[-1])
+                                 )[1].split()[-1])
             ratio = f_online / f_star if f_star > 1e-9 else float("nan")
             ok = f_online <= 1.01 * f_star + 1e-9
             rows.append({"vertices": n, "f_star": f_star, "f": f_online,

@@ -75,6 +75,17 @@ def run(cmd, cwd=None, timeout=None, ok_codes=(0,)):
     return seconds, proc.stdout
 
 
+def dimension(g2o):
+    """2 or 3, from the first g2o or TORO line that tells."""
+    with open(g2o) as f:
+        for line in f:
+            if line.startswith(("EDGE_SE3", "VERTEX_SE3", "EDGE3")):
+                return 3
+            if line.startswith(("EDGE_SE2", "VERTEX_SE2", "EDGE2")):
+                return 2
+    return 2
+
+
 def median(values):
     return statistics.median(values) if values else float("nan")
 
@@ -228,13 +239,7 @@ class Bench:
         return path, "VERTEX lines added: cbpgo's odometry poses"
 
     def dimension(self, g2o):
-        with open(g2o) as f:
-            for line in f:
-                if line.startswith(("EDGE_SE3", "VERTEX_SE3", "EDGE3")):
-                    return 3
-                if line.startswith(("EDGE_SE2", "VERTEX_SE2", "EDGE2")):
-                    return 2
-        return 2
+        return dimension(g2o)
 
     def cli(self, g2o):
         d = self.dimension(g2o)
