@@ -490,6 +490,10 @@ std::string SolverSummary::FullReport() const {
           std::to_string(robust_rounds) + " (" +
               std::to_string(robust_gauss_newton_iterations) + ")");
       row("Variance factor (f / dof)", Format("%.4g", robust_variance_factor));
+      if (robust_information_scale != 1.0) {
+        row("Information divided by",
+            Format("%.4g", robust_information_scale));
+      }
       row("  rejected: odometry cycle", std::to_string(by_odometry));
       row("  rejected: posterior", std::to_string(by_posterior));
       if (by_loss > 0) row("  rejected: loss", std::to_string(by_loss));

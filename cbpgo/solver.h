@@ -261,6 +261,10 @@ struct SolverSummary {
   // The a-posteriori variance factor the last tests used (f / degrees of
   // freedom of the kept graph; robust/robust_solver.cc).
   double robust_variance_factor = 1.0;
+  // The factor by which the decisions divided every stated information
+  // matrix, having found it uniformly over-confident (1: they did not).
+  // Costs and s are reported at the stated information.
+  double robust_information_scale = 1.0;
   double max_constraint_residual = 0.0;  // CB: max_i ||Log(C_i)|| at the end
   // CB: numeric factorizations of N = G W G^T, and the SQP steps computed
   // with an earlier factor instead (warm-started solves on a given basis,

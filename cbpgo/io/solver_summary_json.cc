@@ -60,6 +60,8 @@ std::string SolverSummaryToJson(const SolverSummary& summary) {
     json.EndArray();
     json.Key("robust_rounds").Int(summary.robust_rounds);
     json.Key("robust_variance_factor").Double(summary.robust_variance_factor);
+    json.Key("robust_information_scale")
+        .Double(summary.robust_information_scale);
     json.Key("robust_gauss_newton_iterations")
         .Int(summary.robust_gauss_newton_iterations);
   }

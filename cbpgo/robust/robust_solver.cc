@@ -131,6 +131,33 @@ constexpr int kCulpritRetries = 4;
 // sharing one error (grouped outliers: (v1 + j, v2 + j) for j < 10).
 constexpr int kSiblingReach = 10;
 
+// The stated information is over-confident, uniformly, where the kept
+// graph's variance factor (f / d, unclamped) ends beyond this: the tests,
+// clamped to the stated information (ClampedVarianceFactor), then reject
+// true loop closures by the dozen (clean graphs with every information
+// matrix times 4: smallGrid3D 92 of 173 rejected, 2.8x f*; torus3D 1953 of
+// 4049, 2.8x; MIT 7 of 20, 3e7x). The decisions are made again with the
+// information divided by that factor (RunRobustPipeline), which is where a
+// graph whose information is right would be. The kept set comes from
+// strict tests, so its factor is a low estimate (those graphs: 1.7-3.8 for
+// 4) and a pass may be repeated. Over the benchmark's cases with their own
+// information the kept factor stayed at most 1.2 where no wrong loop
+// closure was kept.
+constexpr double kOverconfident = 1.5;
+constexpr int kMaxRescales = 3;
+// The largest over-confidence believed (4x in standard deviation): beyond
+// it the kept graph's factor says wrong loop closures were kept, and the
+// decisions at the stated information stand (RunRobustPipeline). Kept
+// wrong ones inflate a first factor too: smallGrid3D x4 + 100 random kept
+// 9.2 at the stated information, then nothing wrong and f* after one pass.
+constexpr double kMaxInformationScale = 16.0;
+// A later pass corrects the first one's low estimate by less than this, and
+// by less than the pass before it (MIT x4: 1.69, then 1.62); otherwise the
+// kept graph grew with wrong loop closures instead of settling (MIT + 1000
+// local, seeds 0-2: 3.1, 3.0, 4.0, then 3.3, 3.4, 2.8; seed 2 kept 942
+// wrong ones at 11.3), and the decisions at the stated information stand.
+constexpr double kSettled = 2.0;
+
 // The loops of a connected graph: |E| - |V| + 1.
 int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
@@ -148,20 +175,32 @@ class RobustPipeline {
   using Matrix = typename Traits::Jacobian;
   static constexpr int kDof = Traits::kTangentSize;
 
+  // Decides on `constraints`, the input's `original` constraints with their
+  // information divided by `information_scale`; solves and reports on
+  // `original`. With `may_rescale`, Run() stops before its clean solve
+  // where the kept graph says the information is over-confident
+  // (kOverconfident): overconfidence() is then its variance factor.
   RobustPipeline(const SolverOptions& options, const Constraints& constraints,
-                 SolverSummary* summary)
+                 const Constraints& original, double information_scale,
+                 bool may_rescale, SolverSummary* summary)
       : options_(options),
         constraints_(constraints),
+        original_(original),
+        information_scale_(information_scale),
+        may_rescale_(may_rescale),
         summary_(summary),
         posterior_(options.num_threads) {}
 
   bool Run(Poses* poses, Poses* initial_poses);
+  double overconfidence() const { return overconfidence_; }
 
  private:
-  Constraints Kept() const {
+  // The kept ones of the decisions' constraints (or of the original ones).
+  Constraints Kept(bool original = false) const {
+    const Constraints& from = original ? original_ : constraints_;
     Constraints kept;
-    for (size_t k = 0; k < constraints_.size(); ++k) {
-      if (kept_[k]) kept.push_back(constraints_[k]);
+    for (size_t k = 0; k < from.size(); ++k) {
+      if (kept_[k]) kept.push_back(from[k]);
     }
     return kept;
   }
@@ -171,9 +210,10 @@ class RobustPipeline {
     return Traits::ToGroup(poses.at(c.id_begin)).Inverse() *
            Traits::ToGroup(poses.at(c.id_end));
   }
-  // s = r^T Omega r of edge k at `poses`.
-  double EdgeCost(const Poses& poses, int k) const {
-    const auto& c = constraints_[k];
+  // s = r^T Omega r of edge k at `poses` (of the original constraints with
+  // `original`).
+  double EdgeCost(const Poses& poses, int k, bool original = false) const {
+    const auto& c = (original ? original_ : constraints_)[k];
     const auto r = EdgeResidual(poses.at(c.id_begin), poses.at(c.id_end), c);
     return r.dot(c.information * r);
   }
@@ -316,6 +356,10 @@ class RobustPipeline {
 
   const SolverOptions& options_;
   const Constraints& constraints_;
+  const Constraints& original_;
+  const double information_scale_;
+  const bool may_rescale_;
+  double overconfidence_ = 1.0;
   SolverSummary* summary_;
   std::vector<char> kept_;
   std::vector<char> trusted_;  // the odometry tree's edges
@@ -750,7 +794,8 @@ bool RobustPipeline<Traits>::SolveKept(bool from_poses, Poses* poses,
   // torus3D 0.50 -> 0.34 s; final f within 3e-9).
   if (from_poses) options.predicted_convergence = true;
   *summary = SolverSummary();
-  const bool ok = Solve(options, Kept(), poses, summary, nullptr);
+  const bool ok = Solve(options, Kept(/*original=*/true), poses, summary,
+                        nullptr);
   stages_.emplace_back(from_poses ? "clean_solve" : "clean_solve_restart",
                        SecondsSince(start));
   return ok;
@@ -1117,6 +1162,25 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     if (!solved) return fail("robust: " + error);
   }
   stages_.emplace_back("last_tests/gauss_newton", gauss_newton_seconds);
+  if (may_rescale_) {
+    // A pass at the information divided by `factor` divides every chi2 by
+    // it; it is run only if a rejected loop closure would then lie within
+    // the band (its chi2 from the last pass, before its Gauss-Newton):
+    // otherwise it would keep the same set (clean prefixes of smallGrid3D
+    // with nothing rejected: 2x the time for a 7e-6 change of f).
+    const double factor = RawVarianceFactor(*poses, num_vertices);
+    bool could_join = false;
+    for (int k = 0; k < num_edges && !could_join; ++k) {
+      could_join = !kept_[k] && chi2[k] <= factor * widest;
+    }
+    if (factor > kOverconfident && could_join) {
+      VLOG(1) << "robust: variance factor " << factor
+              << " of the kept graph: over-confident information, decided "
+                 "again divided by it";
+      overconfidence_ = factor;
+      return true;
+    }
+  }
 
   // 4. The clean graph by the requested method, from the estimate.
   if (!SolveKept(true, poses, &last_)) {
@@ -1139,7 +1203,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   auto passes_global_test = [&] {
     const int loops = Loops(std::count(kept_.begin(), kept_.end(), 1),
                             num_vertices);
-    return loops > 0 && last_.final_cost <=
+    return loops > 0 && last_.final_cost / information_scale_ <=
                             ChiSquareQuantile(robust.confidence, kDof * loops);
   };
   if (bent && last_.IsSolutionUsable() &&
@@ -1156,7 +1220,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
 
   const ceres::LossFunction* loss = options_.loss_function.get();
   for (int k = 0; k < num_edges; ++k) {
-    decisions[k].s = EdgeCost(*poses, k);
+    decisions[k].s = EdgeCost(*poses, k, /*original=*/true);
     if (loss == nullptr || !kept_[k] ||
         decisions[k].kind == EdgeDecision::Kind::kTrusted) {
       continue;
@@ -1177,12 +1241,13 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   summary_->robust_rounds = rounds;
   summary_->robust_gauss_newton_iterations = gauss_newton_iterations_;
   summary_->robust_variance_factor = scale_;
-  summary_->initial_cost = Objective(start, constraints_);
-  summary_->final_cost = Objective(*poses, constraints_);
+  summary_->robust_information_scale = information_scale_;
+  summary_->initial_cost = Objective(start, original_);
+  summary_->final_cost = Objective(*poses, original_);
   summary_->has_loss_function = loss != nullptr;
   summary_->initial_robust_cost = summary_->initial_cost;
   summary_->final_robust_cost =
-      loss != nullptr ? RobustObjective(*poses, constraints_, loss)
+      loss != nullptr ? RobustObjective(*poses, original_, loss)
                       : summary_->final_cost;
   summary_->edge_decisions = std::move(decisions);
   summary_->rejected_edges.clear();
@@ -1211,9 +1276,57 @@ bool RunRobustPipeline(const SolverOptions& options,
                        const typename Traits::Constraints& constraints,
                        typename Traits::Poses* poses, SolverSummary* summary,
                        typename Traits::Poses* initial_poses) {
-  RobustPipeline<Traits> pipeline(options, constraints, summary);
-  typename Traits::Poses result = *poses;
-  if (!pipeline.Run(&result, initial_poses)) return false;
+  const auto start = Clock::now();
+  // Over-confident information (kOverconfident): the decisions again, with
+  // every information matrix divided by the factor found so far.
+  // Decided on: the input's constraints until a pass rescales.
+  typename Traits::Constraints scaled;
+  const typename Traits::Constraints* decided_on = &constraints;
+  double information_scale = 1.0;
+  double rescaled_seconds = 0.0;
+  typename Traits::Poses result;
+  bool fall_back = false;
+  double last_factor = std::numeric_limits<double>::infinity();
+  for (int rescales = 0;; ++rescales) {
+    const auto pass_start = Clock::now();
+    RobustPipeline<Traits> pipeline(options, *decided_on, constraints,
+                                    information_scale,
+                                    rescales < kMaxRescales && !fall_back,
+                                    summary);
+    result = *poses;
+    if (!pipeline.Run(&result, initial_poses)) return false;
+    const double factor = pipeline.overconfidence();
+    if (!(factor > 1.0)) break;
+    rescaled_seconds += SecondsSince(pass_start);
+    VLOG(1) << "robust: pass " << rescales << " kept graph's variance factor "
+            << factor << " at information divided by " << information_scale;
+    information_scale *= factor;
+    // A later pass's factor beyond kSettled, or a division beyond
+    // kMaxInformationScale: wrong loop closures were kept, the information
+    // is not that over-confident. The decisions at the stated information
+    // stand, made again (the first pass stopped before its clean solve).
+    // Over-confident clean graphs settle in one pass (x4: factors 2.2-3.8)
+    // or two (MIT x4).
+    const bool unsettled =
+        rescales > 0 && !(factor < std::min(last_factor, kSettled));
+    last_factor = factor;
+    if (unsettled || information_scale > kMaxInformationScale) {
+      VLOG(1) << "robust: factor not settling (or the division beyond "
+              << kMaxInformationScale << "), back to the stated information";
+      fall_back = true;
+      decided_on = &constraints;
+      information_scale = 1.0;
+      continue;
+    }
+    if (decided_on == &constraints) scaled = constraints;
+    decided_on = &scaled;
+    for (auto& c : scaled) c.information /= factor;
+  }
+  if (rescaled_seconds > 0.0) {
+    // The passes that stopped before their clean solve.
+    summary->AddStageTime("over_confident_passes", rescaled_seconds);
+    summary->total_seconds = SecondsSince(start);
+  }
   poses->swap(result);
   return true;
 }

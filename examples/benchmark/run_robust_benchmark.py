@@ -203,7 +203,9 @@ class RobustBench(Bench):
                else [self.tool("simulate", "cbpgo_simulate")])
         run(cmd + [f"--corrupt={info['path']}", f"--output={out}",
                    f"--outliers={n}", f"--outlier_mode={mode}",
-                   f"--group_size={group_size}", f"--seed={seed}"])
+                   f"--group_size={group_size}", f"--seed={seed}"] +
+            ([f"--information_scale={self.args.information_scale:g}"]
+             if self.args.information_scale != 1 else []))
         false = read_false_edges(out + ".false.txt")
         if len(false) != n:
             raise RuntimeError(f"{out}: {len(false)} false edges, asked {n}")
@@ -277,12 +279,14 @@ class RobustBench(Bench):
                 f"_s{seed}")
         work = os.path.join(self.work, "cases", case)
         os.makedirs(work, exist_ok=True)
-        if mode == "clean":
+        if mode == "clean" and self.args.information_scale == 1:
             g2o, false = info["path"], []
         else:
             g2o = os.path.join(work, "corrupted.g2o")
             try:
-                false = self.corrupt(info, mode, n, group_size, seed, g2o)
+                # A clean case with --information_scale: no false edges.
+                false = self.corrupt(info, "random" if mode == "clean" else
+                                     mode, n, group_size, seed, g2o)
             except RuntimeError as e:
                 log(f"  {case}: corruption FAILED: {str(e)[-300:]}")
                 return
@@ -414,6 +418,13 @@ class RobustBench(Bench):
             f"{a.gnc_timeout:g} s, or {a.gnc_timeout_factor:g}× the "
             "case's robust CB-MCB time where longer). Seeds: "
             f"{', '.join(map(str, a.seeds))}.\n",
+            *([f"Every information matrix of every solved graph (the "
+               f"clean ones too) times {a.information_scale:g} "
+               "(`cbpgo_simulate --information_scale`): a front end that "
+               "states its noise that many times too "
+               f"{'small' if a.information_scale > 1 else 'large'}; f/f* "
+               "is scale-free.\n"]
+              if a.information_scale != 1 else []),
             "Protocol (Sünderhauf & Protzel): N false loop closures are "
             "added to the graph (`cbpgo_simulate --corrupt`; random: "
             "endpoints uniform; local: v2 within 20 of v1; group: G "
@@ -495,6 +506,7 @@ class RobustBench(Bench):
         with open(os.path.join(self.out, "robust.json"), "w") as f:
             json.dump({"command": a.command, "commit": commit,
                        "machine": self.header(), "robust_flags": robust,
+                       "information_scale": a.information_scale,
                        "graphs": self.graphs, "rows": self.rows}, f, indent=1)
         columns = ["graph", "dimension", "mode", "outliers", "group_size",
                    "seed", "method", "status", "ratio", "precision", "recall",
@@ -570,6 +582,11 @@ def main():
     p.add_argument("--corrupt_cmd", default=os.environ.get(
         "CBPGO_CORRUPT_CMD", ""), help="instead of BUILD's cbpgo_simulate "
         "(same --corrupt flags); default $CBPGO_CORRUPT_CMD")
+    p.add_argument("--information_scale", type=float, default=1.0,
+                   help="every information matrix of every solved graph, "
+                   "clean ones too, times this (cbpgo_simulate "
+                   "--information_scale): an over-confident (> 1) or "
+                   "cautious (< 1) front end; f* stays the original's")
     p.add_argument("--gnc_python", default=sys.executable,
                    help="Python with gtsam for the GNC peer")
     p.add_argument("--timeout", type=float, default=600,

@@ -29,6 +29,7 @@
 //
 // Exit status: 0 written; 1 bad options or I/O error (message on stderr).
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -71,6 +72,11 @@ DEFINE_string(outlier_mode, "random",
               "--corrupt: random (anywhere), local (within 20 vertices) or "
               "group (groups of --group_size parallel edges).");
 DEFINE_int32(group_size, 10, "--corrupt: edges per group in group mode.");
+DEFINE_double(information_scale, 1.0,
+              "--corrupt: every information matrix of the written graph "
+              "(edges, the false ones included, and priors) times this: "
+              "a front end that states its noise this many times too "
+              "small (> 1) or too large (< 1).");
 
 namespace cbpgo {
 namespace {
@@ -175,6 +181,10 @@ int CorruptAndWrite(const FalseLoopClosureOptions& options, int dimension,
                             &error)) {
     return Fail(FLAGS_corrupt + ": " + error);
   }
+  // Uniform, so the optimum stays where it was; the robust tests' decisions
+  // are what it moves (README, "Robust back end").
+  for (auto& c : graph->constraints) c.information *= FLAGS_information_scale;
+  for (auto& p : graph->priors) p.information *= FLAGS_information_scale;
   const std::string list_file = FLAGS_output + ".false.txt";
   // The input's FIX and priors go after all edges, so the edge indices of
   // the list stay those of the constraints.
@@ -212,6 +222,11 @@ int Corrupt() {
   }
   std::string error;
   if (!options.IsValid(&error)) return Fail(error);
+  if (!(FLAGS_information_scale > 0.0) ||
+      !std::isfinite(FLAGS_information_scale)) {
+    return Fail("--information_scale must be a finite number > 0, not " +
+                std::to_string(FLAGS_information_scale));
+  }
   PoseGraphFile file;
   if (!ReadPoseGraphFile(FLAGS_corrupt, &file, &error)) return Fail(error);
   if (!gflags::GetCommandLineFlagInfoOrDie("dimension").is_default &&
@@ -231,6 +246,9 @@ int Run(int argc) {
   if (argc > 1) return Fail("unexpected positional arguments; see --help");
   if (FLAGS_output.empty()) return Fail("--output=FILE.g2o is required");
   if (!FLAGS_corrupt.empty()) return Corrupt();
+  if (!gflags::GetCommandLineFlagInfoOrDie("information_scale").is_default) {
+    return Fail("--information_scale applies to --corrupt only");
+  }
   SimulationOptions options;
   options.dimension = FLAGS_dimension;
   options.num_poses = FLAGS_poses;
@@ -255,7 +273,8 @@ int main(int argc, char** argv) {
       "[--seed=K] [--ground_truth=FILE] [--gps_prior_every=K "
       "--gps_sigma=S]\n"
       "  cbpgo_simulate --corrupt=IN.g2o --output=OUT.g2o [--outliers=N] "
-      "[--outlier_mode=random|local|group] [--group_size=G] [--seed=K]");
+      "[--outlier_mode=random|local|group] [--group_size=G] [--seed=K] "
+      "[--information_scale=S]");
   cbpgo::ParseToolFlags(__FILE__, &argc, &argv);
   google::InitGoogleLogging(argv[0]);
   return cbpgo::Run(argc);

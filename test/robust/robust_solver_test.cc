@@ -130,6 +130,49 @@ TEST(RobustSolver, KeepsEveryEdgeOfACleanGraph) {
   EXPECT_NEAR(summary.final_cost / f_star, 1.0, 1e-6);
 }
 
+// Every information matrix 4 times over-confident (the noise twice its
+// stated standard deviation): the tests at the stated information would
+// reject true loop closures by the dozen; the pipeline finds the kept
+// graph's variance factor beyond kOverconfident, decides again with the
+// information divided by it, and keeps every true loop closure, rejecting
+// exactly the false ones added. Costs are reported at the stated
+// information.
+template <typename Simulated, typename Poses>
+void ExpectOverConfidentGraphHandled(int dimension) {
+  Simulated graph = SimulatedGraph<Simulated>(dimension, 3);
+  for (auto& c : graph.constraints) c.information *= 4.0;
+  const double f_star = CleanOptimum<decltype(graph.constraints), Poses>(
+      graph.constraints, Method::kCycleBasedMinimumBasis);
+  for (const int outliers : {0, 20}) {
+    auto constraints = graph.constraints;
+    const std::set<int> wrong =
+        testing::AppendFalseLoopClosures(outliers, 500, 3, &constraints);
+    SolverOptions options;
+    options.robust.enabled = true;
+    Poses poses;
+    SolverSummary summary;
+    ASSERT_TRUE(Solve(options, constraints, &poses, &summary))
+        << summary.message;
+    EXPECT_EQ(std::set<int>(summary.rejected_edges.begin(),
+                            summary.rejected_edges.end()),
+              wrong)
+        << outliers << " false loop closures\n"
+        << summary.FullReport();
+    EXPECT_GT(summary.robust_information_scale, 1.5);
+    EXPECT_NEAR(summary.final_cost, Objective(poses, constraints),
+                1e-9 * summary.final_cost);
+    EXPECT_NEAR(Objective(poses, graph.constraints) / f_star, 1.0, 1e-6);
+  }
+}
+
+TEST(RobustSolver, KeepsTheTrueLoopClosuresOfAnOverConfidentGraph2d) {
+  ExpectOverConfidentGraphHandled<SimulatedGraph2d, MapOfPoses2d>(2);
+}
+
+TEST(RobustSolver, KeepsTheTrueLoopClosuresOfAnOverConfidentGraph3d) {
+  ExpectOverConfidentGraphHandled<SimulatedGraph3d, MapOfPoses>(3);
+}
+
 TEST(RobustSolver, InvalidOptionsAreRejected) {
   const auto graph = SimulatedGraph<SimulatedGraph2d>(2, 1);
   SolverOptions options;

@@ -258,6 +258,54 @@ TEST_F(SimulateToolTest, CorruptComposesPosesForAnEdgesOnlyInput3d) {
   }
 }
 
+TEST_F(SimulateToolTest, CorruptScalesEveryInformationMatrix) {
+  ASSERT_EQ(RunCommand(kTool + " --dimension=3 --poses=60 --cycle_ratio=0.1 "
+                               "--seed=4 --gps_prior_every=10 --output='" +
+                       Path("sim3.g2o") + "'")
+                .exit_code,
+            0);
+  const auto run = RunCommand(kTool + " --corrupt='" + Path("sim3.g2o") +
+                              "' --outliers=5 --information_scale=4 "
+                              "--output='" + Path("scaled.g2o") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  PoseGraph3d input, output;
+  std::string error;
+  ASSERT_TRUE(ReadPoseGraph3d(Path("sim3.g2o"), &input, &error)) << error;
+  ASSERT_TRUE(ReadPoseGraph3d(Path("scaled.g2o"), &output, &error)) << error;
+  const size_t e = input.constraints.size();
+  ASSERT_EQ(output.constraints.size(), e + 5);
+  for (size_t k = 0; k < e; ++k) {
+    const Constraint3d& a = input.constraints[k];
+    const Constraint3d& b = output.constraints[k];
+    EXPECT_TRUE(a.id_begin == b.id_begin && a.id_end == b.id_end &&
+                a.t_be.p == b.t_be.p)
+        << k;
+    EXPECT_LE((b.information - 4.0 * a.information).norm(),
+              1e-12 * a.information.norm())
+        << k;
+  }
+  // The false edges copy the first loop closure's information, scaled too.
+  size_t first_loop_closure = 0;
+  while (std::abs(input.constraints[first_loop_closure].id_end -
+                  input.constraints[first_loop_closure].id_begin) == 1) {
+    ++first_loop_closure;
+  }
+  const auto& stated = input.constraints[first_loop_closure].information;
+  for (size_t k = e; k < output.constraints.size(); ++k) {
+    EXPECT_LE((output.constraints[k].information - 4.0 * stated).norm(),
+              1e-12 * stated.norm())
+        << k;
+  }
+  ASSERT_FALSE(input.priors.empty());
+  ASSERT_EQ(output.priors.size(), input.priors.size());
+  for (size_t k = 0; k < input.priors.size(); ++k) {
+    EXPECT_LE((output.priors[k].information - 4.0 * input.priors[k].information)
+                  .norm(),
+              1e-12 * input.priors[k].information.norm())
+        << k;
+  }
+}
+
 TEST_F(SimulateToolTest, CorruptBadOptionsFailAndWriteNothing) {
   std::ofstream(Path("in.g2o"))
       << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
@@ -268,6 +316,9 @@ TEST_F(SimulateToolTest, CorruptBadOptionsFailAndWriteNothing) {
         in + " --outliers=-1", in + " --outliers=3 --outlier_mode=group "
         "--group_size=2", in + " --dimension=3",
         in + " --ground_truth=t.txt",
+        in + " --information_scale=0", in + " --information_scale=-2",
+        in + " --information_scale=nan", in + " --information_scale=inf",
+        std::string(" --information_scale=2"),
         std::string(" --corrupt=/nonexistent/in.g2o")}) {
     SCOPED_TRACE(options);
     const auto run =
