@@ -259,7 +259,8 @@ struct SolverSummary {
   int robust_rounds = 0;                   // acceptance rounds run
   int robust_gauss_newton_iterations = 0;  // in all rounds
   // The a-posteriori variance factor the last tests used (f / degrees of
-  // freedom of the kept graph; robust/robust_solver.cc).
+  // freedom of the kept graph, at the information they decided on:
+  // robust_information_scale; robust/robust_solver.cc).
   double robust_variance_factor = 1.0;
   // The factor by which the decisions divided every stated information
   // matrix, having found it uniformly over-confident (1: they did not).

@@ -152,7 +152,8 @@ constexpr int kMaxRescales = 3;
 // 9.2 at the stated information, then nothing wrong and f* after one pass.
 constexpr double kMaxInformationScale = 16.0;
 // A later pass corrects the first one's low estimate by less than this, and
-// by less than the pass before it (MIT x4: 1.69, then 1.62); otherwise the
+// by less than the pass before it (MIT x4: 1.69 at the stated information,
+// 1.62 at it divided by 1.69, with nothing rejected left); otherwise the
 // kept graph grew with wrong loop closures instead of settling (MIT + 1000
 // local, seeds 0-2: 3.1, 3.0, 4.0, then 3.3, 3.4, 2.8; seed 2 kept 942
 // wrong ones at 11.3), and the decisions at the stated information stand.
@@ -1170,10 +1171,11 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     // with nothing rejected: 2x the time for a 7e-6 change of f).
     const double factor = RawVarianceFactor(*poses, num_vertices);
     bool could_join = false;
-    for (int k = 0; k < num_edges && !could_join; ++k) {
+    for (int k = 0; k < num_edges && factor > kOverconfident && !could_join;
+         ++k) {
       could_join = !kept_[k] && chi2[k] <= factor * widest;
     }
-    if (factor > kOverconfident && could_join) {
+    if (could_join) {
       VLOG(1) << "robust: variance factor " << factor
               << " of the kept graph: over-confident information, decided "
                  "again divided by it";
@@ -1305,8 +1307,8 @@ bool RunRobustPipeline(const SolverOptions& options,
     // kMaxInformationScale: wrong loop closures were kept, the information
     // is not that over-confident. The decisions at the stated information
     // stand, made again (the first pass stopped before its clean solve).
-    // Over-confident clean graphs settle in one pass (x4: factors 2.2-3.8)
-    // or two (MIT x4).
+    // The over-confident clean graphs of the benchmark (x4) settle in one
+    // pass: factors 1.7-3.8.
     const bool unsettled =
         rescales > 0 && !(factor < std::min(last_factor, kSettled));
     last_factor = factor;

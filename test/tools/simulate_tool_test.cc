@@ -286,8 +286,8 @@ TEST_F(SimulateToolTest, CorruptScalesEveryInformationMatrix) {
   }
   // The false edges copy the first loop closure's information, scaled too.
   size_t first_loop_closure = 0;
-  while (std::abs(input.constraints[first_loop_closure].id_end -
-                  input.constraints[first_loop_closure].id_begin) == 1) {
+  while (IsOdometry(input.constraints[first_loop_closure].id_begin,
+                    input.constraints[first_loop_closure].id_end)) {
     ++first_loop_closure;
   }
   const auto& stated = input.constraints[first_loop_closure].information;
