@@ -7,6 +7,7 @@
 #include <memory>
 #include <set>
 
+#include "Eigen/Eigenvalues"
 #include "cbpgo/ceres_adapter/cycle_linearization.h"
 #include "cbpgo/ceres_adapter/robust_loss.h"
 #include "cbpgo/chi_square.h"
@@ -164,6 +165,24 @@ int Loops(size_t num_edges, size_t num_vertices) {
   return static_cast<int>(num_edges) - static_cast<int>(num_vertices) + 1;
 }
 
+// The rotation directions a covariance (tangent order: translation, then
+// rotation) leaves free: a standard deviation of pi or more says nothing
+// about a rotation, whatever the units of the translation. GPS-like priors
+// state their rotation so (information 1e-6): its residual is then ~0, not
+// the chi2 share of a dimension, and counting those dimensions biased the
+// variance factor low (a simulated 3D graph with a prior on every 10th pose:
+// 0.77 for 1.0, one true loop closure rejected, 1.11x f*).
+template <typename Matrix>
+int FreeRotations(const Matrix& covariance) {
+  constexpr int kRotations = Matrix::RowsAtCompileTime == 6 ? 3 : 1;
+  const Eigen::Matrix<double, kRotations, kRotations> rotation =
+      covariance.template bottomRightCorner<kRotations, kRotations>();
+  const Eigen::SelfAdjointEigenSolver<decltype(rotation)> eigen(
+      rotation, Eigen::EigenvaluesOnly);
+  return static_cast<int>(
+      (eigen.eigenvalues().array() >= M_PI * M_PI).count());
+}
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -311,6 +330,10 @@ class RobustPipeline {
   double VarianceFactor(const Poses& poses, int num_vertices) const;
   // f / d of the kept graph, unclamped; NaN below 10 loop closures.
   double RawVarianceFactor(const Poses& poses, int num_vertices) const;
+  // d of the kept graph: kDof per loop, less the rotations its loop closures
+  // leave free (FreeRotations; the tree's one bridge to a rotation-free
+  // prior is the gauge of the rotation the others leave free).
+  int DegreesOfFreedom(int num_vertices) const;
   // VarianceFactor() of a RawVarianceFactor().
   static double ClampedVarianceFactor(double raw) {
     return std::isfinite(raw) ? std::clamp(raw, 1e-4, 1.0) : 1.0;
@@ -364,8 +387,9 @@ class RobustPipeline {
   SolverSummary* summary_;
   std::vector<char> kept_;
   std::vector<char> trusted_;  // the odometry tree's edges
-  // Omega_k^-1 of every loop closure.
+  // Omega_k^-1 of every loop closure, and its FreeRotations().
   std::vector<Matrix, Eigen::aligned_allocator<Matrix>> covariances_;
+  std::vector<int> free_rotations_;
   double scale_ = 1.0;  // VarianceFactor() of the last estimate
   SolverSummary last_;  // of the method's solve
   std::vector<std::pair<std::string, double>> stages_;
@@ -656,8 +680,20 @@ double RobustPipeline<Traits>::RawVarianceFactor(const Poses& poses,
                                                  int num_vertices) const {
   const Constraints kept = Kept();
   const int loops = Loops(kept.size(), num_vertices);
-  if (loops < 10) return std::numeric_limits<double>::quiet_NaN();
-  return Objective(poses, kept) / (kDof * loops);
+  const int dof = DegreesOfFreedom(num_vertices);
+  if (loops < 10 || dof <= 0) return std::numeric_limits<double>::quiet_NaN();
+  return Objective(poses, kept) / dof;
+}
+
+template <typename Traits>
+int RobustPipeline<Traits>::DegreesOfFreedom(int num_vertices) const {
+  int kept = 0, free = 0;
+  for (size_t k = 0; k < kept_.size(); ++k) {
+    if (!kept_[k]) continue;
+    ++kept;
+    if (!trusted_[k]) free += free_rotations_[k];
+  }
+  return kDof * Loops(kept, num_vertices) - free;
 }
 
 template <typename Traits>
@@ -842,6 +878,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   kept_.assign(num_edges, 0);
   std::vector<EdgeDecision> decisions(num_edges);
   covariances_.resize(num_edges);
+  free_rotations_.assign(num_edges, 0);
   trusted_.assign(num_edges, 0);
   for (const auto& edge : tree.edges) {
     kept_[edge.constraint] = trusted_[edge.constraint] = 1;
@@ -856,6 +893,7 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
     if (!ConstraintCovariance(constraints_[k], k, &covariances_[k], &error)) {
       return fail(error);
     }
+    free_rotations_[k] = FreeRotations(covariances_[k]);
     d.kind = EdgeDecision::Kind::kRejected;
     d.reason = EdgeDecision::Reason::kOdometryCycle;
     d.odometry_chi_square = chi2[k];
@@ -883,19 +921,22 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // (pessimistic information, odometry-cycle chi2 ~0.01) it keeps the first
   // rounds from accepting wrong loop closures on short cycles, which pass
   // the test at the stated information.
+  // Each chi2 against its own dimensions' quantile (FreeRotations).
   {
     std::vector<double> odometry;
     for (int k = 0; k < num_edges; ++k) {
-      if (!kept_[k]) odometry.push_back(chi2[k]);
+      const int dof = kDof - free_rotations_[k];
+      if (!kept_[k] && dof > 0) {
+        odometry.push_back(chi2[k] /
+                           ChiSquareQuantile(kOdometryScaleQuantile, dof));
+      }
     }
     if (odometry.size() >= 10) {
       const size_t at =
           static_cast<size_t>(kOdometryScaleQuantile * odometry.size());
       std::nth_element(odometry.begin(), odometry.begin() + at,
                        odometry.end());
-      scale_ = std::clamp(
-          odometry[at] / ChiSquareQuantile(kOdometryScaleQuantile, kDof), 1e-4,
-          1.0);
+      scale_ = std::clamp(odometry[at], 1e-4, 1.0);
       VLOG(1) << "robust: variance factor from the odometry cycles " << scale_;
     }
   }
@@ -1203,10 +1244,9 @@ bool RobustPipeline<Traits>::Run(Poses* poses, Poses* initial_poses) {
   // 3-seed 2D sweep and the 3D cases the restart never ended lower by more
   // than 3e-9 of f where it passed, and cost 0.6 s of 4 on sphere2500's.
   auto passes_global_test = [&] {
-    const int loops = Loops(std::count(kept_.begin(), kept_.end(), 1),
-                            num_vertices);
-    return loops > 0 && last_.final_cost / information_scale_ <=
-                            ChiSquareQuantile(robust.confidence, kDof * loops);
+    const int dof = DegreesOfFreedom(num_vertices);
+    return dof > 0 && last_.final_cost / information_scale_ <=
+                          ChiSquareQuantile(robust.confidence, dof);
   };
   if (bent && last_.IsSolutionUsable() &&
       options_.initialization != Initialization::kInput &&

@@ -173,6 +173,38 @@ TEST(RobustSolver, KeepsTheTrueLoopClosuresOfAnOverConfidentGraph3d) {
   ExpectOverConfidentGraphHandled<SimulatedGraph3d, MapOfPoses>(3);
 }
 
+// GPS-like priors (a prior on every 10th pose, rotation information 1e-6)
+// are loop closures to the pipeline; their free rotations add nothing to f,
+// and the kept graph's variance factor counts them out of its degrees of
+// freedom (FreeRotations): counted, the factor was 0.77 for 1.0 and a true
+// loop closure was rejected (1.11x f*).
+TEST(RobustSolver, KeepsEveryEdgeOfAGraphWithGpsPriors) {
+  SimulationOptions simulation;
+  simulation.dimension = 3;
+  simulation.num_poses = 1000;
+  simulation.cycle_ratio = 0.1;
+  simulation.seed = 1;
+  SimulatedGraph3d graph;
+  std::string error;
+  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  GpsPriorOptions gps;
+  gps.every = 10;
+  gps.seed = 2;  // cbpgo_simulate --seed=1 --gps_prior_every=10's
+  const VectorOfPosePriors priors = GpsPriors(graph.ground_truth, gps);
+  SolverOptions options;
+  MapOfPoses optimum;
+  SolverSummary plain;
+  ASSERT_TRUE(Solve(options, graph.constraints, priors, &optimum, &plain));
+  options.robust.enabled = true;
+  MapOfPoses poses;
+  SolverSummary summary;
+  ASSERT_TRUE(Solve(options, graph.constraints, priors, &poses, &summary))
+      << summary.message;
+  EXPECT_TRUE(summary.rejected_edges.empty()) << summary.FullReport();
+  EXPECT_NEAR(summary.final_cost / plain.final_cost, 1.0, 1e-6);
+  EXPECT_NEAR(summary.robust_variance_factor, 1.0, 0.15);
+}
+
 TEST(RobustSolver, InvalidOptionsAreRejected) {
   const auto graph = SimulatedGraph<SimulatedGraph2d>(2, 1);
   SolverOptions options;
