@@ -36,14 +36,6 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Robust mode and the ground: not yet. With GPS-like priors (rotation
-// information 1e-6) the gate's Schur complement of cycles through two
-// priors lost its positive definiteness to round-off and true loop closures
-// failed (7 of a 150-pose simulated graph's; docs/incremental.md, section
-// 11).
-constexpr char kRobustGroundError[] =
-    "robust mode does not take priors or fixed poses yet";
-
 // IncrementalSolver::kGroundId given as a pose id.
 std::string ReservedIdError() {
   return "pose id " + std::to_string(std::numeric_limits<int>::min()) +
@@ -279,11 +271,17 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
     double spread = 0.0;
     const double chi2 = GateChiSquare(c, begin->second, end->second, &spread);
     // Within the quantile, or within the band on a sharp prediction
-    // (IncrementalSolverOptions::robust_band).
+    // (IncrementalSolverOptions::robust_band). A prior's cycle runs through
+    // another prior, and where the Schur complement of their free rotations
+    // is lost to round-off (chi2 +inf: 3 of the 100 priors of the graph in
+    // GateChiSquare) the gate cannot tell; the prior joins, and the
+    // revisions (the batch pipeline's vertex-based tests) decide on it.
+    const bool prior = c.id_begin == kGround || c.id_end == kGround;
     const bool pass =
         chi2 <= gate_quantile ||
         (chi2 <= options.robust_band * gate_quantile &&
-         spread <= options.robust_band_spread);
+         spread <= options.robust_band_spread) ||
+        (prior && std::isinf(chi2));
     VLOG(2) << "robust gate: " << c.id_begin << " -> " << c.id_end
             << " (arrival " << arrival << ", nu " << basis.cycles().size()
             << "): chi2 " << chi2 << " against " << gate_quantile
@@ -414,8 +412,17 @@ double IncrementalSolver<kDimension>::Impl::GateChiSquare(const Constraint& c,
                                                           int begin, int end,
                                                           double* spread) {
   // The free function (the member of the same name is the public query).
+  // A loop closure's cycle avoids the ground where it can: the prediction
+  // is the same through any path (every old cycle is closed and conditioned
+  // on), but a path through two priors carries their free rotations (GPS:
+  // information 1e-6, a covariance of 1e8 at a lever arm of 10 m), and the
+  // Schur complement that removes them again lost its positive definiteness
+  // to round-off (a 1000-pose 2D graph with a prior on every 10th pose: 30
+  // true loop closures and 39 priors kept out, 53x f*).
+  const auto ground = vertex_index.find(kGround);
+  const int avoid = ground == vertex_index.end() ? -1 : ground->second;
   return cbpgo::LoopClosureChiSquare<Traits>(
-      c, basis.ShortestPath(begin, end), relative, constraints,
+      c, basis.ShortestPath(begin, end, avoid), relative, constraints,
       sqp == nullptr ? nullptr : sqp->system(), spread);
 }
 
@@ -593,10 +600,6 @@ bool IncrementalSolver<kDimension>::AddFixedPose(int id, const Pose& pose,
              " has constraints already: fix it before the first one";
     return false;
   }
-  if (s.options.robust) {
-    *error = kRobustGroundError;
-    return false;
-  }
   // The first pose is fixed: the ground is the anchor, at the identity.
   if (!s.has_anchor) s.AddAnchor(kGroundId, Pose());
   s.fixed.emplace(id, pose);
@@ -627,10 +630,6 @@ template <int kDimension>
 bool IncrementalSolver<kDimension>::AddPrior(const Prior& prior,
                                              std::string* error) {
   Impl& s = *impl_;
-  if (s.options.robust) {
-    *error = kRobustGroundError;
-    return false;
-  }
   const Constraint c = ContractTerm(prior, s.FixedPose(prior.id), kGroundId);
   std::string why;
   if (prior.id == kGroundId) why = ReservedIdError();

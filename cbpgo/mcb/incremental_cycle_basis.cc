@@ -64,7 +64,8 @@ int IncrementalCycleBasis::AddEdge(int u, int v, int64_t weight,
   return e;
 }
 
-Path IncrementalCycleBasis::ShortestPath(int from, int to) {
+Path IncrementalCycleBasis::ShortestPath(int from, int to, int avoid) {
+  if (avoid == from || avoid == to) avoid = -1;
   using Item = std::pair<int64_t, int>;  // (distance, vertex)
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   distance_[from] = 0;
@@ -77,6 +78,7 @@ Path IncrementalCycleBasis::ShortestPath(int from, int to) {
     if (x == to) break;
     for (const Incidence& incidence : graph_.Incident(x)) {
       const int y = incidence.neighbor;
+      if (y == avoid) continue;
       const int64_t candidate = d + graph_.edge(incidence.edge).weight;
       if (candidate < distance_[y]) {
         if (distance_[y] == kUnreached) touched_.push_back(y);
@@ -85,6 +87,14 @@ Path IncrementalCycleBasis::ShortestPath(int from, int to) {
         queue.push({candidate, y});
       }
     }
+  }
+  if (avoid >= 0 && distance_[to] == kUnreached) {
+    for (const int x : touched_) {
+      distance_[x] = kUnreached;
+      predecessor_edge_[x] = -1;
+    }
+    touched_.clear();
+    return ShortestPath(from, to);  // only through `avoid`
   }
   CBPGO_MCB_CHECK(distance_[to] != kUnreached);
   Path path;

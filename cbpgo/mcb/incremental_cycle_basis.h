@@ -84,7 +84,9 @@ class IncrementalCycleBasis {
   // The shortest path from `from` to `to` (connected) as oriented edges, by
   // Dijkstra over the current graph: the path AddEdge(to, from) would close
   // (the robust gate's prediction of a loop closure before it is added).
-  Path ShortestPath(int from, int to);
+  // With `avoid` (a vertex other than the two ends), the shortest path that
+  // does not pass through it, where there is one.
+  Path ShortestPath(int from, int to, int avoid = -1);
 
  private:
   int Find(int x);

@@ -686,15 +686,6 @@ int Run() {
   }
   PoseGraphFile file;
   if (!ReadPoseGraphFile(FLAGS_input, &file, &error)) return Fail(error);
-  const bool has_fix_or_priors =
-      file.dimension == 2
-          ? !file.graph2d.fixed_ids.empty() || !file.graph2d.priors.empty()
-          : !file.graph3d.fixed_ids.empty() || !file.graph3d.priors.empty();
-  if (FLAGS_robust && has_fix_or_priors) {
-    return Fail(FLAGS_input +
-                ": --robust does not take FIX or priors yet (the "
-                "incremental solver's robust mode)");
-  }
   return file.dimension == 2 ? Replay<2>(file.graph2d)
                              : Replay<3>(file.graph3d);
 }

@@ -421,6 +421,18 @@ TEST(IncrementalSolver, FixedPosesAndPriorsRejectedInputs) {
   EXPECT_FALSE(solver.AddFixedPose(7, Pose2d(), &error));
 }
 
+// A simulated graph with a loop closure per ten poses.
+template <typename Graph>
+bool SimulateForReplay(int dimension, int num_poses, uint64_t seed,
+                       Graph* graph, std::string* error) {
+  SimulationOptions simulation;
+  simulation.dimension = dimension;
+  simulation.num_poses = num_poses;
+  simulation.cycle_ratio = 0.1;
+  simulation.seed = seed;
+  return Simulate(simulation, graph, error);
+}
+
 // Robust mode: false loop closures added to a simulated graph (the robust
 // benchmark's protocol, false_loop_closures.h: random and local ones) are
 // kept out as they arrive, the true ones all enter, and the replay ends at
@@ -433,14 +445,10 @@ void ReplayRobust(int dimension, FalseLoopClosureOptions::Mode mode,
       std::is_same_v<Graph, SimulatedGraph2d> ? 2 : 3;
   using Constraints = decltype(Graph::constraints);
   using Poses = decltype(Graph::ground_truth);
-  SimulationOptions simulation;
-  simulation.dimension = dimension;
-  simulation.num_poses = 150;
-  simulation.cycle_ratio = 0.1;
-  simulation.seed = seed;
   Graph graph;
   std::string error;
-  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  ASSERT_TRUE(SimulateForReplay(dimension, 150, seed, &graph, &error))
+      << error;
   const Constraints& clean = graph.constraints;
   Constraints corrupted = clean;
   FalseLoopClosureOptions outliers;
@@ -539,20 +547,81 @@ TEST(IncrementalSolver, RobustKeepsOutAddedWrongLoopClosures) {
   }
 }
 
-// Robust mode does not take priors or fixed poses yet: both refused,
-// nothing changes.
-TEST(IncrementalSolver, RobustRefusesPriorsAndFixedPoses) {
-  IncrementalSolverOptions options;
-  options.robust = true;
-  IncrementalSolver2d solver(options);
+// Robust mode with GPS-like priors (a prior on every 10th pose, its
+// rotation free: information 1e-6) and false loop closures: the gate alone
+// (no revision) keeps out exactly the false ones and no prior, and the
+// replay ends at the clean graph's batch optimum with its priors. A prior's
+// pose arrives first, then the prior, as cbpgo_incremental replays a file.
+// Before the gate's path avoided the ground, the first of these graphs kept
+// out 30 true loop closures and 39 priors (f 53x).
+template <typename Graph>
+void ReplayRobustWithPriors(int dimension, int num_poses, uint64_t seed) {
+  constexpr int kDimension =
+      std::is_same_v<Graph, SimulatedGraph2d> ? 2 : 3;
+  using Constraints = decltype(Graph::constraints);
+  using Poses = decltype(Graph::ground_truth);
+  Graph graph;
   std::string error;
-  EXPECT_FALSE(solver.AddFixedPose(0, Pose2d(), &error));
-  EXPECT_NE(error.find("robust mode"), std::string::npos) << error;
-  ASSERT_TRUE(solver.AddPose(0, Pose2d(), &error));
-  PosePrior2d prior;
-  EXPECT_FALSE(solver.AddPrior(prior, &error));
-  EXPECT_NE(error.find("robust mode"), std::string::npos) << error;
-  EXPECT_EQ(solver.constraints().size(), 0u);
+  ASSERT_TRUE(SimulateForReplay(dimension, num_poses, seed, &graph, &error))
+      << error;
+  GpsPriorOptions gps;
+  gps.every = 10;
+  gps.seed = seed;
+  const auto priors = GpsPriors(graph.ground_truth, gps);
+  std::vector<int> prior_at(num_poses, -1);
+  for (size_t p = 0; p < priors.size(); ++p) prior_at[priors[p].id] = p;
+  const Constraints& clean = graph.constraints;
+  Constraints corrupted = clean;
+  FalseLoopClosureOptions outliers;
+  outliers.num_outliers = 20;
+  outliers.seed = seed;
+  std::vector<int> false_edges;
+  ASSERT_TRUE(AddFalseLoopClosures(outliers, &corrupted, &false_edges, &error))
+      << error;
+  SolverOptions batch_options;
+  batch_options.step_tolerance = batch_options.constraint_tolerance = 1e-7;
+  Poses optimum;
+  SolverSummary batch;
+  ASSERT_TRUE(Solve(batch_options, clean, priors, &optimum, &batch));
+
+  IncrementalSolverOptions options;
+  options.step_tolerance = options.constraint_tolerance = 1e-7;
+  options.predicted_convergence = false;
+  options.robust = true;
+  options.robust_revise_every = 0;
+  IncrementalSolver<kDimension> solver(options);
+  ASSERT_TRUE(solver.AddPose(0, typename Poses::mapped_type(), &error));
+  std::vector<int> edge_of_arrival;  // -1: a prior
+  for (const Arrival& arrival : ArrivalOrder(EdgeEndpoints(corrupted))) {
+    for (const int k : arrival.constraints) {
+      ASSERT_TRUE(solver.AddConstraint(corrupted[k], &error)) << error;
+      edge_of_arrival.push_back(k);
+    }
+    if (prior_at[arrival.id] >= 0) {
+      ASSERT_TRUE(solver.AddPrior(priors[prior_at[arrival.id]], &error))
+          << error;
+      edge_of_arrival.push_back(-1);
+    }
+    IncrementalSolverSummary summary;
+    ASSERT_TRUE(solver.Optimize(&summary)) << summary.message;
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+  }
+  std::vector<int> rejected;
+  for (const int arrival : solver.rejected_arrivals()) {
+    rejected.push_back(edge_of_arrival[arrival]);
+  }
+  std::sort(rejected.begin(), rejected.end());
+  EXPECT_EQ(rejected, false_edges);
+  EXPECT_NEAR(solver.cost(), batch.final_cost, 1e-6 * batch.final_cost);
+  EXPECT_LT(testing::MaxTranslationError(solver.poses(), optimum), 1e-4);
+}
+
+TEST(IncrementalSolver, RobustTakesPriors) {
+  for (const uint64_t seed : {1, 2}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ReplayRobustWithPriors<SimulatedGraph2d>(2, 1000, seed);
+    ReplayRobustWithPriors<SimulatedGraph3d>(3, 300, seed);
+  }
 }
 
 // A new pose with its odometry edge: composed in O(1), no SQP.

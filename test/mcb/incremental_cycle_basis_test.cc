@@ -75,6 +75,42 @@ TEST(IncrementalCycleBasis, BridgeAddsNoCycleClosingEdgeAddsOne) {
   ExpectCycleBasis(basis.graph(), basis.cycles());
 }
 
+// ShortestPath's `avoid`: the shortest path that does not pass through the
+// vertex where there is one (the robust gate's path around the ground),
+// the shortest one otherwise; a path from or to it is not restricted.
+TEST(IncrementalCycleBasis, ShortestPathAvoidsAVertex) {
+  // A chain 0-1-2-3-4-5 and a hub 6 joined to 0 and 5.
+  IncrementalCycleBasis basis;
+  for (int x = 0; x < 8; ++x) basis.AddVertex();
+  for (int x = 0; x < 5; ++x) basis.AddEdge(x, x + 1, 1, nullptr);
+  const int to_hub = basis.AddEdge(0, 6, 1, nullptr);
+  const int from_hub = basis.AddEdge(6, 5, 1, nullptr);
+  const auto vertices = [&](const Path& path, int from) {
+    std::vector<int> visited = {from};
+    for (const OrientedEdge& step : path) {
+      visited.push_back(basis.graph().Opposite(step.edge, visited.back()));
+    }
+    return visited;
+  };
+  EXPECT_EQ(vertices(basis.ShortestPath(0, 5), 0),
+            (std::vector<int>{0, 6, 5}));
+  EXPECT_EQ(vertices(basis.ShortestPath(0, 5, 6), 0),
+            (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(vertices(basis.ShortestPath(6, 5, 6), 6),
+            (std::vector<int>{6, 5}));
+  // 7 hangs from the hub only: no path avoids it.
+  basis.AddEdge(6, 7, 1, nullptr);
+  EXPECT_EQ(vertices(basis.ShortestPath(1, 7, 6), 1),
+            (std::vector<int>{1, 0, 6, 7}));
+  // Directions: the edges are walked as stored (u -> v is +1).
+  const Path around = basis.ShortestPath(5, 0);
+  ASSERT_EQ(around.size(), 2u);
+  EXPECT_EQ(around[0].edge, from_hub);
+  EXPECT_EQ(around[0].direction, -1);
+  EXPECT_EQ(around[1].edge, to_hub);
+  EXPECT_EQ(around[1].direction, -1);
+}
+
 TEST(IncrementalCycleBasis, SelfLoopAndParallelEdge) {
   IncrementalCycleBasis basis;
   basis.AddVertex();

@@ -99,7 +99,12 @@ TEST_F(IncrementalToolTest, ReplayEndsAtTheBatchOptimum2dAnd3d) {
 // A file with FIX and priors (EDGE_SE3_PRIOR): the replay ends at the batch
 // optimum of the same terms, the fixed poses where the file holds them, both
 // as the incremental solver and as the batch baseline; the checks compare
-// with batch prefixes that have their FIX and priors.
+// with batch prefixes that have their FIX and priors; and with --robust,
+// whose gate tests the priors and the constraints on fixed poses as loop
+// closures (nothing here to keep out). The gate alone: this graph's random
+// information matrices do not describe its noise (variance factor 0.001),
+// and the batch pipeline of the final revision rejects one true loop
+// closure of it, as cbpgo_pose_graph_3d --robust does.
 TEST_F(IncrementalToolTest, FixAndPriorsEndAtTheBatchOptimum) {
   std::string error;
   MapOfPoses truth;
@@ -122,7 +127,8 @@ TEST_F(IncrementalToolTest, FixAndPriorsEndAtTheBatchOptimum) {
   SolverSummary summary;
   ASSERT_TRUE(Solve(options, constraints, priors, &optimum, &summary))
       << summary.message;
-  for (const char* mode : {"--check_steps=4", "--baseline=batch"}) {
+  for (const char* mode : {"--check_steps=4", "--baseline=batch",
+                           "--robust --robust_revise_at_end=false"}) {
     SCOPED_TRACE(mode);
     const CommandResult run =
         Tool("--input='" + Path("grounded.g2o") + "' " + mode);
