@@ -103,10 +103,13 @@ struct IncrementalSolverOptions {
   // last linearization; residuals are always exact. Relative to the step
   // tolerance, so that the inexact QP step stays below the stopping rule's
   // resolution whatever the tolerance. 0: every edge and cycle in every
-  // iteration (the batch SQP's iterates). Measured (docs/incremental.md):
-  // at 0.1, intel's replay ends at the same f to 2e-10 relative with 3.3x
-  // less linearization time.
-  double relinearization_ratio = 0.1;
+  // iteration (the batch SQP's iterates). Measured (docs/incremental.md,
+  // sections 2 and 14): at 3, the replays of MIT, intel, kitti_00,
+  // manhattan, smallGrid3D and sphere2500's first 1000 poses end within
+  // 1.03e-5 of f* and 7e-5 of every checked prefix's optimum, as at 0.1,
+  // in 0.63-0.70x the time on the 3D graphs; at 10, MIT's final f rose to
+  // 1.3e-4 above f*.
+  double relinearization_ratio = 3.0;
 
   // The cycle basis (mcb/incremental_cycle_basis.h): repair old cycles
   // through the new loop closures (deferred: once per 16 of them, each

@@ -49,7 +49,7 @@ DEFINE_int32(max_num_iterations, 50, "Maximum SQP iterations per update.");
 DEFINE_double(step_tolerance, 1e-3, "Converged when the step norm is below.");
 DEFINE_double(constraint_tolerance, 1e-3,
               "Converged only when every cycle residual is below.");
-DEFINE_double(relinearization_ratio, 0.1,
+DEFINE_double(relinearization_ratio, 3.0,
               "Fluid relinearization: recompute an edge's Jacobian once its "
               "relative pose moved more than this times --step_tolerance "
               "(0: every iteration).");
