@@ -271,17 +271,18 @@ void IncrementalSolver<kDimension>::Impl::Insert(const Constraint& c,
     double spread = 0.0;
     const double chi2 = GateChiSquare(c, begin->second, end->second, &spread);
     // Within the quantile, or within the band on a sharp prediction
-    // (IncrementalSolverOptions::robust_band). A prior's cycle runs through
-    // another prior, and where the Schur complement of their free rotations
+    // (IncrementalSolverOptions::robust_band). An edge to the ground (a
+    // prior, or a constraint on a fixed pose) closes a cycle through the
+    // ground, and where the Schur complement of the priors' free rotations
     // is lost to round-off (chi2 +inf: 3 of the 100 priors of the graph in
-    // GateChiSquare) the gate cannot tell; the prior joins, and the
+    // GateChiSquare) the gate cannot tell; the edge joins, and the
     // revisions (the batch pipeline's vertex-based tests) decide on it.
-    const bool prior = c.id_begin == kGround || c.id_end == kGround;
+    const bool on_ground = c.id_begin == kGround || c.id_end == kGround;
     const bool pass =
         chi2 <= gate_quantile ||
         (chi2 <= options.robust_band * gate_quantile &&
          spread <= options.robust_band_spread) ||
-        (prior && std::isinf(chi2));
+        (on_ground && std::isinf(chi2));
     VLOG(2) << "robust gate: " << c.id_begin << " -> " << c.id_end
             << " (arrival " << arrival << ", nu " << basis.cycles().size()
             << "): chi2 " << chi2 << " against " << gate_quantile

@@ -132,10 +132,11 @@ struct IncrementalSolverOptions {
   // and not tested again. The edges that bring new poses (odometry) are
   // trusted: nothing predicts them. A prior, and a constraint on a fixed
   // pose, that closes a cycle through the ground is a loop closure too (the
-  // first one, which brings the ground, is trusted as odometry is); a prior
+  // first one, which brings the ground, is trusted as odometry is); one
   // whose chi2 the gate cannot compute (the free rotations of GPS-like
-  // priors, lost to round-off) joins, and the revisions decide on it. The band is for stiff true loop
-  // closures, which a first-order test at the last estimate finds just
+  // priors, lost to round-off) joins, and the revisions decide on it. The
+  // band is for stiff true loop closures, which a first-order test at the
+  // last estimate finds just
   // beyond q: manhattan's (information 1e4) reach chi2 17-34 against
   // q = 16.3 at spreads of 3-13 (12 of its 1954 kept out without the band).
   // A wrong one that lands in the band does so on a loose prediction

@@ -89,11 +89,7 @@ Path IncrementalCycleBasis::ShortestPath(int from, int to, int avoid) {
     }
   }
   if (avoid >= 0 && distance_[to] == kUnreached) {
-    for (const int x : touched_) {
-      distance_[x] = kUnreached;
-      predecessor_edge_[x] = -1;
-    }
-    touched_.clear();
+    ResetSearch();
     return ShortestPath(from, to);  // only through `avoid`
   }
   CBPGO_MCB_CHECK(distance_[to] != kUnreached);
@@ -105,12 +101,16 @@ Path IncrementalCycleBasis::ShortestPath(int from, int to, int avoid) {
     x = previous;
   }
   std::reverse(path.begin(), path.end());
+  ResetSearch();
+  return path;
+}
+
+void IncrementalCycleBasis::ResetSearch() {
   for (const int x : touched_) {
     distance_[x] = kUnreached;
     predecessor_edge_[x] = -1;
   }
   touched_.clear();
-  return path;
 }
 
 void IncrementalCycleBasis::IndexCycle(int index, int sign) {

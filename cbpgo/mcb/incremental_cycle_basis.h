@@ -94,6 +94,8 @@ class IncrementalCycleBasis {
   bool SymmetricDifferenceCycle(const Cycle& a, const Cycle& b,
                                 Cycle* sum) const;
   void IndexCycle(int index, int sign);
+  // Clears what ShortestPath() wrote to the workspace.
+  void ResetSearch();
   void Repair(int new_cycle);
 
   bool repair_;

@@ -175,10 +175,10 @@ int Loops(size_t num_edges, size_t num_vertices) {
 template <typename Matrix>
 int FreeRotations(const Matrix& covariance) {
   constexpr int kRotations = Matrix::RowsAtCompileTime == 6 ? 3 : 1;
-  const Eigen::Matrix<double, kRotations, kRotations> rotation =
-      covariance.template bottomRightCorner<kRotations, kRotations>();
-  const Eigen::SelfAdjointEigenSolver<decltype(rotation)> eigen(
-      rotation, Eigen::EigenvaluesOnly);
+  using Block = Eigen::Matrix<double, kRotations, kRotations>;
+  const Eigen::SelfAdjointEigenSolver<Block> eigen(
+      Block(covariance.template bottomRightCorner<kRotations, kRotations>()),
+      Eigen::EigenvaluesOnly);
   return static_cast<int>(
       (eigen.eigenvalues().array() >= M_PI * M_PI).count());
 }

@@ -13,12 +13,13 @@ namespace cbpgo {
 namespace {
 
 template <typename Simulated>
-Simulated SimulatedGraph(int dimension, unsigned seed) {
+Simulated SimulatedGraph(int dimension, unsigned seed, int num_poses = 500,
+                         double translation_noise = 0.05) {
   SimulationOptions simulation;
   simulation.dimension = dimension;
-  simulation.num_poses = 500;
+  simulation.num_poses = num_poses;
   simulation.cycle_ratio = 0.1;
-  simulation.translation_noise = 0.05;
+  simulation.translation_noise = translation_noise;
   simulation.rotation_noise = 0.01;
   simulation.seed = seed;
   Simulated graph;
@@ -179,14 +180,8 @@ TEST(RobustSolver, KeepsTheTrueLoopClosuresOfAnOverConfidentGraph3d) {
 // freedom (FreeRotations): counted, the factor was 0.77 for 1.0 and a true
 // loop closure was rejected (1.11x f*).
 TEST(RobustSolver, KeepsEveryEdgeOfAGraphWithGpsPriors) {
-  SimulationOptions simulation;
-  simulation.dimension = 3;
-  simulation.num_poses = 1000;
-  simulation.cycle_ratio = 0.1;
-  simulation.seed = 1;
-  SimulatedGraph3d graph;
-  std::string error;
-  ASSERT_TRUE(Simulate(simulation, &graph, &error)) << error;
+  // cbpgo_simulate's defaults: 1000 poses, noise 0.1 m and 0.01 rad.
+  const auto graph = SimulatedGraph<SimulatedGraph3d>(3, 1, 1000, 0.1);
   GpsPriorOptions gps;
   gps.every = 10;
   gps.seed = 2;  // cbpgo_simulate --seed=1 --gps_prior_every=10's
